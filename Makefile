@@ -1,0 +1,102 @@
+# mcpm -- one plain Makefile (GNU make).  See README.md.
+#
+#   make                 build build/mcpm (all cores via pthreads)
+#   make THREADS=0       single-threaded build: no pthreads at all
+#   make REAL=double     `real` is double instead of float
+#   make SAN=1           ASan + UBSan (float casts included)
+#   make CC=clang        any C99 compiler
+#   make test            build and run every test; ends "N passed, N failed"
+#   make run             render scenes/cornell.scene to cornell.png
+#   make bench           ray throughput and accuracy-vs-time benchmarks
+#   make onefile         build/mcpm-onefile.c, the whole program in one file
+#
+# Changing any of CC, THREADS, REAL, SAN or OPT rebuilds everything (the
+# flags are stamped into build/flags.*).
+
+CC      ?= cc
+THREADS ?= 1
+REAL    ?= float
+SAN     ?= 0
+OPT     ?= -O2
+BUILD   ?= build
+
+WARN = -std=c99 -pedantic -Wall -Wextra -Werror -Wdouble-promotion -Wshadow \
+       -Wstrict-prototypes -Wmissing-prototypes -Wpointer-arith -Wundef \
+       -Wwrite-strings -Wvla
+DEFS = -D_POSIX_C_SOURCE=200809L
+LIBS = -lm
+ifeq ($(THREADS),0)
+DEFS += -DMCPM_NO_THREADS
+else
+LIBS += -pthread
+endif
+ifeq ($(REAL),double)
+DEFS += -DMCPM_REAL_DOUBLE
+endif
+ifeq ($(SAN),1)
+OPT  = -O1 -g -fno-omit-frame-pointer
+SANF = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+endif
+
+CFLAGS_ALL = $(WARN) $(OPT) -ffp-contract=off $(DEFS) $(SANF) $(CFLAGS)
+LDFLAGS_ALL = $(SANF) $(LDFLAGS)
+
+LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c))
+LIB_OBJ  = $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
+TEST_SRC = $(wildcard tests/test_*.c)
+TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/%)
+TOOL_SRC = $(wildcard tools/*.c)
+TOOL_BIN = $(TOOL_SRC:tools/%.c=$(BUILD)/%)
+
+STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cksum | cut -d' ' -f1)
+
+.PHONY: all test run bench onefile clean
+all: $(BUILD)/mcpm $(TEST_BIN) $(TOOL_BIN)
+
+$(STAMP):
+	@mkdir -p $(BUILD)/obj
+	@rm -f $(BUILD)/flags.*
+	@touch $@
+
+$(BUILD)/obj/%.o: src/%.c $(STAMP)
+	$(CC) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/test_%.o: tests/test_%.c $(STAMP)
+	$(CC) $(CFLAGS_ALL) -Isrc -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/tool_%.o: tools/%.c $(STAMP)
+	$(CC) $(CFLAGS_ALL) -Isrc -MMD -MP -c $< -o $@
+
+$(BUILD)/libmcpm.a: $(LIB_OBJ)
+	rm -f $@
+	ar rcs $@ $(LIB_OBJ)
+
+$(BUILD)/mcpm: $(BUILD)/obj/main.o $(BUILD)/libmcpm.a
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
+
+$(BUILD)/test_%: $(BUILD)/obj/test_%.o $(BUILD)/libmcpm.a
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
+
+$(BUILD)/%: $(BUILD)/obj/tool_%.o $(BUILD)/libmcpm.a
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
+
+# The tests find the binary, the scenes and a scratch folder through these.
+test: all
+	@mkdir -p $(BUILD)/tmp
+	@MCPM_BIN=$(BUILD)/mcpm MCPM_TMP=$(BUILD)/tmp sh tests/run.sh $(TEST_BIN)
+
+run: $(BUILD)/mcpm
+	$(BUILD)/mcpm -o cornell.png scenes/cornell.scene
+
+bench: all
+	sh tools/bench.sh $(BUILD) $(OBJ)
+
+onefile:
+	@mkdir -p $(BUILD)
+	sh tools/onefile.sh > $(BUILD)/mcpm-onefile.c
+	$(CC) $(CFLAGS_ALL) -o $(BUILD)/mcpm-onefile $(BUILD)/mcpm-onefile.c $(LIBS)
+
+clean:
+	rm -rf $(BUILD) cornell.png
+
+-include $(wildcard $(BUILD)/obj/*.d)

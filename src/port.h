@@ -1,0 +1,81 @@
+/* port.h -- the one portability header of mcpm.
+ *
+ * What it does: picks the scalar type `real` (float by default, double with
+ * -DMCPM_REAL_DOUBLE), maps the libm calls onto it (r_sqrt, r_sin, ...), and
+ * holds the few compiler/platform checks the project needs.  Every other
+ * file includes this first (directly or through vec.h), so a porter edits
+ * exactly one place.  Accumulators (pixel sums, tau, N, energy totals) are
+ * always `double`, whatever `real` is [DESIGN.md, "Numbers"].
+ *
+ * Thread-safety: constants and pure inline functions only.
+ */
+#ifndef MCPM_PORT_H
+#define MCPM_PORT_H
+
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef MCPM_REAL_DOUBLE
+typedef double real;
+#define R(x) (x)
+#define r_sqrt sqrt
+#define r_sin sin
+#define r_cos cos
+#define r_tan tan
+#define r_atan2 atan2
+#define r_acos acos
+#define r_fabs fabs
+#define r_pow pow
+#define r_exp exp
+#define r_log log
+#define r_floor floor
+#define r_fmin fmin
+#define r_fmax fmax
+#define REAL_MAX DBL_MAX
+#define REAL_EPSILON DBL_EPSILON
+#define REAL_NAME "double"
+#else
+typedef float real;
+#define R(x) (x##f)
+#define r_sqrt sqrtf
+#define r_sin sinf
+#define r_cos cosf
+#define r_tan tanf
+#define r_atan2 atan2f
+#define r_acos acosf
+#define r_fabs fabsf
+#define r_pow powf
+#define r_exp expf
+#define r_log logf
+#define r_floor floorf
+#define r_fmin fminf
+#define r_fmax fmaxf
+#define REAL_MAX FLT_MAX
+#define REAL_EPSILON FLT_EPSILON
+#define REAL_NAME "float"
+#endif
+
+#define MCPM_PI 3.14159265358979323846
+#define R_PI ((real)MCPM_PI)
+#define R_INV_PI ((real)(1.0 / MCPM_PI))
+
+/* C99 has `inline`, but a plain `static inline` in a header is the portable
+ * spelling that every compiler of the last 25 years accepts. */
+#define MCPM_INLINE static inline
+
+/* isfinite() is a C99 macro; wrap it so the call sites read as intent. */
+#define r_isfinite(x) (isfinite(x))
+
+/* Build-time switch for the single-threaded configuration: with THREADS=0
+ * the Makefile passes -DMCPM_NO_THREADS and nothing includes <pthread.h>. */
+#ifdef MCPM_NO_THREADS
+#define MCPM_HAVE_THREADS 0
+#else
+#define MCPM_HAVE_THREADS 1
+#endif
+
+#define MCPM_VERSION "0.1.0"
+
+#endif

@@ -1,0 +1,156 @@
+/* scene.c -- see scene.h.  Growable arrays with doubling capacity. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "scene.h"
+
+void scene_init(struct scene *s)
+{
+    memset(s, 0, sizeof *s);
+    s->width = 256;
+    s->height = 256;
+}
+
+void scene_free(struct scene *s)
+{
+    free(s->verts);
+    free(s->tris);
+    free(s->spheres);
+    free(s->mats);
+    free(s->points);
+    scene_init(s);
+}
+
+/* Make room for one more element of size `sz` in *arr (count n, capacity *cap). */
+static int grow(void **arr, int n, int *cap, size_t sz, struct err *e)
+{
+    void *p;
+    int nc;
+    if (n < *cap)
+        return 0;
+    if (*cap > (1 << 29))
+        return err_set(e, NULL, 0, "scene too large");
+    nc = *cap ? *cap * 2 : 16;
+    p = realloc(*arr, (size_t)nc * sz);
+    if (!p)
+        return err_set(e, NULL, 0, "out of memory");
+    *arr = p;
+    *cap = nc;
+    return 0;
+}
+
+#define GROW(s, arr, n, cap, e) grow((void **)&(s)->arr, (s)->n, &(s)->cap, sizeof *(s)->arr, e)
+
+int scene_add_vert(struct scene *s, vec3 p, struct err *e)
+{
+    if (GROW(s, verts, nverts, cap_verts, e))
+        return -1;
+    s->verts[s->nverts] = p;
+    return s->nverts++;
+}
+
+int scene_add_tri(struct scene *s, int a, int b, int c, int mat, struct err *e)
+{
+    if (GROW(s, tris, ntris, cap_tris, e))
+        return -1;
+    s->tris[s->ntris].v[0] = a;
+    s->tris[s->ntris].v[1] = b;
+    s->tris[s->ntris].v[2] = c;
+    s->tris[s->ntris].mat = mat;
+    return s->ntris++;
+}
+
+int scene_add_sphere(struct scene *s, vec3 c, real r, int mat, struct err *e)
+{
+    if (GROW(s, spheres, nspheres, cap_spheres, e))
+        return -1;
+    s->spheres[s->nspheres].center = c;
+    s->spheres[s->nspheres].radius = r;
+    s->spheres[s->nspheres].mat = mat;
+    return s->nspheres++;
+}
+
+int scene_add_material(struct scene *s, const struct scene_material *m, struct err *e)
+{
+    if (GROW(s, mats, nmats, cap_mats, e))
+        return -1;
+    s->mats[s->nmats] = *m;
+    return s->nmats++;
+}
+
+int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e)
+{
+    if (GROW(s, points, npoints, cap_points, e))
+        return -1;
+    s->points[s->npoints].pos = pos;
+    s->points[s->npoints].intensity = intensity;
+    return s->npoints++;
+}
+
+int scene_find_material(const struct scene *s, const char *name)
+{
+    int i;
+    for (i = 0; i < s->nmats; i++)
+        if (strcmp(s->mats[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+void scene_bounds(const struct scene *s, vec3 *lo, vec3 *hi)
+{
+    int i;
+    *lo = v3(REAL_MAX, REAL_MAX, REAL_MAX);
+    *hi = v3(-REAL_MAX, -REAL_MAX, -REAL_MAX);
+    for (i = 0; i < s->ntris; i++) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            *lo = v3_min(*lo, s->verts[s->tris[i].v[k]]);
+            *hi = v3_max(*hi, s->verts[s->tris[i].v[k]]);
+        }
+    }
+    for (i = 0; i < s->nspheres; i++) {
+        real r = s->spheres[i].radius;
+        vec3 c = s->spheres[i].center;
+        *lo = v3_min(*lo, v3_sub(c, v3(r, r, r)));
+        *hi = v3_max(*hi, v3_add(c, v3(r, r, r)));
+    }
+    for (i = 0; i < s->npoints; i++) {
+        *lo = v3_min(*lo, s->points[i].pos);
+        *hi = v3_max(*hi, s->points[i].pos);
+    }
+}
+
+real scene_tri_area(const struct scene *s, int tri)
+{
+    const int *v = s->tris[tri].v;
+    vec3 e1 = v3_sub(s->verts[v[1]], s->verts[v[0]]);
+    vec3 e2 = v3_sub(s->verts[v[2]], s->verts[v[0]]);
+    return R(0.5) * v3_len(v3_cross(e1, e2));
+}
+
+vec3 scene_tri_normal(const struct scene *s, int tri)
+{
+    const int *v = s->tris[tri].v;
+    vec3 e1 = v3_sub(s->verts[v[1]], s->verts[v[0]]);
+    vec3 e2 = v3_sub(s->verts[v[2]], s->verts[v[0]]);
+    return v3_norm(v3_cross(e1, e2));
+}
+
+void scene_scale(struct scene *s, real k)
+{
+    int i;
+    for (i = 0; i < s->nverts; i++)
+        s->verts[i] = v3_scale(s->verts[i], k);
+    for (i = 0; i < s->nspheres; i++) {
+        s->spheres[i].center = v3_scale(s->spheres[i].center, k);
+        s->spheres[i].radius *= k;
+    }
+    /* A point light's irradiance falls as I/d^2: scale I by k^2 so the
+     * image is unchanged. */
+    for (i = 0; i < s->npoints; i++) {
+        s->points[i].pos = v3_scale(s->points[i].pos, k);
+        s->points[i].intensity = v3_scale(s->points[i].intensity, k * k);
+    }
+    s->camera.eye = v3_scale(s->camera.eye, k);
+    s->camera.look = v3_scale(s->camera.look, k);
+}

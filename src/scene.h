@@ -1,0 +1,117 @@
+/* scene.h -- the parsed, validated scene: plain public arrays.
+ *
+ * What it does: holds what a scene file describes -- vertices, triangles,
+ * analytic spheres, materials, point lights, the camera and image size --
+ * as flat arrays with index links (no per-object malloc).  parse/obj fill
+ * it, bvh/light/pt/photon read it.  A primitive id `prim` numbers triangles
+ * first, then spheres: prim < ntris is triangle prim, otherwise sphere
+ * prim - ntris.
+ *
+ * Invariants after a successful parse: every index is in range, every
+ * number finite, radii > 0, ior >= 1, width/height in [1, SCENE_MAX_RES],
+ * degenerate (zero-area) triangles removed or never created.
+ *
+ * Owns: all arrays (freed by scene_free).  Thread-safety: read-only after
+ * loading; any number of threads may read it.
+ */
+#ifndef MCPM_SCENE_H
+#define MCPM_SCENE_H
+
+#include "err.h"
+#include "vec.h"
+
+#define SCENE_MAX_RES 16384
+#define SCENE_NAME_MAX 64
+
+/* Material kinds.  In Heckbert's path notation a vertex on MAT_DIFFUSE is
+ * `D` (any non-delta BSDF), on MAT_MIRROR or MAT_GLASS it is `S` (delta
+ * BSDF); see bsdf_vertex_kind(). */
+enum scene_mat_kind {
+    MAT_DIFFUSE = 0, /* Lambertian, albedo = color */
+    MAT_MIRROR = 1,  /* ideal mirror, reflectance = color */
+    MAT_GLASS = 2    /* smooth dielectric, index ior, transmission tint = color */
+};
+
+struct scene_material {
+    char name[SCENE_NAME_MAX];
+    enum scene_mat_kind kind;
+    vec3 color;     /* albedo / reflectance / tint, each channel in [0,1] */
+    real ior;       /* MAT_GLASS only; >= 1 */
+    vec3 emission;  /* emitted radiance Le (W sr^-1 m^-2); zero = not a light */
+    int two_sided;  /* emission on both faces (else only the front face) */
+};
+
+/* Front face of a triangle: the side (v1-v0)x(v2-v0) points to (counter-
+ * clockwise winding seen from the front).  A sphere's front is outside. */
+struct scene_tri {
+    int v[3]; /* indices into scene.verts */
+    int mat;  /* index into scene.mats */
+};
+
+struct scene_sphere {
+    vec3 center;
+    real radius;
+    int mat;
+};
+
+struct scene_point_light {
+    vec3 pos;
+    vec3 intensity; /* radiant intensity I (W sr^-1) */
+};
+
+struct scene_camera {
+    vec3 eye, look, up;
+    real fov_deg; /* vertical field of view, degrees, in (0, 180) */
+};
+
+struct scene {
+    vec3 *verts;
+    int nverts, cap_verts;
+    struct scene_tri *tris;
+    int ntris, cap_tris;
+    struct scene_sphere *spheres;
+    int nspheres, cap_spheres;
+    struct scene_material *mats;
+    int nmats, cap_mats;
+    struct scene_point_light *points;
+    int npoints, cap_points;
+    struct scene_camera camera;
+    int has_camera;
+    int width, height; /* image size in pixels */
+};
+
+/* An empty scene (all arrays NULL, default 256x256 image, no camera). */
+void scene_init(struct scene *s);
+void scene_free(struct scene *s);
+
+/* Appenders: grow the arrays; return the new index, or -1 on out-of-memory
+ * (with `e` filled). */
+int scene_add_vert(struct scene *s, vec3 p, struct err *e);
+int scene_add_tri(struct scene *s, int a, int b, int c, int mat, struct err *e);
+int scene_add_sphere(struct scene *s, vec3 c, real r, int mat, struct err *e);
+int scene_add_material(struct scene *s, const struct scene_material *m, struct err *e);
+int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e);
+
+/* Index of the material named `name`, or -1. */
+int scene_find_material(const struct scene *s, const char *name);
+
+/* Number of primitives (triangles + spheres). */
+MCPM_INLINE int scene_nprims(const struct scene *s) { return s->ntris + s->nspheres; }
+/* Material of primitive `prim`. */
+MCPM_INLINE int scene_prim_mat(const struct scene *s, int prim)
+{
+    return prim < s->ntris ? s->tris[prim].mat : s->spheres[prim - s->ntris].mat;
+}
+
+/* Axis-aligned bounds of all geometry and point lights (lo > hi if empty). */
+void scene_bounds(const struct scene *s, vec3 *lo, vec3 *hi);
+
+/* Geometric facts of a triangle: area and unit front normal. */
+real scene_tri_area(const struct scene *s, int tri);
+vec3 scene_tri_normal(const struct scene *s, int tri);
+
+/* Multiply every position (vertices, sphere centres and radii, point light
+ * positions, camera eye/look) by k.  Used by the scale-invariance test. */
+void scene_scale(struct scene *s, real k);
+
+#endif

@@ -1,0 +1,113 @@
+/* vec.h -- 3-vectors, rays, orthonormal frames, robust ray-origin offsets.
+ *
+ * What it does: the small vector algebra every other module speaks.  All
+ * functions are pure and inline; names carry the `v3_` prefix (module vec).
+ * `v3_offset_origin` is the one place that decides how a secondary ray
+ * leaves a surface without re-hitting it: it moves the point along the
+ * geometric normal by an amount proportional to the point's own magnitude
+ * (a few float ulps of max|p_i|), not by a scene-scale epsilon, so a scene
+ * scaled by 1e-3 or 1e4 renders the same image [Wächter & Binder, "A Fast
+ * and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems 2019,
+ * ch. 6 -- the relative-error idea, not its absolute constants].
+ *
+ * Thread-safety: pure functions.
+ */
+#ifndef MCPM_VEC_H
+#define MCPM_VEC_H
+
+#include "port.h"
+
+typedef struct {
+    real x, y, z;
+} vec3;
+
+struct ray {
+    vec3 o; /* origin */
+    vec3 d; /* direction; unit length unless a function says otherwise */
+};
+
+MCPM_INLINE vec3 v3(real x, real y, real z)
+{
+    vec3 r;
+    r.x = x;
+    r.y = y;
+    r.z = z;
+    return r;
+}
+MCPM_INLINE vec3 v3_add(vec3 a, vec3 b) { return v3(a.x + b.x, a.y + b.y, a.z + b.z); }
+MCPM_INLINE vec3 v3_sub(vec3 a, vec3 b) { return v3(a.x - b.x, a.y - b.y, a.z - b.z); }
+MCPM_INLINE vec3 v3_mul(vec3 a, vec3 b) { return v3(a.x * b.x, a.y * b.y, a.z * b.z); }
+MCPM_INLINE vec3 v3_scale(vec3 a, real s) { return v3(a.x * s, a.y * s, a.z * s); }
+MCPM_INLINE vec3 v3_neg(vec3 a) { return v3(-a.x, -a.y, -a.z); }
+MCPM_INLINE real v3_dot(vec3 a, vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+MCPM_INLINE vec3 v3_cross(vec3 a, vec3 b)
+{
+    return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+MCPM_INLINE real v3_len(vec3 a) { return r_sqrt(v3_dot(a, a)); }
+MCPM_INLINE vec3 v3_norm(vec3 a)
+{
+    real l = v3_len(a);
+    return l > 0 ? v3_scale(a, 1 / l) : a;
+}
+MCPM_INLINE vec3 v3_min(vec3 a, vec3 b)
+{
+    return v3(a.x < b.x ? a.x : b.x, a.y < b.y ? a.y : b.y, a.z < b.z ? a.z : b.z);
+}
+MCPM_INLINE vec3 v3_max(vec3 a, vec3 b)
+{
+    return v3(a.x > b.x ? a.x : b.x, a.y > b.y ? a.y : b.y, a.z > b.z ? a.z : b.z);
+}
+MCPM_INLINE real v3_get(vec3 a, int axis) { return axis == 0 ? a.x : axis == 1 ? a.y : a.z; }
+MCPM_INLINE real v3_max_comp(vec3 a)
+{
+    real m = a.x > a.y ? a.x : a.y;
+    return m > a.z ? m : a.z;
+}
+MCPM_INLINE real v3_max_abs(vec3 a) { return v3_max_comp(v3(r_fabs(a.x), r_fabs(a.y), r_fabs(a.z))); }
+MCPM_INLINE vec3 v3_madd(vec3 a, vec3 b, real s) { return v3(a.x + b.x * s, a.y + b.y * s, a.z + b.z * s); }
+MCPM_INLINE int v3_is_zero(vec3 a) { return a.x == 0 && a.y == 0 && a.z == 0; }
+MCPM_INLINE int v3_isfinite(vec3 a) { return r_isfinite(a.x) && r_isfinite(a.y) && r_isfinite(a.z); }
+/* Luminance-like average used for Russian roulette and power estimates. */
+MCPM_INLINE real v3_avg(vec3 a) { return (a.x + a.y + a.z) * (R(1.0) / 3); }
+
+/* Build an orthonormal basis (t, b) around unit n [Duff et al. 2017,
+ * "Building an Orthonormal Basis, Revisited"]. */
+MCPM_INLINE void v3_frame(vec3 n, vec3 *t, vec3 *b)
+{
+    real sign = n.z >= 0 ? R(1.0) : R(-1.0);
+    real a = -1 / (sign + n.z);
+    real c = n.x * n.y * a;
+    *t = v3(1 + sign * n.x * n.x * a, sign * c, -sign * n.x);
+    *b = v3(c, sign + n.y * n.y * a, -n.y);
+}
+/* Local (x,y,z) in the frame of unit n -> world. */
+MCPM_INLINE vec3 v3_from_local(vec3 n, vec3 l)
+{
+    vec3 t, b;
+    v3_frame(n, &t, &b);
+    return v3(t.x * l.x + b.x * l.y + n.x * l.z, t.y * l.x + b.y * l.y + n.y * l.z,
+              t.z * l.x + b.z * l.y + n.z * l.z);
+}
+
+/* Relative size of the offset, in units of max|p_i|.  The hit point of a
+ * float ray/triangle test is accurate to a few ulps of the largest
+ * coordinate involved; 2^-19 (about 32 float ulps) leaves a safety margin
+ * and stays far below any feature a scene resolves.  In a double build the
+ * margin is scaled down with the precision. */
+#ifdef MCPM_REAL_DOUBLE
+#define V3_OFFSET_REL (1.0 / 4398046511104.0) /* 2^-42 */
+#else
+#define V3_OFFSET_REL R(1.9073486328125e-06) /* 2^-19 */
+#endif
+
+/* Move p off its surface to the side the unit direction `side` points to
+ * (the geometric normal flipped toward the outgoing ray).  The distance is
+ * relative to max|p_i| (plus the smallest normal float, so p = 0 moves). */
+MCPM_INLINE vec3 v3_offset_origin(vec3 p, vec3 n_side)
+{
+    real eps = v3_max_abs(p) * V3_OFFSET_REL + (real)FLT_MIN;
+    return v3_madd(p, n_side, eps);
+}
+
+#endif
