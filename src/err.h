@@ -11,6 +11,7 @@
 #define MCPM_ERR_H
 
 #include <stdarg.h>
+#include <stddef.h>
 
 #define ERR_MSG_MAX 512
 #define ERR_FILE_MAX 512

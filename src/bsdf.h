@@ -1,0 +1,60 @@
+/* bsdf.h -- the three BSDFs (Lambertian, ideal mirror, smooth dielectric).
+ *
+ * What it does: samples and evaluates scattering at a surface vertex, and
+ * says which letter the vertex is in Heckbert's path notation: `D` for the
+ * non-delta Lambertian BSDF, `S` for the delta mirror and glass BSDFs
+ * [Heckbert 1990; paper §3.1].  Directions follow pbrt's convention: `wo`
+ * points away from the surface toward where the path came from (the eye
+ * for camera paths, the light for photons), `wi` toward where it goes next.
+ *
+ * Transport modes.  For camera paths (BSDF_RADIANCE) a refraction from
+ * the index eta_wo on wo's side into eta_wi on wi's side scales throughput
+ * by (eta_wo/eta_wi)^2, because radiance is compressed into a smaller solid
+ * angle inside the denser medium [Veach 1997 §5.2].  Photons carry flux (BSDF_IMPORTANCE) and get no such factor.
+ * A path that enters and leaves glass gets both factors; they cancel.
+ *
+ * Conventions: `n` is the unit geometric front normal; every BSDF here is
+ * two-sided (the side is taken from wo).  Delta BSDFs have eval = pdf = 0.
+ * Thread-safety: pure functions.
+ */
+#ifndef MCPM_BSDF_H
+#define MCPM_BSDF_H
+
+#include "scene.h"
+
+enum bsdf_mode { BSDF_RADIANCE = 0, BSDF_IMPORTANCE = 1 };
+
+struct bsdf_sample {
+    vec3 wi;      /* sampled direction, unit */
+    vec3 weight;  /* f |cos(wi)| / pdf, including any Fresnel choice */
+    real pdf;     /* solid-angle pdf; 0 for delta lobes */
+    int delta;    /* 1 for mirror/glass lobes */
+};
+
+/* 1 if a vertex on this material is `S` (delta BSDF), 0 if `D`. */
+MCPM_INLINE int bsdf_is_specular(const struct scene_material *m)
+{
+    return m->kind == MAT_MIRROR || m->kind == MAT_GLASS;
+}
+
+/* Sample wi given wo using the three uniforms u0, u1, u2.  Returns 0 when
+ * the sample carries no energy (black albedo, grazing numerical edge). */
+int bsdf_sample(const struct scene_material *m, vec3 n, vec3 wo, real u0, real u1, real u2,
+                enum bsdf_mode mode, struct bsdf_sample *s);
+
+/* f(wo, wi) |cos(wi)| for the non-delta part (0 for mirror and glass). */
+vec3 bsdf_eval(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
+
+/* f(wo, wi) alone, no cosine: the Lambertian albedo/pi if wi and wo are on
+ * the same side, else 0.  The photon gather uses it [paper Eq. 4]. */
+vec3 bsdf_f(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
+
+/* Solid-angle pdf with which bsdf_sample would pick wi (0 for delta). */
+real bsdf_pdf(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
+
+/* Unpolarised Fresnel reflectance of a smooth dielectric for an incident
+ * cosine cos_i (> 0 from the side of index eta_i) [Born & Wolf; pbrt
+ * FrDielectric]. Returns 1 under total internal reflection. */
+real bsdf_fresnel(real cos_i, real eta_i, real eta_t);
+
+#endif

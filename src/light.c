@@ -1,0 +1,190 @@
+/* light.c -- see light.h. */
+#include <stdlib.h>
+
+#include "light.h"
+
+static vec3 sphere_uniform(real u0, real u1)
+{
+    real z = 1 - 2 * u0, r = r_sqrt(r_fmax(0, 1 - z * z)), phi = 2 * R_PI * u1;
+    return v3(r * r_cos(phi), r * r_sin(phi), z);
+}
+
+static int add_light(struct light_set *ls, int *cap, enum light_kind k, int index, real area,
+                     double power, struct err *e)
+{
+    if (power <= 0)
+        return 0;
+    if (ls->n == *cap) {
+        int nc = *cap ? *cap * 2 : 16;
+        struct light *p = realloc(ls->lights, (size_t)nc * sizeof *p);
+        if (!p)
+            return err_set(e, NULL, 0, "out of memory");
+        ls->lights = p;
+        *cap = nc;
+    }
+    ls->lights[ls->n].kind = k;
+    ls->lights[ls->n].index = index;
+    ls->lights[ls->n].area = area;
+    ls->lights[ls->n].power = power;
+    ls->lights[ls->n].prob = 0;
+    ls->n++;
+    return 0;
+}
+
+static double face_power(const struct scene_material *m, real area)
+{
+    return MCPM_PI * (double)area * (double)v3_avg(m->emission) * (m->two_sided ? 2.0 : 1.0);
+}
+
+int light_build(const struct scene *s, struct light_set *ls, struct err *e)
+{
+    int i, cap = 0, np = scene_nprims(s);
+    double acc = 0;
+    ls->lights = NULL;
+    ls->n = 0;
+    ls->total_power = 0;
+    ls->cdf = NULL;
+    ls->light_of_prim = malloc((size_t)(np > 0 ? np : 1) * sizeof *ls->light_of_prim);
+    if (!ls->light_of_prim)
+        return err_set(e, NULL, 0, "out of memory");
+    for (i = 0; i < np; i++)
+        ls->light_of_prim[i] = -1;
+    for (i = 0; i < s->ntris; i++) {
+        const struct scene_material *m = &s->mats[s->tris[i].mat];
+        real a = scene_tri_area(s, i);
+        int before = ls->n;
+        if (add_light(ls, &cap, LIGHT_TRI, i, a, face_power(m, a), e))
+            return -1;
+        if (ls->n > before)
+            ls->light_of_prim[i] = before;
+    }
+    for (i = 0; i < s->nspheres; i++) {
+        const struct scene_material *m = &s->mats[s->spheres[i].mat];
+        real r = s->spheres[i].radius, a = 4 * R_PI * r * r;
+        int before = ls->n;
+        if (add_light(ls, &cap, LIGHT_SPHERE, i, a, face_power(m, a), e))
+            return -1;
+        if (ls->n > before)
+            ls->light_of_prim[s->ntris + i] = before;
+    }
+    for (i = 0; i < s->npoints; i++)
+        if (add_light(ls, &cap, LIGHT_POINT, i, 0,
+                      4 * MCPM_PI * (double)v3_avg(s->points[i].intensity), e))
+            return -1;
+    ls->cdf = malloc((size_t)(ls->n + 1) * sizeof *ls->cdf);
+    if (!ls->cdf)
+        return err_set(e, NULL, 0, "out of memory");
+    for (i = 0; i < ls->n; i++)
+        ls->total_power += ls->lights[i].power;
+    ls->cdf[0] = 0;
+    for (i = 0; i < ls->n; i++) {
+        acc += ls->lights[i].power;
+        ls->cdf[i + 1] = acc / ls->total_power;
+        ls->lights[i].prob = (real)(ls->lights[i].power / ls->total_power);
+    }
+    if (ls->n)
+        ls->cdf[ls->n] = 1;
+    return 0;
+}
+
+void light_free(struct light_set *ls)
+{
+    free(ls->lights);
+    free(ls->cdf);
+    free(ls->light_of_prim);
+    ls->lights = NULL;
+    ls->cdf = NULL;
+    ls->light_of_prim = NULL;
+    ls->n = 0;
+}
+
+int light_pick(const struct light_set *ls, double u)
+{
+    int lo = 0, hi = ls->n - 1;
+    if (ls->n == 0)
+        return -1;
+    /* smallest i with cdf[i+1] > u */
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        if (ls->cdf[mid + 1] > u)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
+void light_sample_point(const struct scene *s, const struct light_set *ls, int l, real u0, real u1,
+                        struct light_sample *out)
+{
+    const struct light *L = &ls->lights[l];
+    out->delta = 0;
+    if (L->kind == LIGHT_TRI) {
+        const int *v = s->tris[L->index].v;
+        real su = r_sqrt(u0), b0 = 1 - su, b1 = u1 * su; /* uniform triangle [Shirley] */
+        vec3 p0 = s->verts[v[0]], p1 = s->verts[v[1]], p2 = s->verts[v[2]];
+        out->p = v3_add(v3_add(v3_scale(p0, b0), v3_scale(p1, b1)), v3_scale(p2, 1 - b0 - b1));
+        out->n = scene_tri_normal(s, L->index);
+        out->pdf_area = 1 / L->area;
+    } else if (L->kind == LIGHT_SPHERE) {
+        const struct scene_sphere *sp = &s->spheres[L->index];
+        out->n = sphere_uniform(u0, u1);
+        out->p = v3_madd(sp->center, out->n, sp->radius);
+        out->pdf_area = 1 / L->area;
+    } else {
+        out->p = s->points[L->index].pos;
+        out->n = v3(0, 0, 0);
+        out->pdf_area = 0;
+        out->delta = 1;
+    }
+}
+
+vec3 light_emitted(const struct scene_material *m, vec3 n, vec3 w)
+{
+    if (!m->two_sided && v3_dot(n, w) <= 0)
+        return v3(0, 0, 0);
+    return m->emission;
+}
+
+vec3 light_point_intensity(const struct scene *s, const struct light_set *ls, int l)
+{
+    return s->points[ls->lights[l].index].intensity;
+}
+
+int light_emit(const struct scene *s, const struct light_set *ls, const real u[5], struct ray *r,
+               vec3 *flux)
+{
+    struct light_sample ps;
+    const struct light *L;
+    int l = light_pick(ls, (double)u[0]);
+    if (l < 0)
+        return 0;
+    L = &ls->lights[l];
+    light_sample_point(s, ls, l, u[1], u[2], &ps);
+    if (ps.delta) {
+        r->o = ps.p;
+        r->d = sphere_uniform(u[3], u[4]);
+        *flux = v3_scale(light_point_intensity(s, ls, l), 4 * R_PI / L->prob);
+    } else {
+        const struct scene_material *m =
+            &s->mats[L->kind == LIGHT_TRI ? s->tris[L->index].mat : s->spheres[L->index].mat];
+        vec3 n = ps.n;
+        real uu = u[3];
+        if (m->two_sided) { /* choose a face with probability 1/2 each */
+            if (uu < R(0.5)) {
+                n = v3_neg(n);
+                uu = uu * 2;
+            } else {
+                uu = (uu - R(0.5)) * 2;
+            }
+        }
+        {
+            real rr = r_sqrt(uu), phi = 2 * R_PI * u[4], z = r_sqrt(r_fmax(0, 1 - uu));
+            r->d = v3_from_local(n, v3(rr * r_cos(phi), rr * r_sin(phi), z));
+        }
+        r->o = v3_offset_origin(ps.p, n);
+        /* Le cos / (P(l) pdf_A pdf_w) with pdf_w = cos/pi (per face: x2 for two faces) */
+        *flux = v3_scale(m->emission, R_PI * L->area * (m->two_sided ? 2 : 1) / L->prob);
+    }
+    return 1;
+}

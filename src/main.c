@@ -1,0 +1,368 @@
+/* main.c -- the mcpm command line: parse argv, call the library, print
+ * errors, choose exit codes.  Nothing else lives here.
+ *
+ * Exit status: 0 done; 1 a runtime failure (an output could not be
+ * written, out of memory); 2 bad input (options, scene file, expressions:
+ * printed as `file:line: message`, nothing written); 130 interrupted by
+ * SIGINT/SIGTERM after finishing the current iteration and writing the
+ * image and stats.
+ *
+ * The one mutable global of the program is the signal flag below: a signal
+ * handler can reach nothing else [C99 7.14.1.1].
+ */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "parse.h"
+#include "render.h"
+
+static volatile sig_atomic_t main_interrupted;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    main_interrupted = 1;
+}
+
+static const char usage_text[] =
+    "usage: mcpm [options] SCENE\n"
+    "Render SCENE progressively: hybrid path tracing + progressive photon mapping.\n"
+    "\n"
+    "  -o FILE               output image, by extension: .png .ppm .pfm (default mcpm.png)\n"
+    "  --algo A              hybrid (default): PT for noncaustic paths, photons for caustics\n"
+    "                        pt: unbiased path tracing of every path\n"
+    "                        sppm: stochastic progressive photon mapping (Hachisuka 2009)\n"
+    "  --iterations N        number of iterations (default 32 unless --time is given)\n"
+    "  --time SECONDS        stop starting iterations after this wall time\n"
+    "  --spp K               eye samples per pixel per iteration (default 2)\n"
+    "  --threads N           worker threads (default: all cores; 1 = single thread)\n"
+    "  --seed N              random seed (default 1); image = f(scene, seed, iterations)\n"
+    "  --size WxH            override the scene's image size\n"
+    "  --stats FILE          write key=value statistics (timings, rays, photons, Table 1/2)\n"
+    "  --pt-paths EXPR       (--algo pt) keep only contributions whose path matches EXPR,\n"
+    "                        e.g. all, caustic, noncaustic, 'ES*DL' (docs/path-expressions.md)\n"
+    "  --aov FILE=EXPR       also write an image of exactly the paths matching EXPR\n"
+    "                        (repeatable, at most 16)\n"
+    "  --photons-deposit N   photon pass stops at N stored photons (default 50000)\n"
+    "  --photons-emit M      ... or at M emitted photons, whichever first (default 400000)\n"
+    "  --alpha A             SPPM radius reduction, Eq. 1/2, in (0,1) (default 0.7)\n"
+    "  --radius K            initial gather radius in pixel footprints (default 2)\n"
+    "  --max-depth N         safety cap on path vertices (default 1024; Russian roulette\n"
+    "                        ends paths long before, so this is not a bias knob in practice)\n"
+    "  --rr-depth N          Russian roulette from this bounce on (default 3)\n"
+    "  --preview SECONDS     rewrite the output image every SECONDS while rendering\n"
+    "  --quiet               no progress bar or pass summary on stderr\n"
+    "  --help, --version\n"
+    "\n"
+    "No bias knob (clamping, radius floor) exists; --stats says so (bias.clamp=none).\n"
+    "Exit status: 0 ok, 1 write/memory failure, 2 bad input, 130 interrupted.\n";
+
+struct cli {
+    struct render_opts ro;
+    const char *scene, *out, *stats;
+    const char *aov_path[PT_MAX_AOV];
+    char aov_buf[PT_MAX_AOV][1024];
+    int iterations, quiet, size_w, size_h;
+    double time_limit, preview;
+};
+
+static int bad_usage(const char *fmt, const char *arg)
+{
+    fprintf(stderr, "mcpm: ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\n%s", usage_text);
+    return 2;
+}
+
+/* Strict number parsing: the whole token, finite, within [lo, hi]. */
+static int num(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    double v;
+    if (!s || !*s)
+        return -1;
+    v = strtod(s, &end);
+    if (*end || !isfinite(v) || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+static int parse_aov(struct cli *c, const char *arg)
+{
+    const char *eq = strchr(arg, '=');
+    int i = c->ro.naov;
+    size_t n;
+    if (!eq || eq == arg || !eq[1])
+        return bad_usage("--aov wants FILE=EXPR, got '%s'", arg);
+    if (i >= PT_MAX_AOV)
+        return bad_usage("too many --aov (at most 16): '%s'", arg);
+    n = (size_t)(eq - arg);
+    if (n >= sizeof c->aov_buf[i])
+        return bad_usage("--aov file name too long: '%s'", arg);
+    memcpy(c->aov_buf[i], arg, n);
+    c->aov_buf[i][n] = '\0';
+    if (!img_ext_known(c->aov_buf[i]))
+        return bad_usage("--aov: unknown image extension in '%s' (use .png .ppm .pfm)", arg);
+    c->aov_path[i] = c->aov_buf[i];
+    c->ro.aov_expr[i] = eq + 1;
+    c->ro.naov++;
+    return 0;
+}
+
+/* Options that take a number: name, range, destination kind. */
+static int parse_number_opt(struct cli *c, const char *opt, const char *val)
+{
+    double v;
+    struct {
+        const char *name;
+        double lo, hi;
+        int kind; /* 0 int iterations .. see switch */
+    } t[] = {{"--iterations", 1, 1e9, 0},   {"--spp", 1, 65536, 1},
+             {"--threads", 1, 1024, 2},     {"--seed", 0, 9007199254740992.0, 3},
+             {"--time", 0, 1e9, 4},         {"--photons-deposit", 1, 2e9, 5},
+             {"--photons-emit", 1, 2e9, 6}, {"--alpha", 1e-9, 1 - 1e-9, 7},
+             {"--radius", 1e-6, 1e6, 8},    {"--max-depth", 1, 1e6, 9},
+             {"--rr-depth", 0, 1e6, 10},    {"--preview", 0.01, 1e9, 11}};
+    size_t i;
+    for (i = 0; i < sizeof t / sizeof t[0]; i++)
+        if (strcmp(opt, t[i].name) == 0)
+            break;
+    if (i == sizeof t / sizeof t[0])
+        return 1; /* not a numeric option */
+    if (!val)
+        return bad_usage("%s needs a value", opt);
+    if (num(val, t[i].lo, t[i].hi, &v) || (t[i].kind != 4 && t[i].kind != 7 && t[i].kind != 8 &&
+                                           t[i].kind != 11 && v != (double)(long long)v)) {
+        fprintf(stderr, "mcpm: %s: bad value '%s' (allowed %g to %g%s)\n", opt, val, t[i].lo,
+                t[i].hi, t[i].kind == 4 || t[i].kind == 7 || t[i].kind == 8 ? "" : ", integer");
+        fprintf(stderr, "%s", usage_text);
+        return 2;
+    }
+    switch (t[i].kind) {
+    case 0: c->iterations = (int)v; break;
+    case 1: c->ro.spp = (int)v; break;
+    case 2: c->ro.threads = (int)v; break;
+    case 3: c->ro.seed = (uint64_t)v; break;
+    case 4: c->time_limit = v; break;
+    case 5: c->ro.photons_deposit = (long)v; break;
+    case 6: c->ro.photons_emit = (long)v; break;
+    case 7: c->ro.alpha = v; break;
+    case 8: c->ro.radius_scale = v; break;
+    case 9: c->ro.max_depth = (int)v; break;
+    case 10: c->ro.rr_depth = (int)v; break;
+    default: c->preview = v; break;
+    }
+    return 0;
+}
+
+/* Returns -1 to continue, or an exit status. */
+static int parse_args(struct cli *c, int argc, char **argv)
+{
+    int i;
+    memset(c, 0, sizeof *c);
+    render_opts_default(&c->ro);
+    c->ro.threads = sched_cpu_count();
+    c->out = "mcpm.png";
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int rc;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            printf("%s", usage_text);
+            return 0;
+        } else if (strcmp(a, "--version") == 0) {
+            printf("mcpm %s (real=%s, threads=%s)\n", MCPM_VERSION, REAL_NAME,
+                   MCPM_HAVE_THREADS ? "pthreads" : "none");
+            return 0;
+        } else if (strcmp(a, "--quiet") == 0) {
+            c->quiet = 1;
+            continue;
+        } else if (a[0] != '-' || strcmp(a, "-") == 0) {
+            if (c->scene)
+                return bad_usage("more than one scene given: '%s'", a);
+            c->scene = a;
+            continue;
+        }
+        rc = parse_number_opt(c, a, v);
+        if (rc == 0) {
+            i++;
+            continue;
+        }
+        if (rc != 1)
+            return rc;
+        if (!v)
+            return bad_usage("unknown option or missing value: '%s'", a);
+        i++;
+        if (strcmp(a, "-o") == 0) {
+            if (!img_ext_known(v))
+                return bad_usage("-o: unknown image extension in '%s' (use .png .ppm .pfm)", v);
+            c->out = v;
+        } else if (strcmp(a, "--stats") == 0) {
+            c->stats = v;
+        } else if (strcmp(a, "--algo") == 0) {
+            if (strcmp(v, "hybrid") == 0)
+                c->ro.algo = RENDER_HYBRID;
+            else if (strcmp(v, "pt") == 0)
+                c->ro.algo = RENDER_PT;
+            else if (strcmp(v, "sppm") == 0)
+                c->ro.algo = RENDER_SPPM;
+            else
+                return bad_usage("--algo: unknown algorithm '%s' (hybrid, pt, sppm)", v);
+        } else if (strcmp(a, "--pt-paths") == 0) {
+            c->ro.pt_paths = v;
+        } else if (strcmp(a, "--aov") == 0) {
+            if ((rc = parse_aov(c, v)) != 0)
+                return rc;
+        } else if (strcmp(a, "--size") == 0) {
+            char *end;
+            long w = strtol(v, &end, 10), h;
+            if (*end != 'x' || w < 1)
+                return bad_usage("--size wants WxH, got '%s'", v);
+            h = strtol(end + 1, &end, 10);
+            if (*end || h < 1)
+                return bad_usage("--size wants WxH, got '%s'", v);
+            if (w > SCENE_MAX_RES || h > SCENE_MAX_RES)
+                return bad_usage("--size '%s' exceeds 16384", v);
+            c->size_w = (int)w;
+            c->size_h = (int)h;
+        } else {
+            return bad_usage("unknown option '%s'", a);
+        }
+    }
+    if (!c->scene)
+        return bad_usage("%s", "no scene file given");
+    if (!c->iterations && c->time_limit <= 0)
+        c->iterations = 32;
+    return -1;
+}
+
+static void print_err(const struct err *e)
+{
+    char buf[ERR_MSG_MAX + ERR_FILE_MAX + 32];
+    err_format(e, buf, sizeof buf);
+    fprintf(stderr, "%s\n", buf);
+}
+
+/* Write the image and the AOVs; returns 0 or prints and returns -1. */
+static int write_outputs(const struct cli *c, const struct render *r)
+{
+    struct err e;
+    int i;
+    err_clear(&e);
+    if (img_write_file(&r->image, c->out, &e)) {
+        print_err(&e);
+        return -1;
+    }
+    for (i = 0; i < c->ro.naov; i++)
+        if (img_write_file(&r->aov_image[i], c->aov_path[i], &e)) {
+            print_err(&e);
+            return -1;
+        }
+    return 0;
+}
+
+static void progress(const struct cli *c, int it, double elapsed)
+{
+    double frac = c->iterations ? (double)it / c->iterations : elapsed / c->time_limit;
+    double eta;
+    int i, bar = 30, fill;
+    if (c->iterations && c->time_limit > 0 && elapsed / c->time_limit > frac)
+        frac = elapsed / c->time_limit;
+    if (frac > 1)
+        frac = 1;
+    fill = (int)(frac * bar);
+    eta = frac > 0 ? elapsed * (1 - frac) / frac : 0;
+    fprintf(stderr, "\r[");
+    for (i = 0; i < bar; i++)
+        fputc(i < fill ? '#' : ' ', stderr);
+    fprintf(stderr, "] %3d%%  iteration %d  %.1fs  ETA %.1fs ", (int)(frac * 100), it, elapsed,
+            eta);
+    fflush(stderr);
+}
+
+static int render_loop(const struct cli *c, struct render *r, double t0)
+{
+    struct err e;
+    double last_preview = t0;
+    int show = !c->quiet && isatty(2);
+    err_clear(&e);
+    while (!main_interrupted) {
+        double now;
+        if (c->iterations && r->st.iterations >= c->iterations)
+            break;
+        if (render_iterate(r, &e)) {
+            print_err(&e);
+            return 1;
+        }
+        now = sched_seconds();
+        if (show)
+            progress(c, r->st.iterations, now - t0);
+        if (c->time_limit > 0 && now - t0 >= c->time_limit)
+            break;
+        if (c->preview > 0 && now - last_preview >= c->preview) {
+            if (write_outputs(c, r))
+                return 1;
+            last_preview = now;
+        }
+    }
+    if (show)
+        fprintf(stderr, "\n");
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    struct cli c;
+    struct scene s;
+    struct render r;
+    struct err e;
+    struct sigaction sa;
+    double t0 = sched_seconds();
+    int rc = parse_args(&c, argc, argv);
+    if (rc >= 0)
+        return rc;
+    err_clear(&e);
+    scene_init(&s);
+    if (parse_scene_file(c.scene, &s, &e)) {
+        print_err(&e);
+        scene_free(&s);
+        return 2;
+    }
+    if (c.size_w) {
+        s.width = c.size_w;
+        s.height = c.size_h;
+    }
+    if (render_init(&r, &s, &c.ro, &e)) {
+        print_err(&e);
+        render_free(&r);
+        scene_free(&s);
+        return 2;
+    }
+    if (!c.quiet) {
+        fprintf(stderr, "mcpm: %s, %dx%d, %d thread(s); passes: %s (%s)\n",
+                render_algo_name(c.ro.algo), s.width, s.height, c.ro.threads, r.an.passes,
+                r.an.why);
+    }
+    if (r.an.warning[0])
+        fprintf(stderr, "mcpm: warning: %s\n", r.an.warning);
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    rc = render_loop(&c, &r, t0);
+    if (rc == 0 && write_outputs(&c, &r))
+        rc = 1;
+    if (rc == 0 && c.stats && render_write_stats(&r, c.stats, sched_seconds() - t0, &e)) {
+        print_err(&e);
+        rc = 1;
+    }
+    if (rc == 0 && main_interrupted)
+        rc = 130;
+    render_free(&r);
+    scene_free(&s);
+    return rc;
+}

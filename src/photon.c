@@ -1,0 +1,280 @@
+/* photon.c -- see photon.h.
+ *
+ * Layout: pm->batch[b] holds the photons stored by the photons of batch b
+ * of the current round, in photon order, each tagged with its photon's
+ * index.  A round traces PHOTON_BATCHES batches of PHOTON_BATCH photons;
+ * both constants are fixed, never derived from the thread count.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "bsdf.h"
+#include "photon.h"
+#include "rng.h"
+
+#define PHOTON_BATCH 1024
+#define PHOTON_BATCHES 32
+
+struct photon_batch {
+    struct photon *ph;
+    long *owner; /* photon index of each stored photon */
+    long n, cap;
+    uint64_t rays, nonfinite;
+    int failed;  /* out of memory */
+    /* the round's inputs, set before the parallel loop */
+    long first;  /* index of the batch's first photon */
+};
+
+struct pass_ctx {
+    struct photon_map *pm;
+    const struct scene *s;
+    const struct bvh *b;
+    const struct light_set *ls;
+    const struct pathexpr *store;
+    const struct photon_opts *o;
+    uint64_t seed;
+    int iteration;
+};
+
+void photon_map_init(struct photon_map *pm)
+{
+    memset(pm, 0, sizeof *pm);
+}
+
+void photon_map_free(struct photon_map *pm)
+{
+    int i;
+    for (i = 0; i < pm->nbatch; i++) {
+        free(pm->batch[i].ph);
+        free(pm->batch[i].owner);
+    }
+    free(pm->batch);
+    free(pm->ph);
+    photon_map_init(pm);
+}
+
+/* Follow photon q; call fn for every stored vertex. */
+int photon_trace_one(const struct scene *s, const struct bvh *b, const struct light_set *ls,
+                     const struct pathexpr *store, const struct photon_opts *o, uint64_t seed,
+                     int iteration, long q, void (*fn)(void *ctx, const struct photon *p),
+                     void *ctx, uint64_t *rays)
+{
+    struct rng r = rng_make(seed, RNG_STREAM_PHOTON, (uint64_t)iteration, (uint64_t)q);
+    struct ray ray;
+    vec3 flux;
+    real u[5];
+    int i, depth, state, stored = 0;
+    for (i = 0; i < 5; i++)
+        u[i] = rng_uniform(&r);
+    if (!light_emit(s, ls, u, &ray, &flux))
+        return 0;
+    state = pathexpr_step(store, store->start, PATH_L);
+    for (depth = 0; depth < o->max_depth; depth++) {
+        struct bvh_hit h;
+        struct bsdf_sample bs;
+        const struct scene_material *m;
+        vec3 p, n, wo;
+        real u0, u1, u2;
+        (*rays)++;
+        if (!bvh_intersect(b, &ray, REAL_MAX, &h))
+            break;
+        bvh_surface(s, &ray, &h, &p, &n);
+        m = &s->mats[scene_prim_mat(s, h.prim)];
+        wo = v3_neg(ray.d);
+        state = pathexpr_step(store, state, bsdf_is_specular(m) ? PATH_S : PATH_D);
+        /* A black diffuse surface reflects nothing: a photon stored there
+         * would be gathered with f = 0, so it is not stored at all. */
+        if (pathexpr_accepts(store, state) && !bsdf_is_specular(m) && !v3_is_zero(m->color)) {
+            struct photon ph;
+            ph.pos = p;
+            ph.wi = wo;
+            ph.n = v3_dot(n, wo) < 0 ? v3_neg(n) : n;
+            ph.flux = flux;
+            fn(ctx, &ph);
+            stored++;
+        }
+        if (!pathexpr_live(store, state))
+            break; /* no continuation can be stored: terminate at once */
+        u0 = rng_uniform(&r);
+        u1 = rng_uniform(&r);
+        u2 = rng_uniform(&r);
+        if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_IMPORTANCE, &bs))
+            break;
+        u0 = rng_uniform(&r);
+        if (depth >= o->rr_depth) {
+            /* Russian roulette on the flux ratio: survivors are divided by
+             * the survival probability [ALGORITHM.md "Pitfalls"]. */
+            real pq = v3_max_comp(bs.weight);
+            if (pq < 1) {
+                if (u0 >= pq)
+                    break;
+                bs.weight = v3_scale(bs.weight, 1 / pq);
+            }
+        }
+        flux = v3_mul(flux, bs.weight);
+        ray.o = v3_offset_origin(p, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
+        ray.d = bs.wi;
+    }
+    return stored;
+}
+
+struct batch_sink {
+    struct photon_batch *bt;
+    long q;
+};
+
+static void batch_store(void *ctx, const struct photon *p)
+{
+    struct batch_sink *k = ctx;
+    struct photon_batch *bt = k->bt;
+    if (!v3_isfinite(p->flux)) {
+        bt->nonfinite++;
+        return;
+    }
+    if (bt->n == bt->cap) {
+        long nc = bt->cap ? bt->cap * 2 : 1024;
+        struct photon *np = realloc(bt->ph, (size_t)nc * sizeof *np);
+        long *no;
+        if (!np) {
+            bt->failed = 1;
+            return;
+        }
+        bt->ph = np;
+        no = realloc(bt->owner, (size_t)nc * sizeof *no);
+        if (!no) {
+            bt->failed = 1;
+            return;
+        }
+        bt->owner = no;
+        bt->cap = nc;
+    }
+    bt->ph[bt->n] = *p;
+    bt->owner[bt->n] = k->q;
+    bt->n++;
+}
+
+static void batch_job(void *vctx, int job, int worker)
+{
+    struct pass_ctx *c = vctx;
+    struct photon_batch *bt = &c->pm->batch[job];
+    struct batch_sink k;
+    long q, end = bt->first + PHOTON_BATCH;
+    (void)worker;
+    bt->n = 0;
+    bt->rays = 0;
+    bt->nonfinite = 0;
+    bt->failed = 0;
+    if (end > c->o->emit_max)
+        end = c->o->emit_max;
+    k.bt = bt;
+    for (q = bt->first; q < end; q++) {
+        k.q = q;
+        photon_trace_one(c->s, c->b, c->ls, c->store, c->o, c->seed, c->iteration, q, batch_store,
+                         &k, &bt->rays);
+    }
+}
+
+static int append(struct photon_map *pm, const struct photon *p, struct err *e)
+{
+    if (pm->n == pm->cap) {
+        long nc = pm->cap ? pm->cap * 2 : 4096;
+        struct photon *np = realloc(pm->ph, (size_t)nc * sizeof *np);
+        if (!np)
+            return err_set(e, NULL, 0, "out of memory storing photons");
+        pm->ph = np;
+        pm->cap = nc;
+    }
+    pm->ph[pm->n++] = *p;
+    return 0;
+}
+
+/* Scan one round's batches in photon order; returns 1 when the budget is
+ * reached (pm->emitted then says where the pass ended). */
+static int collect_round(struct photon_map *pm, int nb, const struct photon_opts *o,
+                         struct err *e, int *status)
+{
+    int bi;
+    for (bi = 0; bi < nb; bi++) {
+        struct photon_batch *bt = &pm->batch[bi];
+        long i, end = bt->first + PHOTON_BATCH;
+        if (end > o->emit_max)
+            end = o->emit_max;
+        pm->rays += bt->rays;
+        pm->nonfinite += bt->nonfinite;
+        if (bt->failed) {
+            *status = err_set(e, NULL, 0, "out of memory tracing photons");
+            return 1;
+        }
+        for (i = 0; i < bt->n; i++) {
+            if (append(pm, &bt->ph[i], e)) {
+                *status = -1;
+                return 1;
+            }
+            if (pm->n >= o->deposit_max) {
+                /* keep the rest of this photon's deposits, drop later photons */
+                long last = bt->owner[i];
+                for (i++; i < bt->n && bt->owner[i] == last; i++)
+                    if (append(pm, &bt->ph[i], e)) {
+                        *status = -1;
+                        return 1;
+                    }
+                pm->emitted = last + 1;
+                return 1;
+            }
+        }
+        pm->emitted = end;
+        if (end >= o->emit_max)
+            return 1;
+    }
+    return 0;
+}
+
+int photon_pass(struct photon_map *pm, const struct scene *s, const struct bvh *b,
+                const struct light_set *ls, const struct pathexpr *store, const struct photon_opts *o,
+                uint64_t seed, int iteration, struct sched *pool, struct err *e)
+{
+    struct pass_ctx c;
+    long next = 0;
+    int status = 0;
+    if (!pm->batch) {
+        pm->batch = calloc(PHOTON_BATCHES, sizeof *pm->batch);
+        if (!pm->batch)
+            return err_set(e, NULL, 0, "out of memory");
+        pm->nbatch = PHOTON_BATCHES;
+    }
+    pm->n = 0;
+    pm->emitted = 0;
+    pm->rays = 0;
+    pm->nonfinite = 0;
+    if (ls->n == 0 || o->emit_max <= 0 || o->deposit_max <= 0)
+        return 0;
+    c.pm = pm;
+    c.s = s;
+    c.b = b;
+    c.ls = ls;
+    c.store = store;
+    c.o = o;
+    c.seed = seed;
+    c.iteration = iteration;
+    for (;;) {
+        int nb = 0;
+        while (nb < PHOTON_BATCHES && next < o->emit_max) {
+            pm->batch[nb].first = next;
+            next += PHOTON_BATCH;
+            nb++;
+        }
+        sched_for(pool, nb, batch_job, &c);
+        if (collect_round(pm, nb, o, e, &status))
+            break;
+    }
+    return status;
+}
+
+size_t photon_memory_bytes(const struct photon_map *pm)
+{
+    size_t bytes = (size_t)pm->cap * sizeof *pm->ph;
+    int i;
+    for (i = 0; i < pm->nbatch; i++)
+        bytes += (size_t)pm->batch[i].cap * (sizeof(struct photon) + sizeof(long));
+    return bytes + (size_t)pm->nbatch * sizeof *pm->batch;
+}

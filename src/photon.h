@@ -1,0 +1,78 @@
+/* photon.h -- the photon pass: trace photons from the lights, filter them
+ * on the fly with a light-first path automaton, store the kept ones.
+ *
+ * What it does: emits photons (light.h: power-proportional light choice,
+ * cosine emission from area lights, uniform from point lights), scatters
+ * them by BSDF sampling with Russian roulette (flux mode: no eta^2 factor,
+ * bsdf.h), and at every diffuse vertex appends `D` to the photon's
+ * light-first string: the photon is *stored* there when the automaton
+ * accepts the string (hybrid: L D? S+ D+ (S|D)*, the caustic photons;
+ * SPPM: L (S|D)* D, every diffuse vertex) and the photon is *terminated*
+ * as soon as the automaton says no continuation can match [paper §3.3;
+ * ALGORITHM.md "Photon pass"].
+ *
+ * Budget [ALGORITHM.md "Determinism under a budget"]: photons are numbered
+ * 0, 1, 2, ... within a pass; photon q uses rng_make(seed,
+ * RNG_STREAM_PHOTON, iteration, q) only.  They are traced in fixed-size
+ * batches, a fixed number of batches per round, in parallel; after each
+ * round the deposits are scanned in photon order and the pass stops at the
+ * photon whose deposit reaches `deposit_max`, or at photon `emit_max`.
+ * Everything after that photon is discarded, so the stored set and the
+ * emitted count are the same for every thread count.
+ *
+ * Owns: the photon array and per-batch scratch (reused every pass, so
+ * memory does not grow with iterations).  Not thread-safe itself; it runs
+ * its batches on a sched pool.
+ */
+#ifndef MCPM_PHOTON_H
+#define MCPM_PHOTON_H
+
+#include "bvh.h"
+#include "light.h"
+#include "pathexpr.h"
+#include "sched.h"
+
+struct photon {
+    vec3 pos;
+    vec3 wi;   /* unit direction back toward where the photon came from */
+    vec3 n;    /* unit geometric normal, flipped to the side it arrived on */
+    vec3 flux; /* Phi_j, not yet divided by the number of photons emitted */
+};
+
+struct photon_batch; /* per-batch scratch, private to photon.c */
+
+struct photon_opts {
+    long deposit_max; /* stop after this many stored photons (--photons-deposit) */
+    long emit_max;    /* ... or this many emitted (--photons-emit) */
+    int max_depth;    /* safety cap on bounces */
+    int rr_depth;     /* Russian roulette from this bounce on */
+};
+
+struct photon_map {
+    struct photon *ph;
+    long n, cap;
+    long emitted;       /* photons emitted in the last pass (counts rejected ones) */
+    uint64_t rays;      /* rays traced in the last pass, including discarded work */
+    uint64_t nonfinite; /* photons dropped for a non-finite flux */
+    struct photon_batch *batch;
+    int nbatch;
+};
+
+void photon_map_init(struct photon_map *pm);
+void photon_map_free(struct photon_map *pm);
+
+/* One photon pass of iteration `iteration`: replaces pm's photons. */
+int photon_pass(struct photon_map *pm, const struct scene *s, const struct bvh *b,
+                const struct light_set *ls, const struct pathexpr *store, const struct photon_opts *o,
+                uint64_t seed, int iteration, struct sched *pool, struct err *e);
+
+/* Trace photon q alone into the caller's buffer (tests): calls
+ * fn(ctx, &photon) for each stored photon; returns the number stored. */
+int photon_trace_one(const struct scene *s, const struct bvh *b, const struct light_set *ls,
+                     const struct pathexpr *store, const struct photon_opts *o, uint64_t seed,
+                     int iteration, long q, void (*fn)(void *ctx, const struct photon *p),
+                     void *ctx, uint64_t *rays);
+
+size_t photon_memory_bytes(const struct photon_map *pm);
+
+#endif

@@ -1,0 +1,280 @@
+/* pt.c -- see pt.h.
+ *
+ * One eye path carries its throughput `beta` and one automaton state per
+ * filter (keep, each AOV, the two Table 1 counters).  At a surface vertex
+ * the order is:
+ *   1. emission found by the ray that arrived here (BSDF half of MIS):
+ *      completes prefix + L;
+ *   2. the vertex's own letter (D or S) is appended to every state;
+ *   3. at a D vertex, next-event estimation (light half of MIS): completes
+ *      prefix + D + L -- the same string the BSDF half of this vertex will
+ *      complete if its sampled ray hits that light;
+ *   4. Russian roulette, BSDF sampling, next ray.
+ * The filters only decide where a finished contribution goes (step 1 and
+ * 3); nothing they say feeds back into beta, the random numbers or the
+ * termination -- except that a path which no filter can ever accept again
+ * (and whose hitpoint is recorded) is stopped early, which changes no kept
+ * value.
+ */
+#include <string.h>
+
+#include "bsdf.h"
+#include "pt.h"
+#include "rng.h"
+
+/* All automaton states of one path. */
+struct pt_states {
+    int keep, aov[PT_MAX_AOV], dir, ind;
+};
+
+static void states_step(const struct pt_pass *pp, struct pt_states *s, int sym)
+{
+    int i;
+    s->keep = pathexpr_step(pp->keep, s->keep, sym);
+    for (i = 0; i < pp->naov; i++)
+        s->aov[i] = pathexpr_step(pp->aov[i], s->aov[i], sym);
+    if (pp->ends_direct)
+        s->dir = pathexpr_step(pp->ends_direct, s->dir, sym);
+    if (pp->ends_indirect)
+        s->ind = pathexpr_step(pp->ends_indirect, s->ind, sym);
+}
+
+static int states_any_live(const struct pt_pass *pp, const struct pt_states *s)
+{
+    int i;
+    if (pathexpr_live(pp->keep, s->keep))
+        return 1;
+    for (i = 0; i < pp->naov; i++)
+        if (pathexpr_live(pp->aov[i], s->aov[i]))
+            return 1;
+    return 0;
+}
+
+/* A finished contribution c whose string is the path so far + L. */
+static void contribute(const struct pt_pass *pp, const struct pt_states *before, vec3 c,
+                       size_t pix, struct pt_counters *cnt)
+{
+    struct pt_states s = *before;
+    int i;
+    if (v3_is_zero(c))
+        return;
+    if (!v3_isfinite(c)) { /* never let NaN/Inf into an accumulator: count it */
+        cnt->nonfinite++;
+        return;
+    }
+    states_step(pp, &s, PATH_L);
+    cnt->contributions++;
+    if (pathexpr_accepts(pp->keep, s.keep)) {
+        if (pp->sum) {
+            pp->sum[3 * pix + 0] += (double)c.x;
+            pp->sum[3 * pix + 1] += (double)c.y;
+            pp->sum[3 * pix + 2] += (double)c.z;
+        }
+    } else {
+        if (pp->ends_direct && pathexpr_accepts(pp->ends_direct, s.dir))
+            cnt->excluded_direct_caustic++;
+        if (pp->ends_indirect && pathexpr_accepts(pp->ends_indirect, s.ind))
+            cnt->excluded_indirect_caustic++;
+    }
+    for (i = 0; i < pp->naov; i++) {
+        if (pathexpr_accepts(pp->aov[i], s.aov[i]) && pp->aov_sum[i]) {
+            pp->aov_sum[i][3 * pix + 0] += (double)c.x;
+            pp->aov_sum[i][3 * pix + 1] += (double)c.y;
+            pp->aov_sum[i][3 * pix + 2] += (double)c.z;
+        }
+    }
+}
+
+/* Power heuristic with exponent 2 [Veach & Guibas 1995]. */
+static real mis_weight(real pa, real pb)
+{
+    real a = pa * pa, b = pb * pb;
+    return a + b > 0 ? a / (a + b) : 0;
+}
+
+/* Solid-angle pdf with which NEE would have chosen the point `y` (normal
+ * ny) on emissive primitive `prim`, seen from a receiver at distance t along
+ * the unit direction d. */
+static real light_pdf_sa(const struct pt_pass *pp, int prim, vec3 ny, vec3 d, real t)
+{
+    int l = pp->lights->light_of_prim[prim];
+    real cos_y;
+    if (l < 0)
+        return 0;
+    cos_y = r_fabs(v3_dot(ny, d));
+    if (cos_y <= 0)
+        return 0;
+    return pp->lights->lights[l].prob / pp->lights->lights[l].area * t * t / cos_y;
+}
+
+/* Next-event estimation at diffuse vertex p: one light point, one shadow
+ * ray, weighted against BSDF sampling by MIS (area lights) [paper §3.2]. */
+static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p, vec3 n, vec3 wo,
+                struct rng *r, struct pt_counters *cnt)
+{
+    struct light_sample ls;
+    struct ray sr;
+    vec3 d, f, target, Le;
+    real dist2, dist, prob, u0 = rng_uniform(r), u1 = rng_uniform(r), u2 = rng_uniform(r);
+    int l = light_pick(pp->lights, (double)u0);
+    if (l < 0)
+        return v3(0, 0, 0);
+    prob = pp->lights->lights[l].prob;
+    light_sample_point(pp->scene, pp->lights, l, u1, u2, &ls);
+    d = v3_sub(ls.p, p);
+    dist2 = v3_dot(d, d);
+    if (!(dist2 > 0))
+        return v3(0, 0, 0);
+    dist = r_sqrt(dist2);
+    d = v3_scale(d, 1 / dist);
+    f = bsdf_eval(m, n, wo, d); /* f |cos_x| */
+    if (v3_is_zero(f))
+        return v3(0, 0, 0);
+    if (ls.delta) {
+        Le = v3_scale(light_point_intensity(pp->scene, pp->lights, l), 1 / (dist2 * prob));
+        target = ls.p;
+    } else {
+        const struct light *L = &pp->lights->lights[l];
+        int prim = L->kind == LIGHT_TRI ? L->index : pp->scene->ntris + L->index;
+        const struct scene_material *lm = &pp->scene->mats[scene_prim_mat(pp->scene, prim)];
+        real cos_y = r_fabs(v3_dot(ls.n, d)), pdf_light, pdf_bsdf;
+        Le = light_emitted(lm, ls.n, v3_neg(d));
+        if (v3_is_zero(Le) || cos_y <= 0)
+            return v3(0, 0, 0);
+        pdf_light = prob * ls.pdf_area * dist2 / cos_y;
+        pdf_bsdf = bsdf_pdf(m, n, wo, d);
+        Le = v3_scale(Le, mis_weight(pdf_light, pdf_bsdf) / pdf_light);
+        target = v3_offset_origin(ls.p, v3_dot(ls.n, d) < 0 ? ls.n : v3_neg(ls.n));
+    }
+    sr.o = v3_offset_origin(p, v3_dot(n, d) > 0 ? n : v3_neg(n));
+    sr.d = v3_sub(target, sr.o);
+    dist = v3_len(sr.d);
+    if (!(dist > 0))
+        return v3(0, 0, 0);
+    sr.d = v3_scale(sr.d, 1 / dist);
+    cnt->rays_shadow++;
+    if (bvh_occluded(pp->bvh, &sr, dist * (1 - R(1e-4))))
+        return v3(0, 0, 0);
+    return v3_mul(f, Le);
+}
+
+/* Trace one eye path starting with `ray`; k is the sample number. */
+static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int k, struct rng *r,
+                       struct pt_counters *cnt)
+{
+    struct pt_states st;
+    vec3 beta = v3(1, 1, 1);
+    real prev_pdf = 0, chain_dist = 0;
+    int prev_delta = 1, depth, i, seen_diffuse = 0, need_hit = pp->hit && k == 0;
+    int need_dist = pp->hit_dist != NULL;
+
+    st.keep = pathexpr_step(pp->keep, pp->keep->start, PATH_E);
+    for (i = 0; i < pp->naov; i++)
+        st.aov[i] = pathexpr_step(pp->aov[i], pp->aov[i]->start, PATH_E);
+    st.dir = pp->ends_direct ? pathexpr_step(pp->ends_direct, pp->ends_direct->start, PATH_E) : 0;
+    st.ind = pp->ends_indirect ? pathexpr_step(pp->ends_indirect, pp->ends_indirect->start, PATH_E) : 0;
+    cnt->rays_primary++;
+
+    for (depth = 0; depth < pp->max_depth; depth++) {
+        struct bvh_hit h;
+        struct bsdf_sample bs;
+        const struct scene_material *m;
+        vec3 p, n, wo, Le;
+        real u0, u1, u2;
+        if (!bvh_intersect(pp->bvh, &ray, REAL_MAX, &h))
+            break; /* no environment light */
+        bvh_surface(pp->scene, &ray, &h, &p, &n);
+        m = &pp->scene->mats[scene_prim_mat(pp->scene, h.prim)];
+        wo = v3_neg(ray.d);
+        if (!seen_diffuse)
+            chain_dist += h.t;
+
+        /* 1. emission reached by the last ray: the BSDF half of MIS */
+        Le = light_emitted(m, n, wo);
+        if (!v3_is_zero(Le)) {
+            real w = prev_delta ? 1 : mis_weight(prev_pdf, light_pdf_sa(pp, h.prim, n, ray.d, h.t));
+            contribute(pp, &st, v3_scale(v3_mul(beta, Le), w), pix, cnt);
+        }
+
+        /* 2. the vertex's own letter */
+        states_step(pp, &st, bsdf_is_specular(m) ? PATH_S : PATH_D);
+        if (!bsdf_is_specular(m) && !seen_diffuse) {
+            seen_diffuse = 1;
+            if (need_hit) {
+                struct pt_hitpoint *hp = &pp->hit[pix];
+                hp->p = p;
+                hp->n = v3_dot(n, wo) < 0 ? v3_neg(n) : n;
+                hp->wo = wo;
+                hp->weight = beta;
+                hp->mat = scene_prim_mat(pp->scene, h.prim);
+                hp->valid = v3_isfinite(beta);
+                need_hit = 0;
+            }
+            if (need_dist) {
+                pp->hit_dist[2 * pix] += (double)chain_dist;
+                pp->hit_dist[2 * pix + 1] += 1;
+                need_dist = 0;
+            }
+        }
+        if (!need_hit && !states_any_live(pp, &st))
+            break; /* nothing can be kept any more: stopping changes no kept value */
+
+        /* 3. next-event estimation at a diffuse vertex */
+        if (!bsdf_is_specular(m) && pp->lights->n > 0)
+            contribute(pp, &st, v3_mul(beta, nee(pp, m, p, n, wo, r, cnt)), pix, cnt);
+
+        /* 4. Russian roulette, then BSDF sampling */
+        u0 = rng_uniform(r);
+        if (depth >= pp->rr_depth) {
+            real q = v3_max_comp(beta);
+            if (q < 1) {
+                if (u0 >= q)
+                    break;
+                beta = v3_scale(beta, 1 / q);
+            }
+        }
+        u0 = rng_uniform(r);
+        u1 = rng_uniform(r);
+        u2 = rng_uniform(r);
+        if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_RADIANCE, &bs))
+            break;
+        beta = v3_mul(beta, bs.weight);
+        prev_delta = bs.delta;
+        prev_pdf = bs.pdf;
+        ray.o = v3_offset_origin(p, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
+        ray.d = bs.wi;
+        cnt->rays_bounce++;
+    }
+}
+
+void pt_pixel(const struct pt_pass *pp, int x, int y, struct pt_counters *c)
+{
+    int k, w = pp->cam->w;
+    size_t pix = (size_t)y * (size_t)w + (size_t)x;
+    uint64_t scramble = rng_mix64(rng_mix64(pp->seed ^ UINT64_C(0x5ca1ab1e)) ^ (uint64_t)pix);
+    if (pp->hit)
+        pp->hit[pix].valid = 0;
+    for (k = 0; k < pp->spp; k++) {
+        uint64_t n = (uint64_t)pp->iteration * (uint64_t)pp->spp + (uint64_t)k;
+        struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)pp->iteration,
+                                (uint64_t)pix * (uint64_t)pp->spp + (uint64_t)k);
+        real u, v;
+        camera_sample_2d((uint32_t)n, scramble, &u, &v);
+        trace_path(pp, camera_ray(pp->cam, (real)x + u, (real)y + v), pix, k, &r, c);
+    }
+}
+
+static void tile_job(void *ctx, int job, int worker)
+{
+    const struct pt_pass *pp = ctx;
+    struct sched_tile t = sched_tile_rect(pp->cam->w, pp->cam->h, pp->tile, job);
+    int x, y;
+    for (y = t.y0; y < t.y1; y++)
+        for (x = t.x0; x < t.x1; x++)
+            pt_pixel(pp, x, y, &pp->counters[worker]);
+}
+
+void pt_run(struct pt_pass *pp, struct sched *pool)
+{
+    sched_for(pool, sched_tile_count(pp->cam->w, pp->cam->h, pp->tile), tile_job, pp);
+}

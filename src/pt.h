@@ -1,0 +1,87 @@
+/* pt.h -- the path-tracing pass: eye paths with next-event estimation and
+ * MIS, every contribution filtered by path-expression automata.
+ *
+ * What it does: for every pixel of the image, traces `spp` eye paths
+ * (stratified sub-pixel positions, camera.h), and at each vertex asks the
+ * classifier (pathexpr.h) which letter it is.  Each contribution -- the
+ * emission found when a path hits a light, and the NEE sample at a diffuse
+ * vertex -- completes one eye-first string `E ... L`; it is added to the
+ * main image only if the `keep` automaton accepts that string, and to each
+ * AOV whose automaton accepts it [paper §3.1-3.2; ALGORITHM.md "Who
+ * evaluates what"].  With MIS [Veach & Guibas 1995, power heuristic] the
+ * NEE and BSDF halves at one vertex complete the same string, so they are
+ * kept or dropped together and the kept subspace stays unbiased.  Filtering
+ * never changes a sampling decision: two runs with complementary filters
+ * and the same seed sum to the unfiltered run.
+ *
+ * It also records, per pixel, the first diffuse vertex of sample 0 (the
+ * SPPM hitpoint, with the throughput of the specular chain before it) and
+ * the path lengths to the first diffuse vertices of all samples (for the
+ * initial photon radius) [paper §3.3].
+ *
+ * Determinism: sample k of pixel p in iteration i uses
+ * rng_make(seed, RNG_STREAM_EYE, i, p * spp + k) only.  Each tile is written
+ * by one worker; counters are per worker and summed in worker order.
+ */
+#ifndef MCPM_PT_H
+#define MCPM_PT_H
+
+#include "bvh.h"
+#include "camera.h"
+#include "light.h"
+#include "pathexpr.h"
+#include "sched.h"
+
+#define PT_MAX_AOV 16
+
+/* The eye vertex the photon gather needs (one per pixel per iteration). */
+struct pt_hitpoint {
+    vec3 p;      /* position */
+    vec3 n;      /* unit geometric normal, flipped to the side of wo */
+    vec3 wo;     /* unit direction back along the eye path */
+    vec3 weight; /* throughput of E S* up to (excluding) this vertex */
+    int mat;     /* material index (diffuse) */
+    int valid;   /* 0: this iteration's sample 0 found no diffuse vertex */
+};
+
+/* Per-worker counters, summed after the pass. */
+struct pt_counters {
+    uint64_t rays_primary, rays_bounce, rays_shadow;
+    uint64_t contributions, nonfinite;
+    uint64_t excluded_direct_caustic;   /* dropped strings ending D S+ L   */
+    uint64_t excluded_indirect_caustic; /* dropped strings ending D S+ D L */
+};
+
+struct pt_pass {
+    /* inputs (not owned) */
+    const struct scene *scene;
+    const struct bvh *bvh;
+    const struct light_set *lights;
+    const struct camera *cam;
+    const struct pathexpr *keep;               /* main-image filter (eye-first) */
+    const struct pathexpr *aov[PT_MAX_AOV];    /* AOV filters */
+    int naov;
+    const struct pathexpr *ends_direct;        /* E(S|D)*DS+L  (Table 1 counter) */
+    const struct pathexpr *ends_indirect;      /* E(S|D)*DS+DL (Table 1 counter) */
+    uint64_t seed;
+    int iteration; /* 0-based */
+    int spp;
+    int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
+    int rr_depth;  /* Russian roulette from this depth on */
+    int tile;      /* tile edge in pixels */
+    /* outputs (owned by the caller, w*h entries; NULL = not wanted) */
+    double *sum;                /* 3 per pixel: sum of kept contributions */
+    double *aov_sum[PT_MAX_AOV];
+    struct pt_hitpoint *hit;    /* sample 0's first diffuse vertex */
+    double *hit_dist;           /* 2 per pixel: sum and count of path lengths to E S* D */
+    struct pt_counters *counters; /* one per worker */
+};
+
+/* Run one PT pass over the whole image on the pool.  Adds into sum and
+ * aov_sum, overwrites hit[] and adds into hit_dist[]. */
+void pt_run(struct pt_pass *pp, struct sched *pool);
+
+/* Trace the `spp` samples of one pixel (exposed for tests and tools). */
+void pt_pixel(const struct pt_pass *pp, int x, int y, struct pt_counters *c);
+
+#endif

@@ -1,0 +1,452 @@
+/* render.c -- see render.h.
+ *
+ * Buffers (w*h pixels): sum and aov_sum (3 doubles: the PT sums), hit (the
+ * iteration's hitpoints), hit_dist (2 doubles: eye-path length sum/count for
+ * the initial radius), ppm.px (N, R^2, tau).  Per-worker counter arrays are
+ * summed in worker order after each pass, so totals are exact integers
+ * independent of scheduling.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+
+#include "bsdf.h"
+#include "render.h"
+
+#define RENDER_TILE 16
+
+const char *render_algo_name(enum render_algo a)
+{
+    return a == RENDER_PT ? "pt" : a == RENDER_SPPM ? "sppm" : "hybrid";
+}
+
+void render_opts_default(struct render_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->algo = RENDER_HYBRID;
+    o->spp = 2;
+    o->seed = 1;
+    o->threads = 1;
+    o->tile = RENDER_TILE;
+    o->photons_deposit = 50000;
+    o->photons_emit = 400000;
+    o->alpha = 0.7;
+    o->radius_scale = 2.0;
+    o->max_depth = 1024;
+    o->rr_depth = 3;
+}
+
+/* Is any primitive of the scene made of a material satisfying want? */
+static int uses_kind(const struct scene *s, int specular)
+{
+    int i, np = scene_nprims(s);
+    for (i = 0; i < np; i++)
+        if (bsdf_is_specular(&s->mats[scene_prim_mat(s, i)]) == specular)
+            return 1;
+    return 0;
+}
+
+void render_analyse(const struct scene *s, enum render_algo algo, struct render_analysis *an)
+{
+    int i, j, np = scene_nprims(s);
+    memset(an, 0, sizeof *an);
+    an->has_specular = uses_kind(s, 1);
+    an->has_diffuse = uses_kind(s, 0);
+    an->has_point_lights = s->npoints > 0;
+    for (i = 0; i < np; i++)
+        if (!v3_is_zero(s->mats[scene_prim_mat(s, i)].emission))
+            an->has_area_lights = 1;
+    /* A point light inside a glass sphere reaches every surface through S
+     * only: NEE's shadow rays are blocked and BSDF sampling can never hit a
+     * delta light, so no path tracer converges there. */
+    for (i = 0; i < s->npoints; i++)
+        for (j = 0; j < s->nspheres; j++) {
+            const struct scene_sphere *sp = &s->spheres[j];
+            vec3 d = v3_sub(s->points[i].pos, sp->center);
+            if (bsdf_is_specular(&s->mats[sp->mat]) && v3_dot(d, d) < sp->radius * sp->radius) {
+                an->points_behind_specular++;
+                break;
+            }
+        }
+    if (algo == RENDER_PT) {
+        strcpy(an->passes, "pt");
+        strcpy(an->why, "pure path tracing: every path by PT");
+        if (an->points_behind_specular)
+            snprintf(an->warning, sizeof an->warning,
+                     "%d point light(s) inside glass: their light reaches surfaces only through "
+                     "specular vertices, which pure PT cannot sample (it will not converge there; "
+                     "use --algo hybrid or sppm)",
+                     an->points_behind_specular);
+    } else if (!an->has_area_lights && !an->has_point_lights) {
+        strcpy(an->passes, "pt");
+        strcpy(an->why, "no light in the scene: photon pass skipped");
+    } else if (!an->has_diffuse) {
+        strcpy(an->passes, "pt");
+        strcpy(an->why, "no diffuse surface: no photon can be stored or gathered, photon pass "
+                        "skipped");
+    } else if (algo == RENDER_HYBRID && !an->has_specular) {
+        strcpy(an->passes, "pt");
+        strcpy(an->why, "no specular surface: the caustic subspace E(S|D)*D+S+D?L is empty, "
+                        "photon pass skipped (costs what PT costs)");
+    } else {
+        an->run_photons = 1;
+        strcpy(an->passes, "pt+photons+gather");
+        strcpy(an->why, algo == RENDER_HYBRID
+                            ? "specular and diffuse surfaces: caustics by photons, the rest by PT"
+                            : "SPPM: every diffuse vertex by photons, E S* L by PT");
+    }
+}
+
+/* Compile an expression of the renderer's own (cannot fail unless out of
+ * memory or the named sets are broken). */
+static int compile(struct pathexpr *p, const char *src, struct err *e)
+{
+    return pathexpr_compile(src, p, e);
+}
+
+/* The AOV `x` of a photon algorithm: its PT part is x AND keep; the photon
+ * estimate is added when x contains the whole photon subspace. */
+static int setup_aov(struct render *r, int i, const char *src, struct err *e)
+{
+    struct pathexpr x, photon_sub, diff, both;
+    int rc = -1;
+    if (compile(&x, src, e))
+        return -1;
+    if (r->opt.algo == RENDER_PT) {
+        r->aov[i] = x;
+        r->aov_photons[i] = 0;
+        return 0;
+    }
+    if (compile(&photon_sub, r->opt.algo == RENDER_HYBRID ? "caustic" : "!S1", e)) {
+        pathexpr_free(&x);
+        return -1;
+    }
+    if (pathexpr_combine(&photon_sub, &x, PATHEXPR_MINUS, &diff, e) == 0) {
+        if (pathexpr_combine(&photon_sub, &x, PATHEXPR_AND, &both, e) == 0) {
+            int all_in = pathexpr_is_empty(&diff), none_in = pathexpr_is_empty(&both);
+            if (!all_in && !none_in)
+                err_set(e, NULL, 0,
+                        "--aov '%s': with --algo %s an AOV must contain all of the photon "
+                        "subspace (%s) or none of it",
+                        src, render_algo_name(r->opt.algo),
+                        r->opt.algo == RENDER_HYBRID ? "caustic" : "!S1");
+            else if (pathexpr_combine(&x, &r->keep, PATHEXPR_AND, &r->aov[i], e) == 0) {
+                r->aov_photons[i] = all_in && r->an.run_photons;
+                rc = 0;
+            }
+            pathexpr_free(&both);
+        }
+        pathexpr_free(&diff);
+    }
+    pathexpr_free(&photon_sub);
+    pathexpr_free(&x);
+    return rc;
+}
+
+static int setup_filters(struct render *r, struct err *e)
+{
+    const char *keep = r->opt.algo == RENDER_HYBRID ? "noncaustic"
+                       : r->opt.algo == RENDER_SPPM ? "S1"
+                                                    : (r->opt.pt_paths ? r->opt.pt_paths : "all");
+    int i;
+    if (r->opt.algo != RENDER_PT && r->opt.pt_paths)
+        return err_set(e, NULL, 0, "--pt-paths applies to --algo pt only (hybrid keeps "
+                                   "noncaustic, sppm keeps S1)");
+    /* Without a photon pass the hybrid's PT must do everything. */
+    if (r->opt.algo != RENDER_PT && !r->an.run_photons)
+        keep = "all";
+    if (compile(&r->keep, keep, e) || compile(&r->ends_direct, "E(S|D)*DS+L", e) ||
+        compile(&r->ends_indirect, "E(S|D)*DS+DL", e) ||
+        compile(&r->store, r->opt.algo == RENDER_SPPM ? "photon_all" : "photon_caustic", e))
+        return -1;
+    for (i = 0; i < r->opt.naov; i++)
+        if (setup_aov(r, i, r->opt.aov_expr[i], e))
+            return -1;
+    return 0;
+}
+
+static void *zalloc(size_t n, size_t sz, size_t *total)
+{
+    *total += n * sz;
+    return calloc(n ? n : 1, sz);
+}
+
+static int alloc_buffers(struct render *r, struct err *e)
+{
+    size_t np = (size_t)r->w * (size_t)r->h, total = 0;
+    int i, nt = r->opt.threads, photons = r->an.run_photons;
+    r->sum = zalloc(np * 3, sizeof(double), &total);
+    r->pt_cnt = zalloc((size_t)nt, sizeof *r->pt_cnt, &total);
+    r->ppm_cnt = zalloc((size_t)nt, sizeof *r->ppm_cnt, &total);
+    if (!r->sum || !r->pt_cnt || !r->ppm_cnt)
+        return err_set(e, NULL, 0, "out of memory");
+    for (i = 0; i < r->opt.naov; i++)
+        if (!(r->aov_sum[i] = zalloc(np * 3, sizeof(double), &total)) ||
+            img_alloc(&r->aov_image[i], r->w, r->h, e))
+            return err_set(e, NULL, 0, "out of memory");
+    if (photons) {
+        r->hit = zalloc(np, sizeof *r->hit, &total);
+        r->hit_dist = zalloc(np * 2, sizeof(double), &total);
+        if (!r->hit || !r->hit_dist)
+            return err_set(e, NULL, 0, "out of memory");
+    }
+    if (img_alloc(&r->image, r->w, r->h, e))
+        return -1;
+    r->st.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov);
+    return 0;
+}
+
+int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
+                struct err *e)
+{
+    vec3 lo, hi;
+    memset(r, 0, sizeof *r);
+    r->scene = s;
+    r->opt = *o;
+    r->w = s->width;
+    r->h = s->height;
+    photon_map_init(&r->pm);
+    kd_init(&r->kd);
+    if (o->naov > PT_MAX_AOV)
+        return err_set(e, NULL, 0, "at most %d --aov", PT_MAX_AOV);
+    render_analyse(s, o->algo, &r->an);
+    camera_init(&r->cam, &s->camera, r->w, r->h);
+    if (bvh_build(s, &r->bvh, e) || light_build(s, &r->lights, e) ||
+        sched_create(&r->pool, o->threads, e) || setup_filters(r, e) || alloc_buffers(r, e))
+        return -1;
+    scene_bounds(s, &lo, &hi);
+    if (r->an.run_photons &&
+        ppm_init(&r->ppm, r->w, r->h, o->alpha, o->radius_scale,
+                 0.25 * (double)v3_len(v3_sub(hi, lo)), e))
+        return -1;
+    r->st.memory_bytes += bvh_memory_bytes(r->bvh);
+    return 0;
+}
+
+static void sum_pt_counters(struct render *r)
+{
+    int i;
+    for (i = 0; i < r->opt.threads; i++) {
+        struct pt_counters *c = &r->pt_cnt[i];
+        r->st.rays_primary += c->rays_primary;
+        r->st.rays_bounce += c->rays_bounce;
+        r->st.rays_shadow += c->rays_shadow;
+        r->st.contributions += c->contributions;
+        r->st.nonfinite += c->nonfinite;
+        r->st.excluded_direct_caustic += c->excluded_direct_caustic;
+        r->st.excluded_indirect_caustic += c->excluded_indirect_caustic;
+        memset(c, 0, sizeof *c);
+    }
+}
+
+static void phase_pt(struct render *r, int iteration)
+{
+    struct pt_pass pp;
+    int i;
+    memset(&pp, 0, sizeof pp);
+    pp.scene = r->scene;
+    pp.bvh = r->bvh;
+    pp.lights = &r->lights;
+    pp.cam = &r->cam;
+    pp.keep = &r->keep;
+    pp.naov = r->opt.naov;
+    for (i = 0; i < pp.naov; i++) {
+        pp.aov[i] = &r->aov[i];
+        pp.aov_sum[i] = r->aov_sum[i];
+    }
+    pp.ends_direct = &r->ends_direct;
+    pp.ends_indirect = &r->ends_indirect;
+    pp.seed = r->opt.seed;
+    pp.iteration = iteration;
+    pp.spp = r->opt.spp;
+    pp.max_depth = r->opt.max_depth;
+    pp.rr_depth = r->opt.rr_depth;
+    pp.tile = r->opt.tile;
+    pp.sum = r->sum;
+    pp.hit = r->hit;
+    pp.hit_dist = r->hit_dist;
+    pp.counters = r->pt_cnt;
+    pt_run(&pp, r->pool);
+    sum_pt_counters(r);
+}
+
+static int phase_photons(struct render *r, int iteration, struct err *e)
+{
+    struct photon_opts po;
+    po.deposit_max = r->opt.photons_deposit;
+    po.emit_max = r->opt.photons_emit;
+    po.max_depth = r->opt.max_depth;
+    po.rr_depth = r->opt.rr_depth;
+    if (photon_pass(&r->pm, r->scene, r->bvh, &r->lights, &r->store, &po, r->opt.seed, iteration,
+                    r->pool, e))
+        return -1;
+    r->st.rays_photon += r->pm.rays;
+    r->st.photons_nonfinite += r->pm.nonfinite;
+    r->st.photons_emitted += (double)r->pm.emitted;
+    r->st.photons_deposited += (double)r->pm.n;
+    return 0;
+}
+
+static int phase_gather(struct render *r, struct err *e)
+{
+    long i;
+    int w;
+    if (r->pm.n > r->ppos_cap) {
+        vec3 *np = realloc(r->ppos, (size_t)r->pm.n * sizeof *np);
+        if (!np)
+            return err_set(e, NULL, 0, "out of memory");
+        r->ppos = np;
+        r->ppos_cap = r->pm.n;
+    }
+    for (i = 0; i < r->pm.n; i++)
+        r->ppos[i] = r->pm.ph[i].pos;
+    if (kd_build(&r->kd, r->ppos, (int)r->pm.n, e))
+        return -1;
+    ppm_gather(&r->ppm, r->scene, &r->cam, r->hit, r->hit_dist, &r->pm, &r->kd, r->opt.tile,
+               r->ppm_cnt, r->pool);
+    for (w = 0; w < r->opt.threads; w++) {
+        r->st.hitpoints += r->ppm_cnt[w].hitpoints;
+        r->st.photons_found += r->ppm_cnt[w].photons_found;
+        memset(&r->ppm_cnt[w], 0, sizeof r->ppm_cnt[w]);
+    }
+    return 0;
+}
+
+static void phase_compose(struct render *r)
+{
+    double n = (double)r->st.iterations * (double)r->opt.spp;
+    const struct ppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
+    int i;
+    compose_image(&r->image, r->sum, n, ppm);
+    for (i = 0; i < r->opt.naov; i++)
+        compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL);
+}
+
+static void track_memory(struct render *r)
+{
+    size_t m = r->st.memory_bytes + photon_memory_bytes(&r->pm) + kd_memory_bytes(&r->kd) +
+               (size_t)r->ppos_cap * sizeof(vec3);
+    if (m > r->st.memory_peak_bytes)
+        r->st.memory_peak_bytes = m;
+}
+
+int render_iterate(struct render *r, struct err *e)
+{
+    int it = r->st.iterations;
+    double t0 = sched_seconds(), t1, t2, t3;
+    phase_pt(r, it);
+    t1 = sched_seconds();
+    r->st.seconds_pt += t1 - t0;
+    if (r->an.run_photons && phase_photons(r, it, e))
+        return -1;
+    t2 = sched_seconds();
+    r->st.seconds_photon_trace += t2 - t1;
+    if (r->an.run_photons && phase_gather(r, e))
+        return -1;
+    t3 = sched_seconds();
+    r->st.seconds_gather += t3 - t2;
+    r->st.iterations++;
+    phase_compose(r);
+    r->st.seconds_reconstruct += sched_seconds() - t3;
+    track_memory(r);
+    return 0;
+}
+
+void render_free(struct render *r)
+{
+    int i;
+    bvh_free(r->bvh);
+    light_free(&r->lights);
+    if (r->pool)
+        sched_destroy(r->pool);
+    pathexpr_free(&r->keep);
+    pathexpr_free(&r->ends_direct);
+    pathexpr_free(&r->ends_indirect);
+    pathexpr_free(&r->store);
+    for (i = 0; i < r->opt.naov; i++) {
+        pathexpr_free(&r->aov[i]);
+        free(r->aov_sum[i]);
+        img_free(&r->aov_image[i]);
+    }
+    free(r->sum);
+    free(r->hit);
+    free(r->hit_dist);
+    free(r->pt_cnt);
+    free(r->ppm_cnt);
+    photon_map_free(&r->pm);
+    free(r->ppos);
+    kd_free(&r->kd);
+    ppm_free(&r->ppm);
+    img_free(&r->image);
+    memset(r, 0, sizeof *r);
+}
+
+/* Peak resident set size in bytes, or 0 where getrusage cannot say
+ * (ru_maxrss is kilobytes on Linux and the BSDs). */
+static double rss_peak_bytes(void)
+{
+    struct rusage ru;
+    if (getrusage(RUSAGE_SELF, &ru) != 0)
+        return 0;
+    return (double)ru.ru_maxrss * 1024.0;
+}
+
+int render_write_stats(const struct render *r, const char *path, double seconds_total,
+                       struct err *e)
+{
+    const struct render_stats *s = &r->st;
+    char tmp[ERR_FILE_MAX + 8];
+    FILE *f;
+    int bad;
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    f = fopen(tmp, "w");
+    if (!f)
+        return err_set(e, path, 0, "cannot write: %s", strerror(errno));
+    fprintf(f, "algo=%s\n", render_algo_name(r->opt.algo));
+    fprintf(f, "passes=%s\n", r->an.passes);
+    fprintf(f, "passes.why=%s\n", r->an.why);
+    fprintf(f, "width=%d\nheight=%d\nspp=%d\nseed=%llu\nthreads=%d\n", r->w, r->h, r->opt.spp,
+            (unsigned long long)r->opt.seed, r->opt.threads);
+    fprintf(f, "iterations=%d\n", s->iterations);
+    fprintf(f, "seconds.total=%.6f\n", seconds_total);
+    fprintf(f, "seconds.pt=%.6f\n", s->seconds_pt);
+    fprintf(f, "seconds.photon_trace=%.6f\n", s->seconds_photon_trace);
+    fprintf(f, "seconds.gather=%.6f\n", s->seconds_gather);
+    fprintf(f, "seconds.reconstruct=%.6f\n", s->seconds_reconstruct);
+    fprintf(f, "rays.traced=%llu\n",
+            (unsigned long long)(s->rays_primary + s->rays_bounce + s->rays_shadow +
+                                 s->rays_photon));
+    fprintf(f, "rays.primary=%llu\nrays.bounce=%llu\nrays.shadow=%llu\nrays.photon=%llu\n",
+            (unsigned long long)s->rays_primary, (unsigned long long)s->rays_bounce,
+            (unsigned long long)s->rays_shadow, (unsigned long long)s->rays_photon);
+    fprintf(f, "samples.nonfinite=%llu\nphotons.nonfinite=%llu\n",
+            (unsigned long long)s->nonfinite, (unsigned long long)s->photons_nonfinite);
+    fprintf(f, "contributions=%llu\n", (unsigned long long)s->contributions);
+    fprintf(f, "excluded.direct_caustic=%llu\n", (unsigned long long)s->excluded_direct_caustic);
+    fprintf(f, "excluded.indirect_caustic=%llu\n",
+            (unsigned long long)s->excluded_indirect_caustic);
+    fprintf(f, "photons.emitted=%.0f\nphotons.deposited=%.0f\n", s->photons_emitted,
+            s->photons_deposited);
+    fprintf(f, "photons.budget_deposit=%ld\nphotons.budget_emit=%ld\n", r->opt.photons_deposit,
+            r->opt.photons_emit);
+    fprintf(f, "gather.hitpoints=%llu\ngather.photons_found=%llu\n",
+            (unsigned long long)s->hitpoints, (unsigned long long)s->photons_found);
+    fprintf(f, "ppm.alpha=%g\nppm.radius_scale=%g\n", r->opt.alpha, r->opt.radius_scale);
+    fprintf(f, "pt.max_depth=%d\npt.rr_depth=%d\n", r->opt.max_depth, r->opt.rr_depth);
+    fprintf(f, "bias.clamp=none\n");
+    fprintf(f, "memory.peak_bytes=%lu\n", (unsigned long)s->memory_peak_bytes);
+    fprintf(f, "memory.rss_peak_bytes=%.0f\n", rss_peak_bytes());
+    fprintf(f, "real=%s\n", REAL_NAME);
+    bad = ferror(f);
+    if (fclose(f) != 0 || bad) {
+        remove(tmp);
+        return err_set(e, path, 0, "write failed");
+    }
+    if (rename(tmp, path) != 0) {
+        remove(tmp);
+        return err_set(e, path, 0, "cannot rename: %s", strerror(errno));
+    }
+    return 0;
+}

@@ -1,0 +1,119 @@
+/* render.h -- the progressive driver: one short function per phase of an
+ * iteration [paper §3 and §4; ALGORITHM.md "One iteration of the hybrid"].
+ *
+ *   render_iterate():
+ *     phase_pt()       PT pass, filtered by the path classifier, records hitpoints
+ *     phase_photons()  photon pass, filtered on the fly (skipped when the scene
+ *                      has no path the photons are for)
+ *     phase_gather()   kd-tree build, gather at hitpoints, Eq. 1, 2, 5
+ *     phase_compose()  image = PT mean + caustic estimate (and the AOVs)
+ *
+ * Three algorithms share the machinery:
+ *   RENDER_HYBRID  PT keeps `noncaustic`, photons store `photon_caustic`
+ *   RENDER_PT      PT keeps --pt-paths (default `all`), no photons
+ *   RENDER_SPPM    PT keeps `S1` = E S* L, photons store `photon_all` (every
+ *                  diffuse vertex) [Hachisuka & Jensen 2009]
+ *
+ * Before the first iteration the scene is analysed (render_analyse) so that
+ * only the passes the scene calls for run; `passes` says which and why.
+ *
+ * Owns: every buffer of the render (render_free).  Not thread-safe; it runs
+ * its passes on its own sched pool.
+ */
+#ifndef MCPM_RENDER_H
+#define MCPM_RENDER_H
+
+#include "compose.h"
+#include "kd.h"
+#include "photon.h"
+#include "ppm.h"
+#include "pt.h"
+
+enum render_algo { RENDER_HYBRID = 0, RENDER_PT = 1, RENDER_SPPM = 2 };
+
+struct render_opts {
+    enum render_algo algo;
+    int spp;                  /* eye samples per pixel per iteration */
+    uint64_t seed;
+    int threads;              /* >= 1 */
+    int tile;                 /* tile edge in pixels */
+    const char *pt_paths;     /* --pt-paths; NULL = the algorithm's default */
+    int naov;
+    const char *aov_expr[PT_MAX_AOV];
+    long photons_deposit, photons_emit;
+    double alpha;             /* Eq. 1/2 */
+    double radius_scale;      /* initial radius in pixel footprints */
+    int max_depth, rr_depth;
+};
+
+/* Fill `o` with the defaults (documented in --help and README). */
+void render_opts_default(struct render_opts *o);
+
+/* What the scene calls for. */
+struct render_analysis {
+    int has_specular, has_diffuse, has_area_lights, has_point_lights;
+    int points_behind_specular; /* point lights enclosed by glass spheres */
+    int run_photons;            /* the photon pass runs */
+    char passes[128];           /* e.g. "pt+photons+gather" */
+    char why[512];              /* one line, for the console and --stats */
+    char warning[512];          /* "" or a warning the CLI prints */
+};
+
+struct render_stats {
+    int iterations;
+    double seconds_pt, seconds_photon_trace, seconds_gather, seconds_reconstruct;
+    uint64_t rays_primary, rays_bounce, rays_shadow, rays_photon;
+    uint64_t contributions, nonfinite, photons_nonfinite;
+    uint64_t excluded_direct_caustic, excluded_indirect_caustic;
+    double photons_emitted, photons_deposited; /* totals over all passes */
+    uint64_t hitpoints, photons_found;
+    size_t memory_bytes, memory_peak_bytes;
+};
+
+struct render {
+    const struct scene *scene;
+    struct render_opts opt;
+    struct render_analysis an;
+    struct bvh *bvh;
+    struct light_set lights;
+    struct camera cam;
+    struct sched *pool;
+    int w, h;
+    /* classifier automata */
+    struct pathexpr keep, aov[PT_MAX_AOV], ends_direct, ends_indirect, store;
+    int aov_photons[PT_MAX_AOV]; /* the AOV contains the photon subspace */
+    /* PT state */
+    double *sum, *aov_sum[PT_MAX_AOV];
+    struct pt_hitpoint *hit;
+    double *hit_dist;
+    struct pt_counters *pt_cnt;
+    /* photon state */
+    struct photon_map pm;
+    vec3 *ppos;
+    long ppos_cap;
+    struct kd kd;
+    struct ppm_state ppm;
+    struct ppm_counters *ppm_cnt;
+    /* output */
+    struct img image, aov_image[PT_MAX_AOV];
+    struct render_stats st;
+};
+
+/* Analyse the scene for algorithm `algo` (no allocation). */
+void render_analyse(const struct scene *s, enum render_algo algo, struct render_analysis *an);
+
+int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
+                struct err *e);
+/* One iteration; afterwards r->image (and r->aov_image[]) hold the current
+ * estimate. */
+int render_iterate(struct render *r, struct err *e);
+void render_free(struct render *r);
+
+/* Write the stats as `key=value` lines to path (atomically). */
+int render_write_stats(const struct render *r, const char *path, double seconds_total,
+                       struct err *e);
+
+/* Name of an algorithm ("hybrid", "pt", "sppm"). */
+const char *render_algo_name(enum render_algo a);
+
+#endif

@@ -1,0 +1,125 @@
+/* test_ppm.c -- the progressive statistics of paper Eq. 1, 2, 4, 5 and the
+ * gather, on synthetic photons of known density.
+ *
+ * Oracle: photons spread uniformly over a unit square with total flux P
+ * give irradiance E = P / area everywhere inside; at a diffuse hitpoint of
+ * albedo rho the reflected radiance is rho E / pi.  The progressive
+ * estimate tau / (N_e pi R^2) must converge to it while R shrinks as Eq. 2
+ * says. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "ppm.h"
+#include "rng.h"
+#include "test.h"
+
+/* Eq. 1, 2, 5 by hand for two iterations. */
+static void test_equations(void)
+{
+    struct ppm_pixel px;
+    double phi[3] = {3, 6, 9}, alpha = 0.7, r2;
+    memset(&px, 0, sizeof px);
+    px.R2 = 4;
+    ppm_update(&px, 10, phi, alpha);
+    /* N1 = 0 + 0.7*10 = 7; R1^2 = 4 * 7/10 = 2.8; tau1 = (0+3)*0.7 */
+    TEST_NEAR(px.N, 7, 1e-12, "Eq. 1");
+    TEST_NEAR(px.R2, 2.8, 1e-12, "Eq. 2");
+    TEST_NEAR(px.tau[0], 2.1, 1e-12, "Eq. 5");
+    ppm_update(&px, 5, phi, alpha);
+    /* N2 = 7 + 3.5 = 10.5; ratio = 10.5/12; R2^2 = 2.8*0.875; tau2 = (2.1+3)*0.875 */
+    r2 = 2.8 * 10.5 / 12;
+    TEST_NEAR(px.N, 10.5, 1e-12, "Eq. 1 again");
+    TEST_NEAR(px.R2, r2, 1e-12, "Eq. 2 again");
+    TEST_NEAR(px.tau[2], (6.3 + 9) * 10.5 / 12, 1e-12, "Eq. 5 again (blue)");
+    /* no photon: R and N stay */
+    ppm_update(&px, 0, phi, alpha);
+    TEST_NEAR(px.R2, r2, 0, "M = 0 keeps R");
+    {
+        double out[3];
+        ppm_radiance(&px, 100, out);
+        TEST_NEAR(out[1], px.tau[1] / (100 * MCPM_PI * px.R2), 1e-15, "radiance formula");
+    }
+}
+
+/* Gather over many iterations of fresh uniform photons. */
+static void test_convergence(void)
+{
+    struct scene s;
+    struct scene_material m;
+    struct err e;
+    struct camera cam;
+    struct scene_camera sc;
+    struct pt_hitpoint hp;
+    struct photon_map pm;
+    struct kd kd;
+    struct ppm_state st;
+    struct ppm_counters cnt[2];
+    struct sched *pool;
+    double dist[2] = {1, 1}, rho = 0.5, P = 1000, expect, got[3], r2_first = 0;
+    int it, i, n = 4000, iters = 400;
+    vec3 *pos = malloc((size_t)n * sizeof *pos);
+    scene_init(&s);
+    memset(&m, 0, sizeof m);
+    m.kind = MAT_DIFFUSE;
+    m.color = v3((real)rho, (real)rho, (real)rho);
+    scene_add_material(&s, &m, &e);
+    sc.eye = v3(0, 0, 1);
+    sc.look = v3(0, 0, 0);
+    sc.up = v3(0, 1, 0);
+    sc.fov_deg = 40;
+    camera_init(&cam, &sc, 1, 1);
+    hp.p = v3(R(0.5), R(0.5), 0);
+    hp.n = v3(0, 0, 1);
+    hp.wo = v3(0, 0, 1);
+    hp.weight = v3(1, 1, 1);
+    hp.mat = 0;
+    hp.valid = 1;
+    photon_map_init(&pm);
+    pm.ph = malloc((size_t)n * sizeof *pm.ph);
+    pm.cap = pm.n = n;
+    kd_init(&kd);
+    memset(cnt, 0, sizeof cnt);
+    TEST_ASSERT(sched_create(&pool, 2, &e) == 0, "pool");
+    /* a big initial radius (0.3 of the square): the bias of a large kernel is
+     * zero here because the density is uniform */
+    ppm_init(&st, 1, 1, 0.7, 0.3 / (double)camera_footprint(&cam, 1), 10, &e);
+    for (it = 0; it < iters; it++) {
+        struct rng r = rng_make(11, RNG_STREAM_TEST, (uint64_t)it, 0);
+        for (i = 0; i < n; i++) {
+            struct photon *p = &pm.ph[i];
+            p->pos = v3(rng_uniform(&r), rng_uniform(&r), 0);
+            p->wi = v3_norm(v3(rng_uniform(&r) - R(0.5), rng_uniform(&r) - R(0.5), 1));
+            p->n = v3(0, 0, 1);
+            p->flux = v3((real)P, (real)P, (real)P); /* unnormalised: / N_e later */
+            /* every 4th photon arrived from below: it must not count */
+            if (i % 4 == 3)
+                p->n = v3(0, 0, -1);
+            pos[i] = p->pos;
+        }
+        pm.emitted = n;
+        kd_build(&kd, pos, n, &e);
+        ppm_gather(&st, &s, &cam, &hp, dist, &pm, &kd, 16, cnt, pool);
+        if (it == 0)
+            r2_first = st.px[0].R2;
+    }
+    ppm_radiance(&st.px[0], st.emitted, got);
+    /* 3/4 of the photons arrive on the front: E = 0.75 P (unit square) */
+    expect = rho / MCPM_PI * 0.75 * P;
+    TEST_NEAR(got[0], expect, 0.03 * expect, "progressive estimate -> rho E / pi");
+    TEST_ASSERT(st.px[0].R2 < 0.2 * r2_first, "radius shrinks (R2 %g from %g)", st.px[0].R2,
+                r2_first);
+    TEST_NEAR(st.emitted, (double)n * iters, 0, "N_e counts every emitted photon");
+    sched_destroy(pool);
+    kd_free(&kd);
+    free(pm.ph);
+    free(pos);
+    ppm_free(&st);
+    scene_free(&s);
+}
+
+int main(void)
+{
+    test_equations();
+    test_convergence();
+    return TEST_REPORT("ppm");
+}
