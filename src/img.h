@@ -1,0 +1,87 @@
+/* img.h -- float RGB framebuffers and their files: PFM/PPM/PNG writers, PFM reader.
+ *
+ * What it does: `struct img` is a plain w x h array of linear RGB floats
+ * (3 per pixel, rows top to bottom).  The encoders never touch files: they
+ * hand their bytes to a caller-supplied sink, so a test can compare bytes in
+ * memory and img_write_file() can add the "write path.tmp, rename on
+ * success" rule in one place [DESIGN.md, "Checked IO"; the sink idea is
+ * stb_image_write's stbi_write_*_to_func].
+ *
+ *   PFM  linear floats, scale -1 (little-endian) whatever the host, rows
+ *        bottom to top [pbrt-v4 util/image.cpp, WritePFM].  The reader takes
+ *        colour "PF" and grey "Pf", either byte order (the sign of the scale:
+ *        negative = little-endian, positive = big-endian) and multiplies the
+ *        values by |scale| when it is not 1, as pbrt-v4's ReadPFM does.
+ *   PPM  binary P6, 8-bit sRGB-encoded (img_srgb8), clamped.
+ *   PNG  8-bit sRGB RGB with an sRGB chunk; per-row filter chosen by the
+ *        minimum-sum-of-absolute-differences heuristic [PNG spec, 12.8], one
+ *        fixed-Huffman deflate block with greedy LZ77 matching [RFC 1951
+ *        3.2.6] inside a zlib stream [RFC 1950]; CRC-32 and Adler-32 are
+ *        computed here.  No zlib, no libpng.
+ *
+ * Owns: struct img owns `rgb` (img_free).  struct img_buf owns `data`.
+ * Thread-safety: no shared state; distinct images/sinks may be used from
+ * distinct threads at once.
+ */
+#ifndef MCPM_IMG_H
+#define MCPM_IMG_H
+
+#include <stddef.h>
+
+#include "err.h"
+
+/* Largest width or height img_alloc and the PFM reader accept. */
+#define IMG_MAX_DIM 65536
+
+struct img {
+    int w, h;
+    float *rgb; /* 3 floats per pixel, rows top to bottom, row-major */
+};
+
+/* Allocate a zero-filled w x h image (1 <= w, h <= IMG_MAX_DIM).  On failure
+ * returns -1, fills e and leaves *im empty (w = h = 0, rgb = NULL). */
+int img_alloc(struct img *im, int w, int h, struct err *e);
+/* Release the pixels and reset *im to empty; safe on an empty image. */
+void img_free(struct img *im);
+
+/* A sink receives the encoded bytes in order; returns 0 ok, -1 on failure.
+ * A writer stops at the first failing call and returns -1. */
+typedef int (*img_sink_fn)(void *ctx, const void *data, size_t n);
+
+/* Encoders.  Return 0, or -1 if the image is empty/invalid, memory runs out
+ * or the sink fails.  None of them prints or keeps state. */
+int img_write_pfm(const struct img *im, img_sink_fn sink, void *ctx);
+int img_write_ppm(const struct img *im, img_sink_fn sink, void *ctx);
+int img_write_png(const struct img *im, img_sink_fn sink, void *ctx);
+
+/* Encode by the (case-insensitive) extension of path: .pfm, .ppm or .png;
+ * anything else fails with "unknown image extension".  The bytes go to
+ * "path.tmp" in the same directory, which is flushed and closed (each step
+ * checked) and then renamed onto path.  On any failure the .tmp is removed
+ * and -1 returned with e filled: `path` is never left half-written. */
+int img_write_file(const struct img *im, const char *path, struct err *e);
+
+/* Read a PFM file (see above) into a freshly allocated *im (rows stored top
+ * to bottom; grey expanded to three equal channels).  Malformed headers,
+ * bad sizes, zero/non-finite scales and truncated data fail with a message.
+ * Bytes after the pixel data are ignored.  On failure *im is left empty. */
+int img_read_pfm(const char *path, struct img *im, struct err *e);
+int img_read_pfm_mem(const void *data, size_t n, struct img *im, struct err *e);
+
+/* The sRGB transfer curve [IEC 61966-2-1]: linear value -> 8-bit code,
+ * clamped to [0, 1] first, rounded to nearest; NaN -> 0. */
+unsigned char img_srgb8(float linear);
+
+/* 1 if img_write_file knows the extension of path, else 0. */
+int img_ext_known(const char *path);
+
+/* A growable in-memory sink: zero-initialise, pass img_buf_sink and &buf to
+ * a writer, read buf.data[0 .. buf.len), then img_buf_free. */
+struct img_buf {
+    unsigned char *data;
+    size_t len, cap;
+};
+int img_buf_sink(void *ctx, const void *data, size_t n);
+void img_buf_free(struct img_buf *b);
+
+#endif
