@@ -634,6 +634,10 @@ static void test_files(void)
     sprintf(path, "%s/no_such_file.pfm", tmpdir());
     TEST_ASSERT(img_read_pfm(path, &back, &e) == -1 && strcmp(e.file, path) == 0,
                 "missing file error names the path");
+    for (i = 0; i < 3; i++) {
+        sprintf(path, "%s/%s", tmpdir(), names[i]);
+        remove(path);
+    }
     img_free(&im);
 }
 
