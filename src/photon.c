@@ -127,7 +127,7 @@ static void batch_store(void *ctx, const struct photon *p)
 {
     struct batch_sink *k = ctx;
     struct photon_batch *bt = k->bt;
-    if (!v3_isfinite(p->flux)) {
+    if (!v3_isfinite(p->flux) || !v3_isfinite(p->pos)) {
         bt->nonfinite++;
         return;
     }

@@ -294,11 +294,14 @@ static int phase_gather(struct render *r, struct err *e)
     long i;
     int w;
     if (r->pm.n > r->ppos_cap) {
-        vec3 *np = realloc(r->ppos, (size_t)r->pm.n * sizeof *np);
+        /* 1/8 headroom: passes stop at slightly different counts (the last
+         * photon keeps all its deposits), memory must not creep upward */
+        long cap = r->pm.n + r->pm.n / 8;
+        vec3 *np = realloc(r->ppos, (size_t)cap * sizeof *np);
         if (!np)
             return err_set(e, NULL, 0, "out of memory");
         r->ppos = np;
-        r->ppos_cap = r->pm.n;
+        r->ppos_cap = cap;
     }
     for (i = 0; i < r->pm.n; i++)
         r->ppos[i] = r->pm.ph[i].pos;
