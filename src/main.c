@@ -283,16 +283,17 @@ static void progress(const struct cli *c, int it, double elapsed)
     fflush(stderr);
 }
 
+/* Iterate until the iteration count or the time is reached, or a signal
+ * came.  At least one iteration always completes, so an interrupted render
+ * still leaves a real image. */
 static int render_loop(const struct cli *c, struct render *r, double t0)
 {
     struct err e;
     double last_preview = t0;
     int show = !c->quiet && isatty(2);
     err_clear(&e);
-    while (!main_interrupted) {
+    for (;;) {
         double now;
-        if (c->iterations && r->st.iterations >= c->iterations)
-            break;
         if (render_iterate(r, &e)) {
             print_err(&e);
             return 1;
@@ -300,7 +301,8 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
         now = sched_seconds();
         if (show)
             progress(c, r->st.iterations, now - t0);
-        if (c->time_limit > 0 && now - t0 >= c->time_limit)
+        if (main_interrupted || (c->iterations && r->st.iterations >= c->iterations) ||
+            (c->time_limit > 0 && now - t0 >= c->time_limit))
             break;
         if (c->preview > 0 && now - last_preview >= c->preview) {
             if (write_outputs(c, r))
@@ -335,6 +337,11 @@ int main(int argc, char **argv)
         s.width = c.size_w;
         s.height = c.size_h;
     }
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
     if (render_init(&r, &s, &c.ro, &e)) {
         print_err(&e);
         render_free(&r);
@@ -348,11 +355,6 @@ int main(int argc, char **argv)
     }
     if (r.an.warning[0])
         fprintf(stderr, "mcpm: warning: %s\n", r.an.warning);
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
     rc = render_loop(&c, &r, t0);
     if (rc == 0 && write_outputs(&c, &r))
         rc = 1;

@@ -1,0 +1,250 @@
+/* test_cli.c -- the mcpm command line as a user meets it: bad input gets
+ * `file:line: message`, exit status 2 and no output file; --threads does not
+ * change a single bit of the image; --stats carries the paper's tables;
+ * SIGINT finishes the iteration, writes a good image and exits 130.
+ * Runs $MCPM_BIN (default build/mcpm) with scratch files in $MCPM_TMP. */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "img.h"
+#include "test.h"
+
+static const char *bin, *tmp;
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+/* Run a shell command line; returns the exit status (or -1). */
+static int sh(const char *fmt, const char *a, const char *b)
+{
+    char cmd[4096];
+    int rc;
+    snprintf(cmd, sizeof cmd, fmt, a, b);
+    rc = system(cmd);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+static void write_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (f) {
+        fputs(text, f);
+        fclose(f);
+    }
+}
+
+/* Read a whole (small) file into buf; returns its length or -1. */
+static long slurp(const char *path, char *buf, long cap)
+{
+    FILE *f = fopen(path, "rb");
+    long n;
+    if (!f)
+        return -1;
+    n = (long)fread(buf, 1, (size_t)cap - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return n;
+}
+
+static void test_bad_input(void)
+{
+    static const struct {
+        const char *args, *expect;
+    } cases[] = {
+        {"--algo foo S", "unknown algorithm 'foo'"},
+        {"--spp 0 S", "--spp: bad value '0'"},
+        {"--iterations 1.5 S", "--iterations: bad value '1.5'"},
+        {"--size 20000x10 S", "exceeds 16384"},
+        {"--size 10 S", "--size wants WxH"},
+        {"-o OUT.jpg S", "unknown image extension"},
+        {"--bogus S", "unknown option '--bogus'"},
+        {"--threads", "--threads needs a value"},
+        {"", "no scene file given"},
+        {"--algo pt --pt-paths 'E(D' S", "missing ')'"},
+        {"--aov novalue S", "--aov wants FILE=EXPR"},
+        {"--alpha 1 S", "--alpha: bad value '1'"},
+        {"--algo hybrid --pt-paths caustic S", "--pt-paths applies to --algo pt only"},
+        {"B", "bad.scene:3: unknown directive 'spere'"},
+        {"M", "cannot open"},
+    };
+    char scene[1024], bad[1024], out[1024], errf[1024], args[2048], msg[8192];
+    size_t i;
+    snprintf(scene, sizeof scene, "scenes/cornell.scene");
+    snprintf(bad, sizeof bad, "%s/bad.scene", tmp);
+    snprintf(out, sizeof out, "%s/cli_out.png", tmp);
+    snprintf(errf, sizeof errf, "%s/cli_err.txt", tmp);
+    write_file(bad, "camera 0 0 0 0 0 1 0 1 0 45\nmaterial m diffuse 0.5 0.5 0.5\nspere 0 0 0 1\n");
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *a = cases[i].args;
+        char *p, expanded[2048];
+        int rc;
+        remove(out);
+        /* S = the good scene, B = the bad one, M = a missing file, OUT = scratch */
+        expanded[0] = '\0';
+        for (p = (char *)a; *p; p++) {
+            size_t n = strlen(expanded);
+            if (p[0] == 'S' && (p[1] == '\0' || p[1] == ' ') && (p == a || p[-1] == ' '))
+                snprintf(expanded + n, sizeof expanded - n, "%s", scene);
+            else if (p[0] == 'B' && p[1] == '\0' && (p == a || p[-1] == ' '))
+                snprintf(expanded + n, sizeof expanded - n, "%s", bad);
+            else if (p[0] == 'M' && p[1] == '\0' && (p == a || p[-1] == ' '))
+                snprintf(expanded + n, sizeof expanded - n, "%s/missing.scene", tmp);
+            else if (strncmp(p, "OUT", 3) == 0) {
+                snprintf(expanded + n, sizeof expanded - n, "%s/cli_out", tmp);
+                p += 2;
+            } else {
+                expanded[n] = *p;
+                expanded[n + 1] = '\0';
+            }
+        }
+        snprintf(args, sizeof args, "%s -o %s --quiet --iterations 1 --size 8x8", expanded, out);
+        if (strstr(a, "-o ") || strstr(a, "--threads"))
+            snprintf(args, sizeof args, "--quiet %s", expanded);
+        {
+            char cmd[4096];
+            int st;
+            snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", bin, args, errf);
+            st = system(cmd);
+            rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+        }
+        slurp(errf, msg, sizeof msg);
+        TEST_ASSERT(rc == 2, "'%s' exits 2 (got %d)", a, rc);
+        TEST_ASSERT(strstr(msg, cases[i].expect) != NULL, "'%s' says '%s' (said: %.200s)", a,
+                    cases[i].expect, msg);
+        TEST_ASSERT(!exists(out), "'%s' writes no image", a);
+    }
+}
+
+static void test_help(void)
+{
+    TEST_ASSERT(sh("%s --help >/dev/null%s", bin, "") == 0, "--help exits 0");
+    TEST_ASSERT(sh("%s --version >/dev/null%s", bin, "") == 0, "--version exits 0");
+}
+
+static void test_threads_and_formats(void)
+{
+    char a[1024], b[1024], args[2048], ba[1 << 16], bb[1 << 16];
+    const char *algos[3] = {"hybrid", "pt", "sppm"};
+    int i;
+    for (i = 0; i < 3; i++) {
+        long na, nb;
+        snprintf(a, sizeof a, "%s/t1.pfm", tmp);
+        snprintf(b, sizeof b, "%s/t2.pfm", tmp);
+        snprintf(args, sizeof args,
+                 "--quiet --algo %s --size 24x20 --iterations 2 --photons-deposit 5000 "
+                 "scenes/cornell.scene",
+                 algos[i]);
+        {
+            char cmd[4096];
+            snprintf(cmd, sizeof cmd, "%s --threads 1 -o %s %s", bin, a, args);
+            TEST_ASSERT(system(cmd) == 0, "render with 1 thread");
+            snprintf(cmd, sizeof cmd, "%s --threads 2 -o %s %s", bin, b, args);
+            TEST_ASSERT(system(cmd) == 0, "render with 2 threads");
+        }
+        na = slurp(a, ba, sizeof ba);
+        nb = slurp(b, bb, sizeof bb);
+        TEST_ASSERT(na > 0 && na == nb && memcmp(ba, bb, (size_t)na) == 0,
+                    "%s: --threads 1 and 2 files bit-identical", algos[i]);
+    }
+    /* PNG and PPM signatures */
+    snprintf(a, sizeof a, "%s/f.png", tmp);
+    snprintf(b, sizeof b, "%s/f.ppm", tmp);
+    sh("%s --quiet --size 8x8 --iterations 1 -o %s scenes/cornell.scene", bin, a);
+    sh("%s --quiet --size 8x8 --iterations 1 -o %s scenes/cornell.scene", bin, b);
+    TEST_ASSERT(slurp(a, ba, sizeof ba) > 8 && memcmp(ba, "\x89PNG\r\n\x1a\n", 8) == 0, "PNG file");
+    TEST_ASSERT(slurp(b, bb, sizeof bb) > 2 && memcmp(bb, "P6", 2) == 0, "PPM file");
+    /* unwritable output: exit 1, nothing left behind */
+    snprintf(a, sizeof a, "%s/no/such/dir/x.png", tmp);
+    TEST_ASSERT(sh("%s --quiet --size 8x8 --iterations 1 -o %s scenes/cornell.scene 2>/dev/null",
+                   bin, a) == 1,
+                "unwritable output exits 1");
+}
+
+static void test_stats_and_aov(void)
+{
+    static const char *keys[] = {"iterations=3\n", "seconds.total=", "seconds.pt=",
+                                 "seconds.photon_trace=", "seconds.gather=",
+                                 "seconds.reconstruct=", "rays.traced=", "memory.peak_bytes=",
+                                 "photons.emitted=", "photons.deposited=",
+                                 "excluded.direct_caustic=", "excluded.indirect_caustic=",
+                                 "passes=pt+photons+gather\n", "bias.clamp=none"};
+    char st[1024], aov[1024], out[1024], cmd[4096], buf[8192];
+    struct img im;
+    struct err e;
+    size_t i;
+    snprintf(st, sizeof st, "%s/stats.txt", tmp);
+    snprintf(aov, sizeof aov, "%s/caustic.pfm", tmp);
+    snprintf(out, sizeof out, "%s/main.pfm", tmp);
+    snprintf(cmd, sizeof cmd,
+             "%s --quiet --size 16x16 --iterations 3 --photons-deposit 5000 --stats %s "
+             "--aov %s=caustic -o %s scenes/cornell.scene",
+             bin, st, aov, out);
+    TEST_ASSERT(system(cmd) == 0, "hybrid render with stats and AOV");
+    slurp(st, buf, sizeof buf);
+    for (i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        TEST_ASSERT(strstr(buf, keys[i]) != NULL, "stats has '%s'", keys[i]);
+    TEST_ASSERT(img_read_pfm(aov, &im, &e) == 0 && im.w == 16, "caustic AOV written");
+    img_free(&im);
+}
+
+static void test_sigint(void)
+{
+    char out[1024], st[1024], iters[64];
+    struct img im;
+    struct err e;
+    pid_t pid;
+    int status = 0, code;
+    struct timespec ts = {0, 600000000L};
+    snprintf(out, sizeof out, "%s/sig.pfm", tmp);
+    snprintf(st, sizeof st, "%s/sig.txt", tmp);
+    snprintf(iters, sizeof iters, "%d", 100000);
+    remove(out);
+    pid = fork();
+    if (pid == 0) {
+        execl(bin, bin, "--quiet", "--size", "32x32", "--iterations", iters, "--stats", st, "-o",
+              out, "scenes/cornell.scene", (char *)NULL);
+        _exit(99);
+    }
+    nanosleep(&ts, NULL);
+    kill(pid, SIGINT);
+    waitpid(pid, &status, 0);
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    TEST_ASSERT(code == 130, "SIGINT exits 130 (got %d)", code);
+    TEST_ASSERT(img_read_pfm(out, &im, &e) == 0 && im.w == 32, "SIGINT leaves a readable image");
+    if (im.rgb) {
+        double s = 0;
+        int i;
+        for (i = 0; i < 32 * 32 * 3; i++)
+            s += (double)im.rgb[i];
+        TEST_ASSERT(s > 0, "... with a rendered picture in it");
+        img_free(&im);
+    }
+    TEST_ASSERT(exists(st), "SIGINT still writes the stats");
+}
+
+int main(void)
+{
+    bin = getenv("MCPM_BIN") ? getenv("MCPM_BIN") : "build/mcpm";
+    tmp = getenv("MCPM_TMP") ? getenv("MCPM_TMP") : "build/tmp";
+    mkdir(tmp, 0777);
+    if (!exists(bin)) {
+        printf("FAIL: no binary at %s\n", bin);
+        return 1;
+    }
+    test_help();
+    test_bad_input();
+    test_threads_and_formats();
+    test_stats_and_aov();
+    test_sigint();
+    return TEST_REPORT("cli");
+}
