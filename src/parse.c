@@ -1,0 +1,440 @@
+/* parse.c -- see parse.h; the grammar is docs/scene-format.md.
+ *
+ * Layout: one struct parse_ctx per call (the include stack, scene-wide
+ * flags) and one struct parse_file per file being read (its lexer, its
+ * local->scene vertex map, its current material).  Each line is one
+ * directive: the first token picks a handler from `directives`, which
+ * checks the argument count, parses and range-checks every number, then
+ * appends to the scene.  Every check happens before the scene is touched,
+ * so a failing line adds nothing; the scene is freeable at any point.
+ *
+ * Vertex numbering is per file because an included .obj appends its own
+ * vertices in between: `f 1 2 3` in a scene file must mean that file's
+ * first three `v` lines, hence the map instead of a base offset.
+ *
+ * Include cycles are found by file identity (st_dev, st_ino) where the file
+ * exists, by path text otherwise; PARSE_MAX_DEPTH bounds the rest.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "obj.h"
+#include "parse.h"
+
+#define PARSE_MAX_DEPTH 16
+
+struct parse_id {
+    int valid;
+    dev_t dev;
+    ino_t ino;
+};
+
+struct parse_ctx {
+    struct scene *s;
+    struct err *e;
+    int depth;                                   /* files on the include stack */
+    char names[PARSE_MAX_DEPTH][ERR_FILE_MAX];   /* their paths, outermost first */
+    struct parse_id ids[PARSE_MAX_DEPTH];
+    int have_size;
+};
+
+struct parse_file {
+    struct parse_ctx *c;
+    struct obj_lexer *lx;
+    int *map; /* local vertex k -> scene vertex map[k] */
+    int nmap, cap_map;
+    int mat;  /* current `use` material, -1 = none yet */
+};
+
+/* Every message carries the current file and line. */
+#define FAIL(f, ...) err_set((f)->c->e, (f)->lx->file, (f)->lx->lineno, __VA_ARGS__)
+#define TOK(f, i) ((f)->lx->tok[i])
+#define NARGS(f) ((f)->lx->ntok - 1)
+
+static int parse_text(struct parse_ctx *c, const char *text, const char *name);
+
+/* Argument count in [lo, hi]; `unit` names what is counted. */
+static int want(struct parse_file *f, int lo, int hi, const char *unit)
+{
+    int n = NARGS(f);
+    if (n >= lo && n <= hi)
+        return 0;
+    if (lo == hi)
+        return FAIL(f, "'%s' takes %d %s, got %d", TOK(f, 0), lo, unit, n);
+    return FAIL(f, "'%s' takes %d or %d %s, got %d", TOK(f, 0), lo, hi, unit, n);
+}
+
+static int nums(struct parse_file *f, int first, int n, real *out)
+{
+    return obj_lex_reals(f->lx, first, n, out, f->c->e);
+}
+
+/* Three numbers from token `first`, each in [0,1] (unit01) or >= 0. */
+static int color_arg(struct parse_file *f, int first, int unit01, const char *what, vec3 *out)
+{
+    real v[3];
+    int k;
+    if (nums(f, first, 3, v))
+        return -1;
+    for (k = 0; k < 3; k++) {
+        if (v[k] < 0 || (unit01 && v[k] > 1))
+            return FAIL(f, unit01 ? "%s must be in [0,1] (got %s)" : "%s must be >= 0 (got %s)",
+                        what, TOK(f, first + k));
+    }
+    *out = v3(v[0], v[1], v[2]);
+    return 0;
+}
+
+static int d_size(struct parse_file *f)
+{
+    long w, h;
+    if (want(f, 2, 2, "numbers") || obj_lex_int(f->lx, 1, &w, f->c->e) ||
+        obj_lex_int(f->lx, 2, &h, f->c->e))
+        return -1;
+    if (f->c->have_size)
+        return FAIL(f, "size already defined");
+    if (w <= 0 || h <= 0)
+        return FAIL(f, "image size must be positive (got %ldx%ld)", w, h);
+    if (w > SCENE_MAX_RES || h > SCENE_MAX_RES)
+        return FAIL(f, "image size %ldx%ld exceeds %d", w, h, SCENE_MAX_RES);
+    f->c->s->width = (int)w;
+    f->c->s->height = (int)h;
+    f->c->have_size = 1;
+    return 0;
+}
+
+static int d_camera(struct parse_file *f)
+{
+    struct scene_camera *cam = &f->c->s->camera;
+    real v[10];
+    vec3 dir, up;
+    if (want(f, 10, 10, "numbers") || nums(f, 1, 10, v))
+        return -1;
+    if (f->c->s->has_camera)
+        return FAIL(f, "camera already defined");
+    if (!(v[9] > 0 && v[9] < 180))
+        return FAIL(f, "fov must be in (0, 180) (got %s)", TOK(f, 10));
+    dir = v3_sub(v3(v[3], v[4], v[5]), v3(v[0], v[1], v[2]));
+    up = v3(v[6], v[7], v[8]);
+    if (v3_dot(dir, dir) == 0)
+        return FAIL(f, "camera eye and look-at coincide");
+    /* The camera builds right = dir x up; a near-zero cross product would
+     * make that frame meaningless. */
+    if (v3_len(v3_cross(v3_norm(dir), v3_norm(up))) < R(1e-4))
+        return FAIL(f, "camera up is parallel to the view direction");
+    cam->eye = v3(v[0], v[1], v[2]);
+    cam->look = v3(v[3], v[4], v[5]);
+    cam->up = up;
+    cam->fov_deg = v[9];
+    f->c->s->has_camera = 1;
+    return 0;
+}
+
+static int is_mat_option(const char *t) { return strcmp(t, "emit") == 0 || strcmp(t, "twosided") == 0; }
+
+/* Tokens from `first` up to the next material option keyword. */
+static int count_plain(struct parse_file *f, int first)
+{
+    int k = first;
+    while (k < f->lx->ntok && !is_mat_option(TOK(f, k)))
+        k++;
+    return k - first;
+}
+
+/* The kind and its numbers (tokens 2 .. 2+n); fills m. */
+static int mat_kind(struct parse_file *f, int n, struct scene_material *m)
+{
+    const char *kind = TOK(f, 2);
+    if (strcmp(kind, "diffuse") == 0 || strcmp(kind, "mirror") == 0) {
+        int mirror = kind[0] == 'm';
+        m->kind = mirror ? MAT_MIRROR : MAT_DIFFUSE;
+        if (n != 3)
+            return FAIL(f, "'%s' takes 3 numbers, got %d", kind, n);
+        return color_arg(f, 3, 1, mirror ? "reflectance" : "albedo", &m->color);
+    }
+    if (strcmp(kind, "emissive") == 0) {
+        m->kind = MAT_DIFFUSE; /* a black Lambertian surface that emits */
+        if (n != 3)
+            return FAIL(f, "'%s' takes 3 numbers, got %d", kind, n);
+        return color_arg(f, 3, 0, "emission", &m->emission);
+    }
+    if (strcmp(kind, "glass") == 0) {
+        m->kind = MAT_GLASS;
+        m->color = v3(1, 1, 1);
+        if (n != 1 && n != 4)
+            return FAIL(f, "'%s' takes 1 or 4 numbers, got %d", kind, n);
+        if (nums(f, 3, 1, &m->ior))
+            return -1;
+        if (!(m->ior >= 1))
+            return FAIL(f, "ior must be >= 1 (got %s)", TOK(f, 3));
+        return n == 4 ? color_arg(f, 4, 1, "tint", &m->color) : 0;
+    }
+    return FAIL(f, "unknown material kind '%s' (expected diffuse, mirror, glass or emissive)", kind);
+}
+
+/* Options after the kind: `emit R G B`, `twosided`, each at most once. */
+static int mat_options(struct parse_file *f, int k, int have_emit, struct scene_material *m)
+{
+    while (k < f->lx->ntok) {
+        const char *o = TOK(f, k);
+        int n = count_plain(f, k + 1);
+        if (strcmp(o, "twosided") == 0) {
+            if (m->two_sided)
+                return FAIL(f, "'twosided' given twice");
+            if (n > 0)
+                return FAIL(f, "unknown material option '%s'", TOK(f, k + 1));
+            m->two_sided = 1;
+        } else if (strcmp(o, "emit") == 0) {
+            if (have_emit)
+                return FAIL(f, "'emit' given twice");
+            if (n != 3)
+                return FAIL(f, "'emit' takes 3 numbers, got %d", n);
+            if (color_arg(f, k + 1, 0, "emission", &m->emission))
+                return -1;
+            have_emit = 1;
+        } else {
+            return FAIL(f, "unknown material option '%s'", o);
+        }
+        k += 1 + n;
+    }
+    return 0;
+}
+
+static int d_material(struct parse_file *f)
+{
+    struct scene_material m;
+    int n;
+    if (f->lx->ntok < 3)
+        return FAIL(f, "'material' needs a name and a kind");
+    if (strlen(TOK(f, 1)) >= SCENE_NAME_MAX)
+        return FAIL(f, "material name '%s' too long (max %d characters)", TOK(f, 1),
+                    SCENE_NAME_MAX - 1);
+    memset(&m, 0, sizeof m);
+    strcpy(m.name, TOK(f, 1));
+    m.ior = 1;
+    n = count_plain(f, 3);
+    if (mat_kind(f, n, &m) || mat_options(f, 3 + n, strcmp(TOK(f, 2), "emissive") == 0, &m))
+        return -1;
+    if (scene_find_material(f->c->s, m.name) >= 0)
+        return FAIL(f, "material '%s' already defined", m.name);
+    if (scene_add_material(f->c->s, &m, f->c->e) < 0)
+        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+    return 0;
+}
+
+static int d_use(struct parse_file *f)
+{
+    if (want(f, 1, 1, "name"))
+        return -1;
+    f->mat = scene_find_material(f->c->s, TOK(f, 1));
+    if (f->mat < 0)
+        return FAIL(f, "unknown material '%s'", TOK(f, 1));
+    return 0;
+}
+
+static int need_mat(struct parse_file *f)
+{
+    return f->mat < 0 ? FAIL(f, "no material selected (use 'use NAME')") : 0;
+}
+
+static int d_vertex(struct parse_file *f)
+{
+    real v[4];
+    int id;
+    if (want(f, 3, 4, "numbers") || nums(f, 1, NARGS(f), v)) /* w is checked, then ignored */
+        return -1;
+    if (f->nmap == f->cap_map) {
+        int nc = f->cap_map ? 2 * f->cap_map : 64;
+        int *nm = f->cap_map < (1 << 28) ? (int *)realloc(f->map, (size_t)nc * sizeof *nm) : NULL;
+        if (!nm)
+            return FAIL(f, "out of memory");
+        f->map = nm;
+        f->cap_map = nc;
+    }
+    id = scene_add_vert(f->c->s, v3(v[0], v[1], v[2]), f->c->e);
+    if (id < 0)
+        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+    f->map[f->nmap++] = id;
+    return 0;
+}
+
+static int d_face(struct parse_file *f)
+{
+    if (need_mat(f))
+        return -1;
+    return obj_lex_face(f->lx, f->nmap, -1, -1, f->map, 0, f->mat, f->c->s, f->c->e);
+}
+
+static int d_sphere(struct parse_file *f)
+{
+    real v[4];
+    if (want(f, 4, 4, "numbers") || nums(f, 1, 4, v))
+        return -1;
+    if (!(v[3] > 0))
+        return FAIL(f, "sphere radius must be > 0 (got %s)", TOK(f, 4));
+    if (need_mat(f))
+        return -1;
+    if (scene_add_sphere(f->c->s, v3(v[0], v[1], v[2]), v[3], f->mat, f->c->e) < 0)
+        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+    return 0;
+}
+
+static int d_pointlight(struct parse_file *f)
+{
+    real v[3];
+    vec3 intensity;
+    if (want(f, 6, 6, "numbers") || nums(f, 1, 3, v) ||
+        color_arg(f, 4, 0, "intensity", &intensity))
+        return -1;
+    if (scene_add_point(f->c->s, v3(v[0], v[1], v[2]), intensity, f->c->e) < 0)
+        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+    return 0;
+}
+
+static int has_suffix(const char *p, const char *suf)
+{
+    size_t n = strlen(p), k = strlen(suf), i;
+    if (n < k)
+        return 0;
+    for (i = 0; i < k; i++) {
+        char a = p[n - k + i];
+        if (a >= 'A' && a <= 'Z')
+            a = (char)(a - 'A' + 'a');
+        if (a != suf[i])
+            return 0;
+    }
+    return 1;
+}
+
+/* Is `path` already on the include stack?  Then say which chain loops. */
+static int check_cycle(struct parse_file *f, const char *path)
+{
+    struct parse_ctx *c = f->c;
+    struct stat st;
+    int have = stat(path, &st) == 0, k, j;
+    for (k = 0; k < c->depth; k++) {
+        int same = (have && c->ids[k].valid) ? c->ids[k].dev == st.st_dev && c->ids[k].ino == st.st_ino
+                                             : strcmp(c->names[k], path) == 0;
+        if (same) {
+            char chain[ERR_MSG_MAX] = "";
+            size_t len = 0;
+            for (j = k; j <= c->depth; j++) {
+                int w = snprintf(chain + len, sizeof chain - len, "%s%s", j > k ? " -> " : "",
+                                 j < c->depth ? c->names[j] : path);
+                if (w < 0 || (size_t)w >= sizeof chain - len)
+                    break; /* truncated, still terminated */
+                len += (size_t)w;
+            }
+            return FAIL(f, "include cycle: %s", chain);
+        }
+    }
+    if (c->depth >= PARSE_MAX_DEPTH)
+        return FAIL(f, "includes nested deeper than %d", PARSE_MAX_DEPTH);
+    return 0;
+}
+
+static int d_include(struct parse_file *f)
+{
+    char path[ERR_FILE_MAX];
+    char *text;
+    int is_obj, r;
+    if (want(f, 1, 1, "file name"))
+        return -1;
+    if (obj_path_join(path, sizeof path, f->lx->file, TOK(f, 1)))
+        return FAIL(f, "include path too long '%s'", TOK(f, 1));
+    is_obj = has_suffix(path, ".obj");
+    if (!is_obj && !has_suffix(path, ".scene"))
+        return FAIL(f, "cannot include '%s' (expected a .obj or .scene file)", TOK(f, 1));
+    if (!is_obj && check_cycle(f, path))
+        return -1;
+    if (obj_read_text(path, &text, f->lx->file, f->lx->lineno, f->c->e))
+        return -1;
+    r = is_obj ? obj_load_text(text, path, f->c->s, f->c->e) : parse_text(f->c, text, path);
+    free(text);
+    return r;
+}
+
+static const struct {
+    const char *name;
+    int (*run)(struct parse_file *f);
+} directives[] = {
+    {"size", d_size},     {"camera", d_camera},     {"material", d_material},
+    {"use", d_use},       {"v", d_vertex},          {"f", d_face},
+    {"sphere", d_sphere}, {"pointlight", d_pointlight}, {"include", d_include},
+};
+
+static int run_line(struct parse_file *f)
+{
+    size_t i;
+    for (i = 0; i < sizeof directives / sizeof directives[0]; i++)
+        if (strcmp(TOK(f, 0), directives[i].name) == 0)
+            return directives[i].run(f);
+    return FAIL(f, "unknown directive '%s'", TOK(f, 0));
+}
+
+/* Read one scene file's text; pushes it on the include stack meanwhile. */
+static int parse_text(struct parse_ctx *c, const char *text, const char *name)
+{
+    struct parse_file f;
+    struct stat st;
+    char *slot = c->names[c->depth];
+    size_t n = strlen(name);
+    int r;
+    n = n < ERR_FILE_MAX - 1 ? n : ERR_FILE_MAX - 1;
+    memcpy(slot, name, n);
+    slot[n] = '\0';
+    c->ids[c->depth].valid = stat(name, &st) == 0;
+    c->ids[c->depth].dev = c->ids[c->depth].valid ? st.st_dev : 0;
+    c->ids[c->depth].ino = c->ids[c->depth].valid ? st.st_ino : 0;
+    memset(&f, 0, sizeof f);
+    f.c = c;
+    f.mat = -1;
+    f.lx = (struct obj_lexer *)malloc(sizeof *f.lx);
+    if (!f.lx)
+        return err_set(c->e, name, 0, "out of memory");
+    c->depth++;
+    obj_lex_init(f.lx, text, slot);
+    while ((r = obj_lex_next(f.lx, c->e)) == 1)
+        if (run_line(&f))
+            break;
+    c->depth--;
+    free(f.map);
+    free(f.lx);
+    return r == 0 ? 0 : -1;
+}
+
+int parse_scene_string(const char *text, const char *name, struct scene *s, struct err *e)
+{
+    struct parse_ctx *c;
+    int r;
+    scene_init(s);
+    err_clear(e);
+    c = (struct parse_ctx *)calloc(1, sizeof *c);
+    if (!c)
+        return err_set(e, name, 0, "out of memory");
+    c->s = s;
+    c->e = e;
+    r = parse_text(c, text, name);
+    free(c);
+    if (r)
+        return -1;
+    if (!s->has_camera)
+        return err_set(e, name, 0, "no camera");
+    if (scene_nprims(s) == 0)
+        return err_set(e, name, 0, "scene has no geometry");
+    return 0;
+}
+
+int parse_scene_file(const char *path, struct scene *s, struct err *e)
+{
+    char *text;
+    int r;
+    scene_init(s);
+    if (obj_read_text(path, &text, NULL, 0, e))
+        return -1;
+    r = parse_scene_string(text, path, s, e);
+    free(text);
+    return r;
+}

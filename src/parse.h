@@ -1,0 +1,35 @@
+/* parse.h -- the scene-file reader.
+ *
+ * What it does: reads mcpm's line-based, OBJ-like scene format (grammar,
+ * units and valid ranges in docs/scene-format.md) into a struct scene and
+ * validates it, so that every later module may trust the invariants listed
+ * in scene.h.  `include FILE.obj` hands the file to the OBJ/MTL importer
+ * (obj.h); `include FILE.scene` reads another scene file, paths relative to
+ * the including file's folder, cycles rejected.  Per file state: vertex
+ * numbering (`f` indices count that file's own `v` lines) and the current
+ * `use` material both start fresh in each file.
+ *
+ * Errors are values [DESIGN.md]: -1 and `e` filled with the offending
+ * file, its 1-based line and a short lower-case message naming the token
+ * (e.g. "unknown directive 'spere'"); whole-scene problems ("no camera",
+ * "scene has no geometry") are reported at line 0 of the top file.  The
+ * reader never prints.
+ *
+ * Owns: nothing after return; `s` receives all data.  Both functions start
+ * with scene_init(s) (so `s` must not hold data) and, success or not, leave
+ * `s` for the caller to scene_free().
+ * Thread-safety: re-entrant; distinct scenes may be parsed concurrently.
+ */
+#ifndef MCPM_PARSE_H
+#define MCPM_PARSE_H
+
+#include "scene.h"
+
+/* Read the scene file at `path` (and what it includes). */
+int parse_scene_file(const char *path, struct scene *s, struct err *e);
+
+/* Parse scene text held in memory; `name` is used in messages and as the
+ * base for relative include paths (its directory). */
+int parse_scene_string(const char *text, const char *name, struct scene *s, struct err *e);
+
+#endif
