@@ -19,6 +19,9 @@ REAL    ?= float
 SAN     ?= 0
 OPT     ?= -O2
 BUILD   ?= build
+SECONDS ?= 10
+RUNS    ?= 3
+SIZE    ?= 128x128
 
 WARN = -std=c99 -pedantic -Wall -Wextra -Werror -Wdouble-promotion -Wshadow \
        -Wstrict-prototypes -Wmissing-prototypes -Wpointer-arith -Wundef \
@@ -89,7 +92,7 @@ run: $(BUILD)/mcpm
 	$(BUILD)/mcpm -o cornell.png scenes/cornell.scene
 
 bench: all
-	sh tools/bench.sh $(BUILD) $(OBJ)
+	SECONDS=$(SECONDS) RUNS=$(RUNS) SIZE=$(SIZE) sh tools/bench.sh $(BUILD) $(OBJ)
 
 onefile:
 	@mkdir -p $(BUILD)
