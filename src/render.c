@@ -411,7 +411,7 @@ int render_write_stats(const struct render *r, const char *path, double seconds_
     fprintf(f, "passes=%s\n", r->an.passes);
     fprintf(f, "passes.why=%s\n", r->an.why);
     fprintf(f, "width=%d\nheight=%d\nspp=%d\nseed=%llu\nthreads=%d\n", r->w, r->h, r->opt.spp,
-            (unsigned long long)r->opt.seed, r->opt.threads);
+            (unsigned long long)r->opt.seed, r->pool ? sched_nthreads(r->pool) : r->opt.threads);
     fprintf(f, "iterations=%d\n", s->iterations);
     fprintf(f, "seconds.total=%.6f\n", seconds_total);
     fprintf(f, "seconds.pt=%.6f\n", s->seconds_pt);

@@ -232,6 +232,31 @@ static void test_sigint(void)
     TEST_ASSERT(exists(st), "SIGINT still writes the stats");
 }
 
+/* --preview rewrites the image while rendering: after SIGKILL (no final
+ * write) the preview is there and readable. */
+static void test_preview(void)
+{
+    char out[1024];
+    struct img im;
+    struct err e;
+    pid_t pid;
+    int status;
+    struct timespec ts = {1, 500000000L};
+    snprintf(out, sizeof out, "%s/preview.pfm", tmp);
+    remove(out);
+    pid = fork();
+    if (pid == 0) {
+        execl(bin, bin, "--quiet", "--size", "24x24", "--iterations", "1000000", "--preview",
+              "0.2", "-o", out, "scenes/cornell.scene", (char *)NULL);
+        _exit(99);
+    }
+    nanosleep(&ts, NULL);
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    TEST_ASSERT(img_read_pfm(out, &im, &e) == 0 && im.w == 24, "--preview wrote a readable image");
+    img_free(&im);
+}
+
 int main(void)
 {
     bin = getenv("MCPM_BIN") ? getenv("MCPM_BIN") : "build/mcpm";
@@ -246,5 +271,6 @@ int main(void)
     test_threads_and_formats();
     test_stats_and_aov();
     test_sigint();
+    test_preview();
     return TEST_REPORT("cli");
 }
