@@ -114,7 +114,7 @@ static int setup_aov(struct render *r, int i, const char *src, struct err *e)
     int rc = -1;
     if (compile(&x, src, e))
         return -1;
-    if (r->opt.algo == RENDER_PT) {
+    if (r->opt.algo == RENDER_PT || !r->an.run_photons) { /* PT renders every path */
         r->aov[i] = x;
         r->aov_photons[i] = 0;
         return 0;
