@@ -1,0 +1,620 @@
+/* raybench.c -- ray throughput of mcpm's BVH (build/raybench).
+ *
+ *   build/raybench [--threads N] [--reps K] [--rays N] [--camera SPEC]
+ *                  [--replay DIR] SCENE_OR_OBJ...
+ *
+ * For each .scene (parse_scene_file) or .obj (obj_load) file: build the
+ * BVH (median build time of up to 3 builds, memory), generate the three ray
+ * sets of /work/shared/bench/rays/README.md -- primary (pinhole 512x512,
+ * 8x8 tiles in scanline order, one jittered sample per pixel per frame),
+ * incoherent (area-proportional surface point, cosine direction, origin
+ * offset by eps along the normal), shadow (facing pairs of surface points)
+ * with eps = 1e-5 x the bounds diagonal -- and time bvh_intersect /
+ * bvh_occluded on them with 1 and with N threads: one untimed warm-up,
+ * then the median of K passes, wall time around the whole pass (thread
+ * creation included).  Threads take interleaved chunks of 64 rays (one 8x8
+ * tile), exactly as rays_bench does, and the two answers are checked equal.
+ *
+ * The camera is the scene's, or for an .obj one framing the bounds; --camera
+ * ex,ey,ez,tx,ty,tz,fov (up +y) overrides it, so the rays_bench meshes can
+ * be traced with rays_bench's cameras:
+ *   cornell: --camera 2.775,2.775,-7.5,2.775,2.775,0,39.3
+ *   spheres: --camera 0,11,17,0,0,0.5,55
+ * --replay DIR traces the exact rays of `rays_bench --dump-rays DIR`
+ * (DIR/NAME_SET.rays, NAME = file name without extension) instead, and
+ * compares every answer with Embree's (DIR/NAME_SET.hits).
+ *
+ * Output: one table per file; "cpu" is process CPU time / (wall x threads),
+ * about 100% when the cores were not shared with other jobs.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bvh.h"
+#include "obj.h"
+#include "parse.h"
+#include "rng.h"
+#if MCPM_HAVE_THREADS
+#include <pthread.h>
+#endif
+
+#define RB_W 512
+#define RB_H 512
+#define RB_TILE 8
+#define RB_CHUNK 64
+#define RB_MAX_THREADS 64
+#define RB_MAX_REPS 101
+
+enum { RB_PRIMARY, RB_INCOHERENT, RB_SHADOW, RB_NSETS };
+static const char *const rb_set_name[RB_NSETS] = {"primary", "incoherent", "shadow"};
+
+struct rb_ray {
+    struct ray r;
+    real tmax;
+};
+
+struct rb_res {
+    real t;   /* hit distance; -1 for a miss (shadow: 1 occluded, 0 not) */
+    int prim; /* -1 for a miss */
+};
+
+struct rb_opts {
+    int threads, reps, have_cam;
+    size_t nrays;
+    real cam[7];
+    const char *replay;
+};
+
+struct rb_job {
+    const struct bvh *b;
+    const struct rb_ray *rays;
+    struct rb_res *res;
+    size_t n;
+    int occl, tid, nth;
+};
+
+static double rb_clock(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void *rb_trace(void *arg)
+{
+    const struct rb_job *j = arg;
+    size_t c, i;
+    for (c = (size_t)j->tid * RB_CHUNK; c < j->n; c += (size_t)j->nth * RB_CHUNK) {
+        size_t end = c + RB_CHUNK < j->n ? c + RB_CHUNK : j->n;
+        for (i = c; i < end; i++) {
+            const struct rb_ray *r = &j->rays[i];
+            struct bvh_hit h;
+            if (j->occl) {
+                j->res[i].prim = bvh_occluded(j->b, &r->r, r->tmax);
+                j->res[i].t = (real)j->res[i].prim;
+            } else if (bvh_intersect(j->b, &r->r, r->tmax, &h)) {
+                j->res[i].t = h.t;
+                j->res[i].prim = h.prim;
+            } else {
+                j->res[i].t = -1;
+                j->res[i].prim = -1;
+            }
+        }
+    }
+    return NULL;
+}
+
+/* One pass over all rays with nth threads; returns wall seconds and the
+ * CPU share in *cpu. */
+static double rb_pass(struct rb_job *tmpl, int nth, double *cpu)
+{
+    struct rb_job jobs[RB_MAX_THREADS];
+    double w0 = rb_clock(CLOCK_MONOTONIC), c0 = rb_clock(CLOCK_PROCESS_CPUTIME_ID), w;
+    int k;
+#if MCPM_HAVE_THREADS
+    pthread_t th[RB_MAX_THREADS];
+    int started[RB_MAX_THREADS];
+#endif
+    for (k = 0; k < nth; k++) {
+        jobs[k] = *tmpl;
+        jobs[k].tid = k;
+        jobs[k].nth = nth;
+    }
+#if MCPM_HAVE_THREADS
+    for (k = 1; k < nth; k++)
+        started[k] = pthread_create(&th[k], NULL, rb_trace, &jobs[k]) == 0;
+    rb_trace(&jobs[0]);
+    for (k = 1; k < nth; k++) {
+        if (started[k])
+            pthread_join(th[k], NULL);
+        else
+            rb_trace(&jobs[k]); /* could not start: do its share here */
+    }
+#else
+    for (k = 0; k < nth; k++)
+        rb_trace(&jobs[k]);
+#endif
+    w = rb_clock(CLOCK_MONOTONIC) - w0;
+    *cpu = (rb_clock(CLOCK_PROCESS_CPUTIME_ID) - c0) / (w * (double)nth);
+    return w;
+}
+
+static int rb_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+struct rb_stat {
+    double med, lo, hi, cpu; /* Mrays/s median [lo..hi]; median CPU share */
+};
+
+static struct rb_stat rb_measure(struct rb_job *tmpl, int nth, int reps)
+{
+    double mr[RB_MAX_REPS], cpu[RB_MAX_REPS], c;
+    struct rb_stat st;
+    int k;
+    rb_pass(tmpl, nth, &c); /* warm-up */
+    for (k = 0; k < reps; k++) {
+        mr[k] = (double)tmpl->n / rb_pass(tmpl, nth, &cpu[k]) * 1e-6;
+    }
+    qsort(mr, (size_t)reps, sizeof mr[0], rb_cmp_double);
+    qsort(cpu, (size_t)reps, sizeof cpu[0], rb_cmp_double);
+    st.med = mr[reps / 2];
+    st.lo = mr[0];
+    st.hi = mr[reps - 1];
+    st.cpu = cpu[reps / 2];
+    return st;
+}
+
+/* ---- ray generation (README.md of /work/shared/bench/rays) ---- */
+
+/* Primary ray i: frame i / (W H); 8x8 tiles in scanline order. */
+static void rb_gen_primary(struct rb_ray *rays, size_t n, const real *cam)
+{
+    vec3 eye = v3(cam[0], cam[1], cam[2]);
+    vec3 fwd = v3_norm(v3_sub(v3(cam[3], cam[4], cam[5]), eye));
+    vec3 right = v3_norm(v3_cross(fwd, v3(0, 1, 0)));
+    vec3 up = v3_cross(right, fwd);
+    real h = r_tan(R(0.5) * cam[6] * R_PI / 180), w = h * (real)RB_W / (real)RB_H;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        struct rng g = rng_make(1, RNG_STREAM_BENCH, RB_PRIMARY, i);
+        size_t k = i % ((size_t)RB_W * RB_H), tile = k / (RB_TILE * RB_TILE), in = k % (RB_TILE * RB_TILE);
+        int px = (int)((tile % (RB_W / RB_TILE)) * RB_TILE + in % RB_TILE);
+        int py = (int)((tile / (RB_W / RB_TILE)) * RB_TILE + in / RB_TILE);
+        real sx = ((real)px + rng_uniform(&g)) / (real)RB_W * 2 - 1;
+        real sy = 1 - ((real)py + rng_uniform(&g)) / (real)RB_H * 2;
+        rays[i].r.o = eye;
+        rays[i].r.d = v3_norm(v3_add(fwd, v3_add(v3_scale(right, sx * w), v3_scale(up, sy * h))));
+        rays[i].tmax = (real)INFINITY;
+    }
+}
+
+/* Area-proportional surface points over triangles and spheres. */
+struct rb_sampler {
+    const struct scene *s;
+    double *cdf, total;
+    int n;
+};
+
+static int rb_sampler_init(struct rb_sampler *sm, const struct scene *s)
+{
+    int i;
+    sm->s = s;
+    sm->n = scene_nprims(s);
+    sm->total = 0;
+    sm->cdf = malloc(sizeof(double) * (size_t)(sm->n ? sm->n : 1));
+    if (!sm->cdf)
+        return -1;
+    for (i = 0; i < sm->n; i++) {
+        double r = i < s->ntris ? 0 : (double)s->spheres[i - s->ntris].radius;
+        sm->total += i < s->ntris ? (double)scene_tri_area(s, i) : 4 * MCPM_PI * r * r;
+        sm->cdf[i] = sm->total;
+    }
+    return sm->total > 0 ? 0 : -1;
+}
+
+static void rb_sample(const struct rb_sampler *sm, struct rng *g, vec3 *p, vec3 *n)
+{
+    double u = rng_uniform_d(g) * sm->total;
+    int lo = 0, hi = sm->n - 1;
+    while (lo < hi) { /* first i with cdf[i] > u */
+        int mid = lo + (hi - lo) / 2;
+        if (sm->cdf[mid] > u)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    if (lo < sm->s->ntris) {
+        const int *v = sm->s->tris[lo].v;
+        vec3 a = sm->s->verts[v[0]], b = sm->s->verts[v[1]], c = sm->s->verts[v[2]];
+        real su = r_sqrt(rng_uniform(g)), r2 = rng_uniform(g);
+        *p = v3_add(v3_scale(a, 1 - su), v3_add(v3_scale(b, su * (1 - r2)), v3_scale(c, su * r2)));
+        *n = scene_tri_normal(sm->s, lo);
+    } else {
+        const struct scene_sphere *sp = &sm->s->spheres[lo - sm->s->ntris];
+        real z = 1 - 2 * rng_uniform(g), ph = 2 * R_PI * rng_uniform(g), rr = r_sqrt(r_fmax(0, 1 - z * z));
+        *n = v3(rr * r_cos(ph), rr * r_sin(ph), z);
+        *p = v3_madd(sp->center, *n, sp->radius);
+    }
+}
+
+static void rb_gen_incoherent(struct rb_ray *rays, size_t n, const struct rb_sampler *sm, real eps)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        struct rng g = rng_make(2, RNG_STREAM_BENCH, RB_INCOHERENT, i);
+        vec3 p, nn;
+        real u1, ph;
+        rb_sample(sm, &g, &p, &nn);
+        u1 = rng_uniform(&g);
+        ph = 2 * R_PI * rng_uniform(&g);
+        rays[i].r.o = v3_madd(p, nn, eps);
+        rays[i].r.d = v3_norm(v3_from_local(
+            nn, v3(r_sqrt(u1) * r_cos(ph), r_sqrt(u1) * r_sin(ph), r_sqrt(r_fmax(0, 1 - u1)))));
+        rays[i].tmax = (real)INFINITY;
+    }
+}
+
+/* Returns the acceptance rate of the facing test (0 if it never passes). */
+static double rb_gen_shadow(struct rb_ray *rays, size_t n, const struct rb_sampler *sm, real eps)
+{
+    size_t i, tries = 0;
+    for (i = 0; i < n; i++) {
+        struct rng g = rng_make(3, RNG_STREAM_BENCH, RB_SHADOW, i);
+        vec3 p1, n1, p2, n2, o, d;
+        real len;
+        for (;;) {
+            if (++tries > 1000 * (i + 1))
+                return 0;
+            rb_sample(sm, &g, &p1, &n1);
+            rb_sample(sm, &g, &p2, &n2);
+            d = v3_sub(p2, p1);
+            if (v3_dot(n1, d) > 0 && v3_dot(n2, d) < 0)
+                break;
+        }
+        o = v3_madd(p1, n1, eps);
+        d = v3_sub(v3_madd(p2, n2, eps), o);
+        len = v3_len(d);
+        rays[i].r.o = o;
+        rays[i].r.d = v3_scale(d, 1 / len);
+        rays[i].tmax = len - eps;
+    }
+    return (double)n / (double)tries;
+}
+
+/* ---- replay of rays_bench --dump-rays files ---- */
+
+static uint32_t rb_le32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+static float rb_lef(const unsigned char *p)
+{
+    uint32_t u = rb_le32(p);
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+/* Read n records of rec bytes from DIR/NAME_SET.EXT into a malloc'd buffer. */
+static unsigned char *rb_read_dump(const char *dir, const char *name, int set, const char *ext, size_t n,
+                                   size_t rec)
+{
+    char path[1024];
+    unsigned char *buf;
+    FILE *fp;
+    size_t got;
+    snprintf(path, sizeof path, "%s/%s_%s.%s", dir, name, rb_set_name[set], ext);
+    fp = fopen(path, "rb");
+    if (!fp)
+        return NULL;
+    buf = malloc(n * rec);
+    got = buf ? fread(buf, rec, n, fp) : 0;
+    fclose(fp);
+    if (got != n) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
+static int rb_replay_rays(struct rb_ray *rays, size_t n, const char *dir, const char *name, int set)
+{
+    unsigned char *b = rb_read_dump(dir, name, set, "rays", n, 32);
+    size_t i;
+    if (!b)
+        return -1;
+    for (i = 0; i < n; i++) {
+        const unsigned char *p = b + 32 * i;
+        rays[i].r.o = v3((real)rb_lef(p), (real)rb_lef(p + 4), (real)rb_lef(p + 8));
+        rays[i].r.d = v3((real)rb_lef(p + 16), (real)rb_lef(p + 20), (real)rb_lef(p + 24));
+        rays[i].tmax = (real)rb_lef(p + 28);
+    }
+    free(b);
+    return 0;
+}
+
+/* Compare with Embree's answers: print how many differ. */
+static void rb_replay_check(const struct rb_res *res, size_t n, const char *dir, const char *name, int set)
+{
+    unsigned char *b = rb_read_dump(dir, name, set, "hits", n, 8);
+    size_t i, hitmiss = 0, prim = 0;
+    double maxrel = 0;
+    if (!b) {
+        printf("    %-10s replay: no %s/%s_%s.hits\n", rb_set_name[set], dir, name, rb_set_name[set]);
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        float et = rb_lef(b + 8 * i);
+        uint32_t ep = rb_le32(b + 8 * i + 4);
+        int ehit = set == RB_SHADOW ? ep == 1 : ep != 0xFFFFFFFFu;
+        int ohit = set == RB_SHADOW ? res[i].prim == 1 : res[i].prim >= 0;
+        if (ehit != ohit) {
+            hitmiss++;
+        } else if (ohit && set != RB_SHADOW) {
+            if ((uint32_t)res[i].prim != ep) {
+                prim++;
+            } else {
+                double rel = (double)res[i].t / (double)et - 1;
+                rel = rel < 0 ? -rel : rel;
+                maxrel = rel > maxrel ? rel : maxrel;
+            }
+        }
+    }
+    printf("    %-10s vs Embree: %lu hit/miss differ, %lu other prim, max |t/t_embree - 1| %.2g (of %lu rays)\n",
+           rb_set_name[set], (unsigned long)hitmiss, (unsigned long)prim, maxrel, (unsigned long)n);
+    free(b);
+}
+
+/* ---- driver ---- */
+
+static int rb_load(const char *path, struct scene *s, struct err *e)
+{
+    size_t n = strlen(path);
+    scene_init(s);
+    if (n > 4 && strcmp(path + n - 4, ".obj") == 0)
+        return obj_load(path, s, e);
+    return parse_scene_file(path, s, e);
+}
+
+/* The camera: --camera, the scene's, or one framing the bounds from -z. */
+static void rb_camera(const struct scene *s, const struct rb_opts *o, real *cam)
+{
+    vec3 lo, hi, c;
+    real rad;
+    if (o->have_cam) {
+        memcpy(cam, o->cam, sizeof o->cam);
+        return;
+    }
+    if (s->has_camera) {
+        cam[0] = s->camera.eye.x, cam[1] = s->camera.eye.y, cam[2] = s->camera.eye.z;
+        cam[3] = s->camera.look.x, cam[4] = s->camera.look.y, cam[5] = s->camera.look.z;
+        cam[6] = s->camera.fov_deg;
+        return;
+    }
+    scene_bounds(s, &lo, &hi);
+    c = v3_scale(v3_add(lo, hi), R(0.5));
+    rad = R(0.5) * v3_len(v3_sub(hi, lo));
+    cam[0] = c.x, cam[1] = c.y, cam[2] = c.z - R(2.2) * rad;
+    cam[3] = c.x, cam[4] = c.y, cam[5] = c.z, cam[6] = 40;
+}
+
+static const char *rb_basename(const char *path, char *buf, size_t n)
+{
+    const char *b = strrchr(path, '/');
+    char *dot;
+    snprintf(buf, n, "%s", b ? b + 1 : path);
+    dot = strrchr(buf, '.');
+    if (dot)
+        *dot = '\0';
+    return buf;
+}
+
+/* Fill one ray set (generated or replayed); 0 on success. */
+static int rb_make_set(int set, struct rb_ray *rays, const struct rb_opts *o, const struct scene *s,
+                       const struct rb_sampler *sm, const char *name, double *accept)
+{
+    vec3 lo, hi;
+    real cam[7], eps;
+    if (o->replay)
+        return rb_replay_rays(rays, o->nrays, o->replay, name, set);
+    scene_bounds(s, &lo, &hi);
+    eps = R(1e-5) * v3_len(v3_sub(hi, lo));
+    if (set == RB_PRIMARY) {
+        rb_camera(s, o, cam);
+        rb_gen_primary(rays, o->nrays, cam);
+    } else if (set == RB_INCOHERENT) {
+        rb_gen_incoherent(rays, o->nrays, sm, eps);
+    } else if ((*accept = rb_gen_shadow(rays, o->nrays, sm, eps)) <= 0) {
+        return -1;
+    }
+    return 0;
+}
+
+static double rb_build_ms(const struct scene *s, struct bvh **b, struct err *e, int reps)
+{
+    double ms[3];
+    int k;
+    reps = reps < 3 ? reps : 3;
+    for (k = 0; k < reps; k++) {
+        double t0 = rb_clock(CLOCK_MONOTONIC);
+        if (*b)
+            bvh_free(*b);
+        if (bvh_build(s, b, e))
+            return -1;
+        ms[k] = (rb_clock(CLOCK_MONOTONIC) - t0) * 1e3;
+    }
+    qsort(ms, (size_t)reps, sizeof ms[0], rb_cmp_double);
+    return ms[reps / 2];
+}
+
+static void rb_print_set(int set, const struct rb_res *res, size_t n, struct rb_stat s1, struct rb_stat sn,
+                         int nth, int same)
+{
+    size_t i, hits = 0;
+    double tsum = 0;
+    for (i = 0; i < n; i++) {
+        if (set == RB_SHADOW ? res[i].prim == 1 : res[i].prim >= 0) {
+            hits++;
+            tsum += set == RB_SHADOW ? 0 : (double)res[i].t;
+        }
+    }
+    printf("  %-10s %7.2f%% %8.4f  %6.2f [%5.2f..%5.2f] %4.0f%%", rb_set_name[set],
+           100.0 * (double)hits / (double)n, hits && set != RB_SHADOW ? tsum / (double)hits : 0.0, s1.med,
+           s1.lo, s1.hi, 100 * s1.cpu);
+    if (nth > 1)
+        printf("   %6.2f [%5.2f..%5.2f] %4.0f%%  %.2fx%s", sn.med, sn.lo, sn.hi, 100 * sn.cpu, sn.med / s1.med,
+               same ? "" : "  MISMATCH 1T vs NT");
+    printf("\n");
+}
+
+/* Trace all three sets of one loaded scene and print its table. */
+static int rb_run_sets(const struct bvh *b, const struct scene *s, const struct rb_opts *o, const char *name)
+{
+    struct rb_ray *rays = malloc(o->nrays * sizeof *rays);
+    struct rb_res *r1 = malloc(o->nrays * sizeof *r1), *rn = malloc(o->nrays * sizeof *rn);
+    struct rb_sampler sm;
+    double accept = 0;
+    int set, rc = 0;
+    sm.cdf = NULL;
+    if (!rays || !r1 || !rn || (!o->replay && rb_sampler_init(&sm, s))) {
+        fprintf(stderr, "raybench: %s: out of memory or no surface to sample\n", name);
+        rc = -1;
+    }
+    if (!rc)
+        printf("  %-10s %8s %8s  %-26s%s\n", "ray set", "hit", "mean t", "1 thread Mrays/s      cpu",
+               o->threads > 1 ? "   N threads Mrays/s    cpu   NT/1T" : "");
+    for (set = 0; set < RB_NSETS && !rc; set++) {
+        struct rb_job j;
+        struct rb_stat s1, sn;
+        if (rb_make_set(set, rays, o, s, &sm, name, &accept)) {
+            fprintf(stderr, "raybench: %s: cannot make the %s rays%s\n", name, rb_set_name[set],
+                    o->replay ? " (missing/short dump file?)" : "");
+            rc = -1;
+            break;
+        }
+        j.b = b;
+        j.rays = rays;
+        j.n = o->nrays;
+        j.occl = set == RB_SHADOW;
+        j.res = r1;
+        s1 = rb_measure(&j, 1, o->reps);
+        sn = s1;
+        if (o->threads > 1) {
+            j.res = rn;
+            sn = rb_measure(&j, o->threads, o->reps);
+        }
+        rb_print_set(set, r1, o->nrays, s1, sn, o->threads,
+                     o->threads < 2 || memcmp(r1, rn, o->nrays * sizeof *r1) == 0);
+        if (o->replay)
+            rb_replay_check(r1, o->nrays, o->replay, name, set);
+    }
+    if (!rc && !o->replay)
+        printf("  shadow pairs accepted by the facing test: %.1f%%\n", 100 * accept);
+    free(sm.cdf);
+    free(rays);
+    free(r1);
+    free(rn);
+    return rc;
+}
+
+static int rb_file(const char *path, const struct rb_opts *o)
+{
+    struct scene s;
+    struct bvh *b = NULL;
+    struct err e;
+    char name[256], msg[1200];
+    double ms;
+    int rc;
+    err_clear(&e);
+    if (rb_load(path, &s, &e)) {
+        err_format(&e, msg, sizeof msg);
+        fprintf(stderr, "raybench: %s\n", msg);
+        scene_free(&s);
+        return -1;
+    }
+    rb_basename(path, name, sizeof name);
+    ms = rb_build_ms(&s, &b, &e, o->reps);
+    if (ms < 0) {
+        fprintf(stderr, "raybench: %s: %s\n", path, e.msg);
+        scene_free(&s);
+        return -1;
+    }
+    printf("raybench: %s: %d triangles, %d spheres; real = %s; %lu rays per set, %d timed passes\n", path,
+           s.ntris, s.nspheres, REAL_NAME, (unsigned long)o->nrays, o->reps);
+    printf("  BVH build %.1f ms (1 thread, median of %d), %d nodes, depth %d, %.2f MiB\n", ms,
+           o->reps < 3 ? o->reps : 3, bvh_node_count(b), bvh_depth(b),
+           (double)bvh_memory_bytes(b) / (1024.0 * 1024.0));
+    rc = rb_run_sets(b, &s, o, name);
+    bvh_free(b);
+    scene_free(&s);
+    return rc;
+}
+
+static int rb_parse_camera(const char *spec, real *cam)
+{
+    char *end;
+    int k;
+    for (k = 0; k < 7; k++) {
+        double x = strtod(spec, &end);
+        if (end == spec || (k < 6 ? *end != ',' : *end != '\0'))
+            return -1;
+        cam[k] = (real)x;
+        spec = end + 1;
+    }
+    return cam[6] > 0 && cam[6] < 180 ? 0 : -1;
+}
+
+static void rb_usage(void)
+{
+    fprintf(stderr, "usage: raybench [--threads N] [--reps K] [--rays N] [--camera ex,ey,ez,tx,ty,tz,fov]\n"
+                    "                [--replay DIR] SCENE_OR_OBJ...\n");
+}
+
+int main(int argc, char **argv)
+{
+    struct rb_opts o;
+    int a, rc = 0, nfiles = 0;
+    memset(&o, 0, sizeof o);
+    o.threads = 2;
+    o.reps = 5;
+    o.nrays = 1048576;
+    for (a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "--threads") && a + 1 < argc)
+            o.threads = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--reps") && a + 1 < argc)
+            o.reps = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--rays") && a + 1 < argc)
+            o.nrays = (size_t)strtoul(argv[++a], NULL, 10);
+        else if (!strcmp(argv[a], "--camera") && a + 1 < argc && !rb_parse_camera(argv[a + 1], o.cam))
+            o.have_cam = ++a > 0;
+        else if (!strcmp(argv[a], "--replay") && a + 1 < argc)
+            o.replay = argv[++a];
+        else if (argv[a][0] == '-') {
+            rb_usage();
+            return 2;
+        }
+    }
+    if (!MCPM_HAVE_THREADS && o.threads > 1)
+        o.threads = 1;
+    if (o.threads < 1 || o.threads > RB_MAX_THREADS || o.reps < 1 || o.reps > RB_MAX_REPS || o.nrays < 1) {
+        rb_usage();
+        return 2;
+    }
+    for (a = 1; a < argc; a++) {
+        if (argv[a][0] == '-') {
+            a++; /* every option takes one argument */
+            continue;
+        }
+        nfiles++;
+        rc |= rb_file(argv[a], &o) != 0;
+    }
+    if (!nfiles)
+        rb_usage();
+    return nfiles ? rc : 2;
+}
