@@ -1,0 +1,90 @@
+/* bvh.h -- bounding volume hierarchy over the scene's triangles and spheres.
+ *
+ * What it does: builds a binary BVH with the binned surface area heuristic
+ * [Wald 2007, "On fast Construction of SAH-based Bounding Volume
+ * Hierarchies"; MacDonald & Booth 1990 for the SAH] over every primitive of
+ * a scene (triangles and analytic spheres under one tree) and answers
+ * closest-hit and any-hit ray queries.
+ *
+ *  - Ray/triangle: the watertight test of [Woop, Benthin & Wald 2013,
+ *    "Watertight Ray/Triangle Intersection", JCGT 2(1)] with its
+ *    double-precision fallback for edge-function ties (float build): a ray
+ *    through a shared edge or vertex of a closed mesh never leaks.
+ *  - Ray/sphere: the quadratic in the cancellation-free form of [Haines,
+ *    Guenther & Akenine-Moeller 2019, "Precision Improvements for
+ *    Ray/Sphere Intersection", Ray Tracing Gems ch. 7].
+ *  - Traversal: slab test whose far distance is widened by 1 + 2 gamma(3)
+ *    [Ize 2013, "Robust BVH Ray Traversal", JCGT 2(2); pbrt-v3 §3.9.2],
+ *    ordered (near child first), fixed-size stack (build depth is capped).
+ *
+ * Nothing here uses an absolute epsilon: scaling a scene by a power of two
+ * scales every hit distance by exactly that factor and keeps every
+ * primitive id and barycentric bit-identical.  Self-intersection of
+ * secondary rays is the caller's business (v3_offset_origin in vec.h); the
+ * queries accept hits with 0 < t < tmax.
+ *
+ * Ties: the closest hit is the lexicographic minimum of (t, prim), so the
+ * answer does not depend on the tree's shape (bvh_intersect and
+ * bvh_intersect_brute agree bit for bit).
+ *
+ * Owns: its nodes and a leaf-ordered copy of the primitive geometry; the
+ * scene is only read during bvh_build and may not change afterwards
+ * (bvh_surface reads it again).  Thread-safety: bvh_build is reentrant; a
+ * built bvh is read-only, so any number of threads may query it.
+ */
+#ifndef MCPM_BVH_H
+#define MCPM_BVH_H
+
+#include <stddef.h>
+
+#include "err.h"
+#include "scene.h"
+#include "vec.h"
+
+struct bvh; /* opaque */
+
+struct bvh_hit {
+    real t;    /* distance along the (unit) ray direction */
+    int prim;  /* scene primitive id: triangles 0..ntris-1, then spheres */
+    real u, v; /* triangle barycentrics of the hit (p = (1-u-v) p0 + u p1 + v p2); unused for spheres */
+};
+
+/* Build the tree over all of s's primitives (binned SAH, O(n log n),
+ * deterministic).  An empty scene gives a valid tree that nothing hits.
+ * Fails (returns -1, fills e) on out-of-memory or non-finite geometry. */
+int bvh_build(const struct scene *s, struct bvh **out, struct err *e);
+
+/* Free a tree from bvh_build (NULL is fine). */
+void bvh_free(struct bvh *b);
+
+/* Closest hit with 0 < t < tmax; returns 1 and fills h, else 0.  tmax may
+ * be REAL_MAX or infinity.  r->d need not be unit; t is then in units of
+ * |d| (the ray parameter). */
+int bvh_intersect(const struct bvh *b, const struct ray *r, real tmax, struct bvh_hit *h);
+
+/* Any hit with 0 < t < tmax (shadow rays); stops at the first one found. */
+int bvh_occluded(const struct bvh *b, const struct ray *r, real tmax);
+
+/* Surface at a hit from bvh_intersect: position p (recomputed from the
+ * barycentrics for triangles, projected onto the sphere for spheres -- more
+ * accurate than o + t d) and the unit GEOMETRIC normal n of the front face
+ * (triangle: normalised (p1-p0)x(p2-p0); sphere: outward). */
+void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n);
+
+/* Bytes held by the tree (nodes, leaf primitives, header). */
+size_t bvh_memory_bytes(const struct bvh *b);
+
+/* Number of nodes (interior + leaves; 0 for an empty scene). */
+int bvh_node_count(const struct bvh *b);
+
+/* Depth of the deepest leaf (root = 0; -1 for an empty scene). */
+int bvh_depth(const struct bvh *b);
+
+/* Brute-force reference: the same intersection routines and tie rule as
+ * bvh_intersect, looping over every primitive.  For tests. */
+int bvh_intersect_brute(const struct bvh *b, const struct ray *r, real tmax, struct bvh_hit *h);
+
+/* Brute-force any-hit reference (same predicate as bvh_occluded). */
+int bvh_occluded_brute(const struct bvh *b, const struct ray *r, real tmax);
+
+#endif
