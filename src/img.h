@@ -17,7 +17,7 @@
  *        minimum-sum-of-absolute-differences heuristic [PNG spec, 12.8], one
  *        fixed-Huffman deflate block with greedy LZ77 matching [RFC 1951
  *        3.2.6] inside a zlib stream [RFC 1950]; CRC-32 and Adler-32 are
- *        computed here.  No zlib, no libpng.
+ *        computed here (the encoder is src/png.c).  No zlib, no libpng.
  *
  * Owns: struct img owns `rgb` (img_free).  struct img_buf owns `data`.
  * Thread-safety: no shared state; distinct images/sinks may be used from

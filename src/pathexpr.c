@@ -1,34 +1,30 @@
-/* pathexpr.c -- see pathexpr.h.
+/* pathexpr.c -- see pathexpr.h.  The language lives here (grammar, named
+ * sets, the AST walk, every message); the automaton algorithms in dfa.c.
  *
- * Pipeline: text -> AST -> automata.
  *  - Parser: recursive descent over the grammar in pathexpr.h into a
  *    malloc'd node pool (indices, no pointers, so the pool may grow).  Names
  *    expand in place by parsing their definition text; a definition may only
  *    use names listed before it, so expansion terminates.  Depth is bounded
  *    (PATHEXPR_MAX_DEPTH) so "((((..." is an error, not a stack overflow.
  *  - Regular nodes (symbols, '.', concatenation, |, *, +, ?) become one
- *    Thompson NFA [Thompson68].  A `!`, `&` or `-` node is first compiled to
- *    its own minimal DFA (product construction [Rabin-Scott59]; `!X` is the
- *    product W - X with W = E(S|D)*L | L(S|D)*E) and then embedded in the
- *    enclosing NFA as a box of states with epsilon entry and exits.
- *  - Subset construction determinises (sets of NFA states are sorted int
- *    arrays in a hash table; the empty set is the dead state, so `next` is
- *    total), Hopcroft's partition refinement minimises [Hopcroft71], and a
- *    breadth-first renumbering from the start state makes the result
- *    canonical: equal languages give identical arrays.
- * Every automaton is capped at PATHEXPR_MAX_STATES states and every subset
- * table at SET_POOL_MAX ints, so hostile input costs bounded time and memory.
+ *    Thompson NFA [Thompson68], built here with dfa_nfa_edge.  A `!`, `&`
+ *    or `-` node is first compiled to its own minimal DFA (dfa_product;
+ *    `!X` = W - X with W = E(S|D)*L | L(S|D)*E) and embedded in the
+ *    enclosing NFA as a box of states (dfa_nfa_embed).
+ *  - dfa.c returns minimal, canonically numbered DFAs with bounded caps
+ *    (DFA_MAX_STATES = PATHEXPR_MAX_STATES, checked below); a struct
+ *    pathexpr adopts their arrays, so equal languages give equal arrays.
  */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "dfa.h"
 #include "pathexpr.h"
 
-#define EPS PATH_NSYM               /* NFA edge label for epsilon moves */
-#define SET_POOL_MAX (1 << 22)      /* ints held by one subset table */
-#define NFA_MAX_STATES (1 << 20)
+/* dfa.c shares the alphabet and the cap (else a negative array size). */
+typedef char pe_dfa_agrees[DFA_NSYM == PATH_NSYM && DFA_MAX_STATES == PATHEXPR_MAX_STATES ? 1 : -1];
 
 /* ---------------------------------------------------------------- names */
 
@@ -346,7 +342,7 @@ static int parse_alt(struct pe_parser *p, int depth)
     return last == first ? first : node_new(p, N_ALT, 0, first, -1);
 }
 
-/* ---------------------------------------------------- DFA bookkeeping */
+/* ------------------------------------------------- automata and errors */
 
 void pathexpr_free(struct pathexpr *p)
 {
@@ -359,427 +355,38 @@ void pathexpr_free(struct pathexpr *p)
     memset(p, 0, sizeof *p);
 }
 
-static int too_many(struct err *e)
+/* The message of a dfa.c status (pathexpr_compile names the expression). */
+static int pe_status(int rc, struct err *e)
 {
-    return err_set(e, NULL, 0, "path expression: automaton exceeds %d states",
-                   PATHEXPR_MAX_STATES);
+    if (rc == DFA_ESTATES)
+        return err_set(e, NULL, 0, "path expression: automaton exceeds %d states",
+                       PATHEXPR_MAX_STATES);
+    if (rc == DFA_ETOOBIG)
+        return err_set(e, NULL, 0, "path expression: automaton too large");
+    return err_set(e, NULL, 0, "path expression: out of memory");
 }
 
-/* Hash table of int arrays (sets of NFA states, or state pairs) -> index. */
-struct settab {
-    int *pool, *off, *len, *slot;
-    int np, capp, n, capn, nslot;
-};
-
-static unsigned set_hash(const int *k, int n)
+/* Move the arrays of a finished DFA into *p (source still NULL). */
+static void pe_adopt(struct pathexpr *p, struct dfa *d)
 {
-    unsigned h = 2166136261u;
-    int i;
-    for (i = 0; i < n; i++)
-        h = (h ^ (unsigned)k[i]) * 16777619u;
-    return h;
-}
-
-static int settab_grow(struct settab *t)
-{
-    int i, ns = t->nslot ? 2 * t->nslot : 256, *sl = malloc((size_t)ns * sizeof *sl);
-    if (!sl)
-        return -1;
-    for (i = 0; i < ns; i++)
-        sl[i] = -1;
-    for (i = 0; i < t->n; i++) {
-        unsigned h = set_hash(t->pool + t->off[i], t->len[i]) & (unsigned)(ns - 1);
-        while (sl[h] >= 0)
-            h = (h + 1) & (unsigned)(ns - 1);
-        sl[h] = i;
-    }
-    free(t->slot);
-    t->slot = sl;
-    t->nslot = ns;
-    return 0;
-}
-
-/* Index of key k[0..n) (added if new); -1 out of memory, -2 over the state
- * cap, -3 over the pool cap. */
-static int settab_get(struct settab *t, const int *k, int n)
-{
-    unsigned h;
-    if (2 * (t->n + 1) > t->nslot && settab_grow(t))
-        return -1;
-    for (h = set_hash(k, n) & (unsigned)(t->nslot - 1); t->slot[h] >= 0;
-         h = (h + 1) & (unsigned)(t->nslot - 1)) {
-        int i = t->slot[h];
-        if (t->len[i] == n && memcmp(t->pool + t->off[i], k, (size_t)n * sizeof *k) == 0)
-            return i;
-    }
-    if (t->n >= PATHEXPR_MAX_STATES || t->np + n > SET_POOL_MAX)
-        return t->n >= PATHEXPR_MAX_STATES ? -2 : -3;
-    if (t->n == t->capn) {
-        int c = t->capn ? 2 * t->capn : 64, *o = realloc(t->off, (size_t)c * sizeof *o), *l;
-        if (o)
-            t->off = o;
-        l = o ? realloc(t->len, (size_t)c * sizeof *l) : NULL;
-        if (!l)
-            return -1;
-        t->len = l;
-        t->capn = c;
-    }
-    while (t->np + n > t->capp) {
-        int c = t->capp ? 2 * t->capp : 1024, *g = realloc(t->pool, (size_t)c * sizeof *g);
-        if (!g)
-            return -1;
-        t->pool = g;
-        t->capp = c;
-    }
-    memcpy(t->pool + t->np, k, (size_t)n * sizeof *k);
-    t->off[t->n] = t->np;
-    t->len[t->n] = n;
-    t->np += n;
-    t->slot[h] = t->n;
-    return t->n++;
-}
-
-static void settab_free(struct settab *t)
-{
-    free(t->pool);
-    free(t->off);
-    free(t->len);
-    free(t->slot);
-}
-
-/* Grow a DFA under construction to hold state index `s`. */
-static int dfa_reserve(struct pathexpr *d, int *cap, int s)
-{
-    if (s < *cap)
-        return 0;
-    while (*cap <= s)
-        *cap = *cap ? 2 * *cap : 64;
-    {
-        int *nx = realloc(d->next, (size_t)*cap * PATH_NSYM * sizeof *nx);
-        unsigned char *ac;
-        if (nx)
-            d->next = nx;
-        ac = nx ? realloc(d->accept, (size_t)*cap) : NULL;
-        if (!ac)
-            return -1;
-        d->accept = ac;
-    }
-    return 0;
-}
-
-/* ------------------------------------------------ Hopcroft minimisation */
-
-/* Predecessor lists: inv[inv_off[a*n + t] .. inv_off[a*n + t + 1]) are the
- * states s with next[s][a] = t.  `cur` is scratch of 4n ints. */
-static void inverse(const struct pathexpr *d, int *inv_off, int *inv, int *cur)
-{
-    int n = d->nstates, i, a;
-    memset(inv_off, 0, (size_t)(4 * n + 1) * sizeof *inv_off);
-    for (i = 0; i < n; i++)
-        for (a = 0; a < 4; a++)
-            inv_off[a * n + d->next[i * 4 + a] + 1]++;
-    for (i = 0; i < 4 * n; i++)
-        inv_off[i + 1] += inv_off[i];
-    memcpy(cur, inv_off, (size_t)(4 * n) * sizeof *cur);
-    for (i = 0; i < n; i++)
-        for (a = 0; a < 4; a++)
-            inv[cur[a * n + d->next[i * 4 + a]]++] = i;
-}
-
-/* Refine {accepting, rejecting} until every block is closed under all
- * symbols; each split re-queues the smaller half [Hopcroft71].  Blocks are
- * ranges first[b]..past[b] of elem[]; the marked states of a block are
- * moved to its front, so a split is two index updates. */
-static void hopcroft(const struct pathexpr *d, int *w, int *blk, int *first, int *past, int *nb)
-{
-    int n = d->nstates, i, j, a, nwl = 0;
-    int *inv_off = w, *inv = inv_off + 4 * n + 1, *elem = inv + 4 * n, *pos = elem + n;
-    int *mark = pos + n, *wl = mark + n, *xs = wl + 4 * n, *touched = xs + n;
-    int *inwl = touched + n;
-    inverse(d, inv_off, inv, wl);
-    *nb = 0;
-    for (j = 1; j >= 0; j--) { /* block 0: accepting states, then the rest */
-        int b = *nb, k = b ? past[0] : 0;
-        first[b] = k;
-        for (i = 0; i < n; i++)
-            if (d->accept[i] == j)
-                elem[k] = i, pos[i] = k++, blk[i] = b;
-        past[b] = k;
-        if (k > first[b])
-            mark[(*nb)++] = 0;
-    }
-    memset(inwl, 0, (size_t)(4 * n) * sizeof *w);
-    if (*nb == 2)
-        for (a = 0; a < 4; a++) {
-            int b = past[0] - first[0] <= past[1] - first[1] ? 0 : 1;
-            wl[nwl++] = b * 4 + a, inwl[b * 4 + a] = 1;
-        }
-    while (nwl > 0) {
-        int k = wl[--nwl], bb = k / 4, nx = 0, nt = 0;
-        a = k % 4;
-        inwl[k] = 0;
-        for (i = first[bb]; i < past[bb]; i++)
-            for (j = inv_off[a * n + elem[i]]; j < inv_off[a * n + elem[i] + 1]; j++)
-                xs[nx++] = inv[j];
-        for (i = 0; i < nx; i++) { /* move marked states to the block's front */
-            int s = xs[i], b = blk[s], p0 = pos[s], p1 = first[b] + mark[b], u = elem[p1];
-            if (mark[b]++ == 0)
-                touched[nt++] = b;
-            elem[p1] = s, pos[s] = p1, elem[p0] = u, pos[u] = p0;
-        }
-        for (i = 0; i < nt; i++) {
-            int b = touched[i], c, nbk = *nb;
-            if (mark[b] < past[b] - first[b]) {
-                (*nb)++;
-                first[nbk] = first[b], past[nbk] = first[b] + mark[b], first[b] = past[nbk];
-                mark[nbk] = 0;
-                for (j = first[nbk]; j < past[nbk]; j++)
-                    blk[elem[j]] = nbk;
-                for (c = 0; c < 4; c++) {
-                    int small = past[nbk] - first[nbk] <= past[b] - first[b] ? nbk : b;
-                    int q = inwl[b * 4 + c] ? nbk : small;
-                    wl[nwl++] = q * 4 + c, inwl[q * 4 + c] = 1;
-                }
-            }
-            mark[b] = 0;
-        }
-    }
-}
-
-/* Minimise `d` in place, renumber breadth-first from the start state (so
- * the result is canonical) and fill `live` (states that reach acceptance). */
-static int dfa_finish(struct pathexpr *d, struct err *e)
-{
-    int n = d->nstates, i, a, nb, m = 0, changed = 1;
-    int *w = malloc((size_t)(21 * n + 1) * sizeof *w);
-    int *blk = malloc((size_t)(4 * n) * sizeof *blk), *first = blk + n, *past = first + n;
-    int *map = past + n, *nx = NULL;
-    unsigned char *ac = NULL, *lv = NULL;
-    if (w && blk) {
-        /* hopcroft() leaves elem[] at w + 8n + 1: the representative of block
-         * b is elem[first[b]]; its pos[] (w + 9n + 1) becomes the BFS queue. */
-        int *elem = w + 8 * n + 1, *q = w + 9 * n + 1;
-        hopcroft(d, w, blk, first, past, &nb);
-        for (i = 0; i < nb; i++)
-            map[i] = -1;
-        map[blk[d->start]] = 0, q[m++] = blk[d->start];
-        for (i = 0; i < m; i++)
-            for (a = 0; a < 4; a++) {
-                int tb = blk[d->next[elem[first[q[i]]] * 4 + a]];
-                if (map[tb] < 0)
-                    map[tb] = m, q[m++] = tb;
-            }
-        nx = malloc((size_t)m * 4 * sizeof *nx);
-        ac = malloc((size_t)m);
-        lv = malloc((size_t)m);
-        if (nx && ac && lv)
-            for (i = 0; i < m; i++) {
-                int rep = elem[first[q[i]]];
-                for (a = 0; a < 4; a++)
-                    nx[i * 4 + a] = map[blk[d->next[rep * 4 + a]]];
-                ac[i] = lv[i] = d->accept[rep];
-            }
-    }
-    free(w);
-    free(blk);
-    if (!nx || !ac || !lv) {
-        free(nx), free(ac), free(lv);
-        pathexpr_free(d);
-        return err_set(e, NULL, 0, "path expression: out of memory");
-    }
-    /* Backward sweeps converge fast: BFS numbering puts successors late. */
-    while (changed)
-        for (changed = 0, i = m - 1; i >= 0; i--)
-            for (a = 0; a < 4 && !lv[i]; a++)
-                if (lv[nx[i * 4 + a]])
-                    lv[i] = 1, changed = 1;
-    free(d->next), free(d->accept), free(d->live);
-    d->next = nx, d->accept = ac, d->live = lv;
-    d->nstates = m;
-    d->start = 0;
-    return 0;
-}
-
-/* ------------------------------------------------ NFA and determinising */
-
-/* Edges in insertion order; nfa_index() sorts them into per-state lists. */
-struct nfa {
-    int n, ne, cape;
-    int *from, *to, *sym;
-    int *off, *adj; /* after nfa_index: edges of state q are adj[off[q]..off[q+1]) */
-};
-
-static int nfa_state(struct nfa *f)
-{
-    return f->n < NFA_MAX_STATES ? f->n++ : -1;
-}
-
-static int nfa_edge(struct nfa *f, int from, int sym, int to)
-{
-    if (f->ne == f->cape) {
-        int c = f->cape ? 2 * f->cape : 256, *a = realloc(f->from, (size_t)c * sizeof *a), *b, *s;
-        if (a)
-            f->from = a;
-        b = a ? realloc(f->to, (size_t)c * sizeof *b) : NULL;
-        if (b)
-            f->to = b;
-        s = b ? realloc(f->sym, (size_t)c * sizeof *s) : NULL;
-        if (!s)
-            return -1;
-        f->sym = s;
-        f->cape = c;
-    }
-    f->from[f->ne] = from, f->to[f->ne] = to, f->sym[f->ne++] = sym;
-    return 0;
-}
-
-static int nfa_index(struct nfa *f)
-{
-    int i;
-    f->off = calloc((size_t)f->n + 1, sizeof *f->off);
-    f->adj = malloc(((size_t)f->ne + 1) * sizeof *f->adj);
-    if (!f->off || !f->adj)
-        return -1;
-    for (i = 0; i < f->ne; i++)
-        f->off[f->from[i] + 1]++;
-    for (i = 0; i < f->n; i++)
-        f->off[i + 1] += f->off[i];
-    for (i = 0; i < f->ne; i++) /* counting sort by source, off[] as cursors */
-        f->adj[f->off[f->from[i]]++] = i;
-    for (i = f->n; i > 0; i--)
-        f->off[i] = f->off[i - 1];
-    f->off[0] = 0;
-    return 0;
-}
-
-static void nfa_free(struct nfa *f)
-{
-    free(f->from), free(f->to), free(f->sym), free(f->off), free(f->adj);
-}
-
-static int cmp_int(const void *a, const void *b)
-{
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
-}
-
-/* Epsilon closure of set[0..n) in place (capacity f->n), sorted.  `stamp`
- * marks members with the value `gen` so each state enters once. */
-static int closure(const struct nfa *f, int *set, int n, int *stack, int *stamp, int gen)
-{
-    int i, sp = 0, k;
-    for (i = 0; i < n; i++)
-        stack[sp++] = set[i];
-    n = 0;
-    while (sp > 0) {
-        int q = stack[--sp];
-        if (stamp[q] == gen)
-            continue;
-        stamp[q] = gen;
-        set[n++] = q;
-        for (k = f->off[q]; k < f->off[q + 1]; k++)
-            if (f->sym[f->adj[k]] == EPS && stamp[f->to[f->adj[k]]] != gen)
-                stack[sp++] = f->to[f->adj[k]];
-    }
-    qsort(set, (size_t)n, sizeof *set, cmp_int);
-    return n;
-}
-
-/* Subset construction [Rabin-Scott59] from NFA state `start`; a DFA state
- * accepts when its set holds `final`.  Result in d (not yet minimised). */
-static int subset(struct nfa *f, int start, int final, struct pathexpr *d, struct err *e)
-{
-    struct settab tab = {0};
-    int *buf = NULL, *stack = NULL, *stamp = NULL, gen = 0, cap = 0, ds, a, n, k, i, rc = -1;
+    p->nstates = d->nstates, p->start = d->start, p->nstates_raw = d->nstates_raw;
+    p->next = d->next, p->accept = d->accept, p->live = d->live, p->source = NULL;
     memset(d, 0, sizeof *d);
-    if (nfa_index(f) || !(buf = malloc((size_t)f->n * sizeof *buf)) ||
-        !(stack = malloc(((size_t)f->ne + f->n + 1) * sizeof *stack)) ||
-        !(stamp = calloc((size_t)f->n, sizeof *stamp)))
-        goto oom;
-    buf[0] = start;
-    n = closure(f, buf, 1, stack, stamp, ++gen);
-    if (settab_get(&tab, buf, n) < 0)
-        goto oom;
-    for (ds = 0; ds < tab.n; ds++) {
-        if (dfa_reserve(d, &cap, ds))
-            goto oom;
-        for (a = 0; a < PATH_NSYM; a++) {
-            const int *set = tab.pool + tab.off[ds];
-            ++gen;
-            for (n = 0, i = 0; i < tab.len[ds]; i++)
-                for (k = f->off[set[i]]; k < f->off[set[i] + 1]; k++)
-                    if (f->sym[f->adj[k]] == a && stamp[f->to[f->adj[k]]] != gen)
-                        stamp[buf[n++] = f->to[f->adj[k]]] = gen;
-            n = closure(f, buf, n, stack, stamp, ++gen);
-            if ((k = settab_get(&tab, buf, n)) < 0) {
-                if (k == -1)
-                    goto oom;
-                if (k == -2)
-                    too_many(e);
-                else
-                    err_set(e, NULL, 0, "path expression: automaton too large");
-                goto fail;
-            }
-            d->next[ds * 4 + a] = k;
-        }
-        d->accept[ds] = bsearch(&final, tab.pool + tab.off[ds], (size_t)tab.len[ds],
-                                sizeof final, cmp_int) != NULL;
-    }
-    d->nstates = d->nstates_raw = tab.n;
-    rc = 0;
-    goto done;
-oom:
-    err_set(e, NULL, 0, "path expression: out of memory");
-fail:
-    pathexpr_free(d);
-done:
-    settab_free(&tab);
-    free(buf), free(stack), free(stamp);
-    return rc;
 }
 
-/* Product construction over the reachable pairs [Rabin-Scott59]. */
-static int product(const struct pathexpr *x, const struct pathexpr *y, int op,
-                   struct pathexpr *d, struct err *e)
+/* A dfa.c view of a compiled automaton, sharing its arrays (read only). */
+static struct dfa pe_view(const struct pathexpr *p)
 {
-    struct settab tab = {0};
-    int key[2], ds, a, k, cap = 0;
-    memset(d, 0, sizeof *d);
-    key[0] = x->start, key[1] = y->start;
-    if (settab_get(&tab, key, 2) < 0)
-        goto oom;
-    for (ds = 0; ds < tab.n; ds++) {
-        int px = tab.pool[2 * ds], py = tab.pool[2 * ds + 1], ax = x->accept[px], ay = y->accept[py];
-        if (dfa_reserve(d, &cap, ds))
-            goto oom;
-        d->accept[ds] = (unsigned char)(op == PATHEXPR_AND ? ax && ay
-                                        : op == PATHEXPR_OR ? ax || ay : ax && !ay);
-        for (a = 0; a < PATH_NSYM; a++) {
-            key[0] = x->next[px * 4 + a], key[1] = y->next[py * 4 + a];
-            if ((k = settab_get(&tab, key, 2)) < 0) {
-                if (k == -1)
-                    goto oom;
-                too_many(e);
-                goto fail;
-            }
-            d->next[ds * 4 + a] = k;
-        }
-    }
-    d->nstates = d->nstates_raw = tab.n;
-    settab_free(&tab);
-    return 0;
-oom:
-    err_set(e, NULL, 0, "path expression: out of memory");
-fail:
-    settab_free(&tab);
-    pathexpr_free(d);
-    return -1;
+    struct dfa d;
+    d.nstates = p->nstates, d.start = p->start, d.nstates_raw = p->nstates_raw;
+    d.next = p->next, d.accept = p->accept, d.live = p->live;
+    return d;
 }
 
 /* W = E(S|D)*L | L(S|D)*E, the universe of `!` (states: 0 start, 1 eye-first
  * middle, 2 light-first middle, 3 complete, 4 dead). */
-static const int w_next[5 * 4] = {1, 2, 4, 4, 4, 3, 1, 1, 3, 4, 2, 2, 4, 4, 4, 4, 4, 4, 4, 4};
-static const unsigned char w_accept[5] = {0, 0, 0, 1, 0};
+static const int pe_w_next[5 * 4] = {1, 2, 4, 4, 4, 3, 1, 1, 3, 4, 2, 2, 4, 4, 4, 4, 4, 4, 4, 4};
+static const unsigned char pe_w_accept[5] = {0, 0, 0, 1, 0};
 
 /* --------------------------------------------- AST -> automata compiler */
 
@@ -788,120 +395,94 @@ struct pe_build {
     struct err *e;
 };
 
-static int build_dfa(const struct pe_build *c, int node, struct pathexpr *out);
+static int pe_build_dfa(const struct pe_build *c, int node, struct dfa *out);
 
-/* Copy a compiled DFA into f as a box: *in -eps-> start, accepting -eps-> *out.
- * Only live states are copied; edges into dead ones are dropped. */
-static int embed(struct nfa *f, const struct pathexpr *d, int *in, int *out)
-{
-    int base = f->n, s, a;
-    for (s = 0; s < d->nstates; s++)
-        if (nfa_state(f) < 0)
-            return -1;
-    if ((*in = nfa_state(f)) < 0 || (*out = nfa_state(f)) < 0)
-        return -1;
-    if (d->live[d->start] && nfa_edge(f, *in, EPS, base + d->start))
-        return -1;
-    for (s = 0; s < d->nstates; s++) {
-        if (!d->live[s])
-            continue;
-        for (a = 0; a < PATH_NSYM; a++)
-            if (d->live[d->next[s * 4 + a]] && nfa_edge(f, base + s, a, base + d->next[s * 4 + a]))
-                return -1;
-        if (d->accept[s] && nfa_edge(f, base + s, EPS, *out))
-            return -1;
-    }
-    return 0;
-}
-
-/* Thompson fragment of `node`: entry *in, single exit *out [Thompson68]. */
-static int thompson(const struct pe_build *c, struct nfa *f, int node, int *in, int *out)
+/* Thompson fragment of `node`: entry *in, single exit *out [Thompson68].
+ * 0, -1 (NFA cap or out of memory), -2 (a sub-DFA failed, e is set). */
+static int pe_thompson(const struct pe_build *c, struct dfa_nfa *f, int node, int *in, int *out)
 {
     const struct pe_node *nd = &c->nodes[node];
     int s, t, i, o, k, a;
     if (nd->type == N_NOT || nd->type == N_AND || nd->type == N_MINUS) {
-        struct pathexpr d;
-        if (build_dfa(c, node, &d))
+        struct dfa d;
+        if (pe_build_dfa(c, node, &d))
             return -2;
-        k = embed(f, &d, in, out);
-        pathexpr_free(&d);
+        k = dfa_nfa_embed(f, &d, in, out);
+        dfa_free(&d);
         return k;
     }
     if (nd->type == N_CAT) {
-        if ((k = thompson(c, f, nd->a, in, out)) != 0)
+        if ((k = pe_thompson(c, f, nd->a, in, out)) != 0)
             return k;
         for (node = c->nodes[nd->a].next; node >= 0; node = c->nodes[node].next) {
-            if ((k = thompson(c, f, node, &i, &o)) != 0)
+            if ((k = pe_thompson(c, f, node, &i, &o)) != 0)
                 return k;
-            if (nfa_edge(f, *out, EPS, i))
+            if (dfa_nfa_edge(f, *out, DFA_EPS, i))
                 return -1;
             *out = o;
         }
         return 0;
     }
-    if ((s = nfa_state(f)) < 0 || (t = nfa_state(f)) < 0)
+    if ((s = dfa_nfa_state(f)) < 0 || (t = dfa_nfa_state(f)) < 0)
         return -1;
     *in = s, *out = t;
     if (nd->type == N_SYM)
-        return nfa_edge(f, s, nd->sym, t);
+        return dfa_nfa_edge(f, s, nd->sym, t);
     if (nd->type == N_ANY) {
         for (a = 0; a < PATH_NSYM; a++)
-            if (nfa_edge(f, s, a, t))
+            if (dfa_nfa_edge(f, s, a, t))
                 return -1;
         return 0;
     }
     if (nd->type == N_ALT) {
         for (node = nd->a; node >= 0; node = c->nodes[node].next)
-            if ((k = thompson(c, f, node, &i, &o)) != 0 || nfa_edge(f, s, EPS, i) ||
-                nfa_edge(f, o, EPS, t))
+            if ((k = pe_thompson(c, f, node, &i, &o)) != 0 || dfa_nfa_edge(f, s, DFA_EPS, i) ||
+                dfa_nfa_edge(f, o, DFA_EPS, t))
                 return k ? k : -1;
         return 0;
     }
-    if ((k = thompson(c, f, nd->a, &i, &o)) != 0)
+    if ((k = pe_thompson(c, f, nd->a, &i, &o)) != 0)
         return k;
     /* X* = (s->X->t) + skip + loop; X+ drops the skip, X? drops the loop. */
-    if (nfa_edge(f, s, EPS, i) || nfa_edge(f, o, EPS, t) ||
-        (nd->type != N_PLUS && nfa_edge(f, s, EPS, t)) ||
-        (nd->type != N_OPT && nfa_edge(f, o, EPS, i)))
+    if (dfa_nfa_edge(f, s, DFA_EPS, i) || dfa_nfa_edge(f, o, DFA_EPS, t) ||
+        (nd->type != N_PLUS && dfa_nfa_edge(f, s, DFA_EPS, t)) ||
+        (nd->type != N_OPT && dfa_nfa_edge(f, o, DFA_EPS, i)))
         return -1;
     return 0;
 }
 
-/* The minimal DFA of the AST rooted at `node`. */
-static int build_dfa(const struct pe_build *c, int node, struct pathexpr *out)
+/* The minimal DFA of the AST rooted at `node`: 0, or -1 with c->e set. */
+static int pe_build_dfa(const struct pe_build *c, int node, struct dfa *out)
 {
     const struct pe_node *nd = &c->nodes[node];
-    struct pathexpr x, y;
+    struct dfa x, y;
     int rc;
     memset(out, 0, sizeof *out);
-    if (nd->type == N_NOT || nd->type == N_AND || nd->type == N_MINUS) {
-        if (nd->type == N_NOT) {
-            y.nstates = 5, y.start = 0, y.next = (int *)w_next, y.accept = (unsigned char *)w_accept;
-            if (build_dfa(c, nd->a, &x))
-                return -1;
-            rc = product(&y, &x, PATHEXPR_MINUS, out, c->e);
-            pathexpr_free(&x);
-        } else {
-            if (build_dfa(c, nd->a, &x))
-                return -1;
-            if (build_dfa(c, nd->b, &y)) {
-                pathexpr_free(&x);
-                return -1;
-            }
-            rc = product(&x, &y, nd->type == N_AND ? PATHEXPR_AND : PATHEXPR_MINUS, out, c->e);
-            pathexpr_free(&x), pathexpr_free(&y);
-        }
+    if (nd->type == N_NOT) {
+        memset(&y, 0, sizeof y); /* W as a read-only dfa.c view */
+        y.nstates = 5, y.next = (int *)pe_w_next, y.accept = (unsigned char *)pe_w_accept;
+        if (pe_build_dfa(c, nd->a, &x))
+            return -1;
+        rc = dfa_product(&y, &x, DFA_MINUS, out);
+        dfa_free(&x);
+    } else if (nd->type == N_AND || nd->type == N_MINUS) {
+        if (pe_build_dfa(c, nd->a, &x))
+            return -1;
+        if (pe_build_dfa(c, nd->b, &y))
+            return dfa_free(&x), -1;
+        rc = dfa_product(&x, &y, nd->type == N_AND ? DFA_AND : DFA_MINUS, out);
+        dfa_free(&x), dfa_free(&y);
     } else {
-        struct nfa f = {0};
-        int in, fin;
-        rc = thompson(c, &f, node, &in, &fin);
-        if (rc == -1)
-            err_set(c->e, NULL, 0, "path expression: automaton too large");
-        if (rc == 0)
-            rc = subset(&f, in, fin, out, c->e);
-        nfa_free(&f);
+        struct dfa_nfa f = {0};
+        int in, fin, k = pe_thompson(c, &f, node, &in, &fin);
+        rc = k == 0 ? dfa_determinise(&f, in, fin, out) : DFA_OK;
+        dfa_nfa_free(&f);
+        if (k == -1)
+            return err_set(c->e, NULL, 0, "path expression: automaton too large");
+        if (k != 0)
+            return -1;
     }
-    return rc ? -1 : dfa_finish(out, c->e);
+    return rc == DFA_OK ? 0 : pe_status(rc, c->e);
 }
 
 /* ------------------------------------------------------------ public API */
@@ -937,6 +518,7 @@ int pathexpr_compile(const char *src, struct pathexpr *out, struct err *e)
     struct pe_parser p;
     struct pe_build c;
     struct pe_tok t;
+    struct dfa d;
     size_t n;
     int root, rc;
     memset(out, 0, sizeof *out);
@@ -957,7 +539,9 @@ int pathexpr_compile(const char *src, struct pathexpr *out, struct err *e)
     if (root >= 0) {
         c.nodes = p.nodes;
         c.e = e;
-        if ((rc = build_dfa(&c, root, out)) != 0 && e) {
+        if ((rc = pe_build_dfa(&c, root, &d)) == 0) {
+            pe_adopt(out, &d);
+        } else if (e) {
             char why[ERR_MSG_MAX]; /* the state cap: name the expression */
             memcpy(why, e->msg, sizeof why);
             pe_fail(e, src, 0, "%s", why + strlen("path expression: "));
@@ -969,38 +553,29 @@ int pathexpr_compile(const char *src, struct pathexpr *out, struct err *e)
 
 int pathexpr_reverse(const struct pathexpr *p, struct pathexpr *out, struct err *e)
 {
-    struct nfa f = {0};
-    int s, a, rc = -1, start = p->nstates;
+    struct dfa v = pe_view(p), d;
+    int rc;
     memset(out, 0, sizeof *out);
-    /* Reversed edges; a fresh start state moves by epsilon to every old
-     * accepting state; the old start is the only final state. */
-    for (s = 0; s <= p->nstates; s++)
-        nfa_state(&f);
-    for (s = 0; s < p->nstates; s++) {
-        for (a = 0; a < PATH_NSYM; a++)
-            if (nfa_edge(&f, p->next[s * 4 + a], a, s))
-                goto oom;
-        if (p->accept[s] && nfa_edge(&f, start, EPS, s))
-            goto oom;
-    }
-    if ((rc = subset(&f, start, p->start, out, e)) == 0 && (rc = dfa_finish(out, e)) == 0)
-        rc = set_source(out, str_dup("reverse(", p->source, ")", NULL, NULL), e);
-    nfa_free(&f);
-    return rc;
-oom:
-    nfa_free(&f);
-    return err_set(e, NULL, 0, "path expression: out of memory");
+    if ((rc = dfa_reverse(&v, &d)) != DFA_OK)
+        return pe_status(rc, e);
+    pe_adopt(out, &d);
+    return set_source(out, str_dup("reverse(", p->source, ")", NULL, NULL), e);
 }
 
 int pathexpr_combine(const struct pathexpr *a, const struct pathexpr *b, int op,
                      struct pathexpr *out, struct err *e)
 {
-    static const char *const ops[] = {")&(", ")|(", ")-("};
+    static const char *const ops[] = {")&(", ")|(", ")-("}; /* by enum pathexpr_op */
+    static const int dop[] = {DFA_AND, DFA_OR, DFA_MINUS};
+    struct dfa va, vb, d;
+    int rc;
     memset(out, 0, sizeof *out);
     if (op < PATHEXPR_AND || op > PATHEXPR_MINUS)
         return err_set(e, NULL, 0, "path expression: unknown operation %d", op);
-    if (product(a, b, op, out, e) || dfa_finish(out, e))
-        return -1;
+    va = pe_view(a), vb = pe_view(b);
+    if ((rc = dfa_product(&va, &vb, dop[op], &d)) != DFA_OK)
+        return pe_status(rc, e);
+    pe_adopt(out, &d);
     return set_source(out, str_dup("(", a->source, ops[op], b->source, ")"), e);
 }
 
@@ -1019,12 +594,12 @@ int pathexpr_match(const struct pathexpr *p, const char *str)
 
 int pathexpr_equal(const struct pathexpr *a, const struct pathexpr *b)
 {
-    return a->nstates == b->nstates && a->start == b->start &&
-           memcmp(a->next, b->next, (size_t)a->nstates * 4 * sizeof *a->next) == 0 &&
-           memcmp(a->accept, b->accept, (size_t)a->nstates) == 0;
+    struct dfa va = pe_view(a), vb = pe_view(b);
+    return dfa_equal(&va, &vb);
 }
 
 int pathexpr_is_empty(const struct pathexpr *p)
 {
-    return !p->live[p->start];
+    struct dfa v = pe_view(p);
+    return dfa_is_empty(&v);
 }
