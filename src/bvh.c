@@ -1,36 +1,35 @@
 /* bvh.c -- see bvh.h.
  *
  * Data layout (flat arrays, one malloc each, no per-node allocation):
+ *   nodes[]  4-wide nodes, 128 bytes (two cache lines) in the float build,
+ *            64-byte aligned: the four child boxes stored by plane and
+ *            child, b[plane][child] (planes lo x y z, hi x y z), so one
+ *            visit tests four boxes in a loop the compiler vectorises, and
+ *            four child refs: >= 0 a node index, < 0 a leaf ~(first << 4 |
+ *            count) of count <= 15 primitives from prims[first]; an empty
+ *            slot is a 0-primitive leaf behind an inverted box.  Node 0 is
+ *            the root; the interior children of a node are consecutive.
+ *   prims[]  the geometry in leaf order, copied from the scene: triangle
+ *            p0 p1 p2 (9 reals) or sphere centre + radius, and the scene
+ *            primitive id (id < ntris: triangle).
  *
- *   nodes[]  4-wide nodes (128 bytes in the float build, 64-byte aligned):
- *            the boxes of up to four children stored by plane and child,
- *            b[plane][child] with planes lo x y z, hi x y z, so one visit
- *            tests four boxes in a loop the compiler can vectorise.  Child
- *            k is an interior node (count[k] == 0, child[k] = node index), a
- *            leaf (count[k] > 0 primitives from prims[child[k]]) or empty
- *            (count 0 and an inverted box that no ray enters).  Node 0 is
- *            the root.
- *   prims[]  the geometry in leaf order, copied from the scene at build
- *            time: triangle p0 p1 p2 (9 reals) or sphere centre + radius,
- *            plus the scene primitive id (id < ntris: triangle).
- *
- * Build: a binary tree first, top-down binned SAH [Wald 2007] over
- * primitive-box centroids with BVH_BINS bins per axis; a node becomes a
- * leaf when the SAH says splitting does not pay and it holds at most
- * BVH_MAX_LEAF primitives, when all centroids coincide, or at depth
- * BVH_MAX_DEPTH.  Then each 4-wide node takes a binary node's children and
- * opens the largest-area interior ones until it has four [Wald et al.
- * 2008, "Getting Rid of Packets"; Dammertz et al. 2008, "Shallow Bounding
- * Volume Hierarchies"].  Why 4-wide in scalar code: a traversal step is a
- * chain of dependent loads and float operations (~30 cycles, more on a
- * cache miss); four boxes per step halve the number of steps.
+ * Build: a binary tree first, top-down binned SAH [Wald 2007] over box
+ * centroids with BVH_BINS bins per axis.  A node becomes a leaf when the
+ * SAH says splitting does not pay and it holds at most BVH_MAX_LEAF
+ * primitives; when all centroids coincide or depth BVH_MAX_DEPTH is
+ * reached, it is a leaf if it fits BVH_LEAF_CAP, else it is halved.  Then
+ * each 4-wide node takes a binary node and opens the largest-area interior
+ * children until it has four [Dammertz et al. 2008, "Shallow Bounding
+ * Volume Hierarchies for Fast SIMD Ray Tracing of Incoherent Rays"].  Why
+ * 4-wide in scalar code: a traversal step is a chain of dependent loads
+ * and float operations; four boxes per step halve the number of steps.
  *
  * Invariants: every box contains everything below it (exact min/max of the
- * vertices; sphere boxes padded by a relative amount, see bvh_ref_sphere);
- * the 4-wide depth is at most the binary depth <= BVH_MAX_DEPTH, and a step
- * pushes at most 3 children, so BVH_STACK entries never overflow.  Only
- * comparisons, min/max and products of differences enter the build's
- * decisions, so a scene scaled by a power of two gets the same tree.
+ * vertices; sphere boxes padded by a relative amount, bvh_ref_sphere);
+ * depth <= BVH_MAX_DEPTH + 24 and a step pushes at most 3 entries, so
+ * BVH_STACK entries never overflow.  Only comparisons, min/max and
+ * products of differences enter the build's decisions, so a scene scaled
+ * by a power of two gets the same tree.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -38,15 +37,14 @@
 #include "bvh.h"
 
 #define BVH_BINS 32
-#define BVH_MAX_DEPTH 64
-#ifndef BVH_MAX_LEAF
-#define BVH_MAX_LEAF 8
-#endif
-#define BVH_STACK (3 * BVH_MAX_DEPTH + 2)
-/* SAH costs of one node visit and one primitive test. */
-#ifndef BVH_COST_TRAV
+#define BVH_MAX_DEPTH 64 /* of SAH splits; halving oversize leaves adds <= 24 */
+#define BVH_MAX_LEAF 8   /* SAH leaves */
+#define BVH_LEAF_CAP 15  /* any leaf: the count is 4 bits of a ref */
+#define BVH_MAX_PRIMS (1 << 27)
+#define BVH_STACK (3 * (BVH_MAX_DEPTH + 24) + 4)
+/* SAH costs of one node visit and one primitive test (measured with
+ * tools/raybench: 0.5 to 2 traversal changed little, docs/performance.md). */
 #define BVH_COST_TRAV R(1.0)
-#endif
 #define BVH_COST_PRIM R(1.0)
 
 /* Far-distance widening of the slab test: 1 + 2 gamma(3), gamma(n) =
@@ -56,9 +54,9 @@
 #define BVH_MISS ((real)INFINITY)
 
 struct bvh_node4 {
-    real b[6][4]; /* b[plane][child]: lo x y z, hi x y z */
-    int child[4]; /* interior: node index; leaf: first prim */
-    int count[4]; /* leaf: number of prims (> 0); interior or empty: 0 */
+    real b[6][4]; /* child boxes b[plane][child]: lo x y z, hi x y z */
+    int ref[4];   /* >= 0: child node; < 0: leaf ~(first << 4 | count) */
+    int pad[4];   /* to 128 bytes (float build): two whole cache lines */
 };
 
 struct bvh_prim {
@@ -84,25 +82,25 @@ struct bvh_bnode {
 /* Build                                                                */
 /* ------------------------------------------------------------------ */
 
-struct build_ref {
+struct bvh_ref {
     real lo[3], hi[3];
     int id;
 };
 
-struct build_ctx {
-    struct build_ref *refs;
+struct bvh_ctx {
+    struct bvh_ref *refs;
     struct bvh_bnode *nodes;
     int next;      /* next free binary node slot */
     int depth;     /* deepest leaf so far */
     int ninterior; /* binary interior nodes */
 };
 
-struct split {
+struct bvh_split {
     int axis, bin; /* left side: bins 0..bin of axis */
     real cost;     /* sum over the sides of area x count */
 };
 
-static int ref_triangle(const struct scene *s, int i, struct build_ref *r, struct err *e)
+static int bvh_ref_triangle(const struct scene *s, int i, struct bvh_ref *r, struct err *e)
 {
     int k, a;
     for (k = 0; k < 3; k++) {
@@ -126,7 +124,7 @@ static int ref_triangle(const struct scene *s, int i, struct build_ref *r, struc
 /* A sphere's box is centre -/+ radius, widened by 2^-20 of (max|c_i| + r)
  * so rounding in c +- r can never cut the surface (relative, hence
  * scale-covariant: no absolute epsilon). */
-static int ref_sphere(const struct scene *s, int i, struct build_ref *r, struct err *e)
+static int bvh_ref_sphere(const struct scene *s, int i, struct bvh_ref *r, struct err *e)
 {
     const struct scene_sphere *sp = &s->spheres[i];
     real pad;
@@ -143,7 +141,7 @@ static int ref_sphere(const struct scene *s, int i, struct build_ref *r, struct 
 }
 
 /* Node box and the box of the doubled centroids (lo + hi) of refs[b..e). */
-static void node_bounds(const struct build_ref *refs, int b, int e, real *box, real *cb)
+static void bvh_node_bounds(const struct bvh_ref *refs, int b, int e, real *box, real *cb)
 {
     int i, a;
     for (a = 0; a < 3; a++) {
@@ -162,7 +160,7 @@ static void node_bounds(const struct build_ref *refs, int b, int e, real *box, r
 }
 
 /* Half the surface area (the SAH only needs ratios). */
-static real box_area(const real *lo, const real *hi)
+static real bvh_box_area(const real *lo, const real *hi)
 {
     real dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
     return dx * dy + dy * dz + dz * dx;
@@ -171,64 +169,55 @@ static real box_area(const real *lo, const real *hi)
 /* Bin of a doubled centroid c along an axis whose centroid range starts at
  * lo and has scale = BVH_BINS / extent.  Binning and partitioning both call
  * this, so they always agree. */
-MCPM_INLINE int bin_of(real c, real lo, real scale)
+MCPM_INLINE int bvh_bin_of(real c, real lo, real scale)
 {
     int k = (int)((c - lo) * scale);
     return k < BVH_BINS - 1 ? k : BVH_BINS - 1;
 }
 
-struct bin {
+struct bvh_bin {
     real lo[3], hi[3];
     int n;
 };
 
-static void bin_grow(struct bin *bn, const struct build_ref *r)
+/* Grow a bin by a box [lo, hi] holding n primitives. */
+static void bvh_bin_add(struct bvh_bin *bn, const real *lo, const real *hi, int n)
 {
     int a;
     for (a = 0; a < 3; a++) {
-        bn->lo[a] = r->lo[a] < bn->lo[a] ? r->lo[a] : bn->lo[a];
-        bn->hi[a] = r->hi[a] > bn->hi[a] ? r->hi[a] : bn->hi[a];
+        bn->lo[a] = lo[a] < bn->lo[a] ? lo[a] : bn->lo[a];
+        bn->hi[a] = hi[a] > bn->hi[a] ? hi[a] : bn->hi[a];
     }
-    bn->n++;
+    bn->n += n;
 }
 
-static void bin_empty(struct bin *bn)
+static void bvh_bin_empty(struct bvh_bin *bn)
 {
     bn->lo[0] = bn->lo[1] = bn->lo[2] = REAL_MAX;
     bn->hi[0] = bn->hi[1] = bn->hi[2] = -REAL_MAX;
     bn->n = 0;
 }
 
-static void bin_merge(struct bin *acc, const struct bin *bn)
-{
-    int a;
-    for (a = 0; a < 3; a++) {
-        acc->lo[a] = bn->lo[a] < acc->lo[a] ? bn->lo[a] : acc->lo[a];
-        acc->hi[a] = bn->hi[a] > acc->hi[a] ? bn->hi[a] : acc->hi[a];
-    }
-    acc->n += bn->n;
-}
-
 /* Sweep the bins of one axis: the cheapest boundary, if better than *best.
  * Boundary k puts bins 0..k left and k+1.. right. */
-static void sweep_axis(const struct bin *bins, int axis, struct split *best)
+static void bvh_sweep_axis(const struct bvh_bin *bins, int axis, struct bvh_split *best)
 {
     real rarea[BVH_BINS];
     int rcount[BVH_BINS], k;
-    struct bin acc;
-    bin_empty(&acc);
+    struct bvh_bin acc;
+    bvh_bin_empty(&acc);
     for (k = BVH_BINS - 1; k > 0; k--) {
-        bin_merge(&acc, &bins[k]);
-        rarea[k] = acc.n ? box_area(acc.lo, acc.hi) : 0;
+        bvh_bin_add(&acc, bins[k].lo, bins[k].hi, bins[k].n);
+        rarea[k] = acc.n ? bvh_box_area(acc.lo, acc.hi) : 0;
         rcount[k] = acc.n;
     }
-    bin_empty(&acc);
+    bvh_bin_empty(&acc);
     for (k = 0; k < BVH_BINS - 1; k++) {
         real cost;
-        bin_merge(&acc, &bins[k]);
+        bvh_bin_add(&acc, bins[k].lo, bins[k].hi, bins[k].n);
         if (!acc.n || !rcount[k + 1])
             continue;
-        cost = box_area(acc.lo, acc.hi) * (real)acc.n + rarea[k + 1] * (real)rcount[k + 1];
+        cost = bvh_box_area(acc.lo, acc.hi) * (real)acc.n + rarea[k + 1] * (real)rcount[k + 1];
         if (cost < best->cost) {
             best->cost = cost;
             best->axis = axis;
@@ -239,10 +228,10 @@ static void sweep_axis(const struct bin *bins, int axis, struct split *best)
 
 /* Best binned-SAH split of refs[b..e) (centroid box cb); 0 if every
  * centroid coincides (no split separates anything). */
-static int sah_split(const struct build_ref *refs, int b, int e, const real *cb, real *scale,
-                     struct split *best)
+static int bvh_sah_split(const struct bvh_ref *refs, int b, int e, const real *cb, real *scale,
+                     struct bvh_split *best)
 {
-    struct bin bins[3][BVH_BINS];
+    struct bvh_bin bins[3][BVH_BINS];
     int a, k, i, any = 0;
     for (a = 0; a < 3; a++) {
         real ext = cb[a + 3] - cb[a];
@@ -251,33 +240,34 @@ static int sah_split(const struct build_ref *refs, int b, int e, const real *cb,
             scale[a] = 0; /* extent so tiny the division overflows */
         any |= scale[a] > 0;
         for (k = 0; k < BVH_BINS; k++)
-            bin_empty(&bins[a][k]);
+            bvh_bin_empty(&bins[a][k]);
     }
     if (!any)
         return 0;
     for (i = b; i < e; i++)
         for (a = 0; a < 3; a++)
             if (scale[a] > 0)
-                bin_grow(&bins[a][bin_of(refs[i].lo[a] + refs[i].hi[a], cb[a], scale[a])], &refs[i]);
+                bvh_bin_add(&bins[a][bvh_bin_of(refs[i].lo[a] + refs[i].hi[a], cb[a], scale[a])], refs[i].lo,
+                            refs[i].hi, 1);
     best->cost = REAL_MAX;
     best->axis = -1;
     best->bin = 0;
     for (a = 0; a < 3; a++)
         if (scale[a] > 0)
-            sweep_axis(bins[a], a, best);
+            bvh_sweep_axis(bins[a], a, best);
     return best->axis >= 0;
 }
 
 /* Move refs of bins 0..sp->bin to the front; returns the first right index. */
-static int partition(struct build_ref *refs, int b, int e, const real *cb, const real *scale,
-                     const struct split *sp)
+static int bvh_partition(struct bvh_ref *refs, int b, int e, const real *cb, const real *scale,
+                     const struct bvh_split *sp)
 {
     int i = b, j = e - 1, a = sp->axis;
     while (i <= j) {
-        if (bin_of(refs[i].lo[a] + refs[i].hi[a], cb[a], scale[a]) <= sp->bin) {
+        if (bvh_bin_of(refs[i].lo[a] + refs[i].hi[a], cb[a], scale[a]) <= sp->bin) {
             i++;
         } else {
-            struct build_ref t = refs[i];
+            struct bvh_ref t = refs[i];
             refs[i] = refs[j];
             refs[j--] = t;
         }
@@ -285,53 +275,57 @@ static int partition(struct build_ref *refs, int b, int e, const real *cb, const
     return i;
 }
 
-static void build_rec(struct build_ctx *c, int ni, int b, int e, int depth)
+static void bvh_build_rec(struct bvh_ctx *c, int ni, int b, int e, int depth)
 {
     struct bvh_bnode *nd = &c->nodes[ni];
     real cb[6], scale[3];
-    struct split sp;
-    int n = e - b, mid, left;
-    node_bounds(c->refs, b, e, nd->b, cb);
+    struct bvh_split sp;
+    int n = e - b, mid = b + n / 2, left, can;
+    bvh_node_bounds(c->refs, b, e, nd->b, cb);
     nd->first = b;
     nd->count = n;
     if (depth > c->depth)
         c->depth = depth;
-    if (n == 1 || depth >= BVH_MAX_DEPTH || !sah_split(c->refs, b, e, cb, scale, &sp))
+    if (n == 1)
         return;
-    if (n <= BVH_MAX_LEAF) {
-        real ap = box_area(nd->b, nd->b + 3);
+    can = depth < BVH_MAX_DEPTH && bvh_sah_split(c->refs, b, e, cb, scale, &sp);
+    if (can && n <= BVH_MAX_LEAF) {
+        real ap = bvh_box_area(nd->b, nd->b + 3);
         if (BVH_COST_TRAV * ap + BVH_COST_PRIM * sp.cost >= BVH_COST_PRIM * (real)n * ap)
             return;
     }
-    mid = partition(c->refs, b, e, cb, scale, &sp);
-    if (mid == b || mid == e)
-        return; /* cannot happen: the split has refs on both sides */
+    if (can)
+        mid = bvh_partition(c->refs, b, e, cb, scale, &sp);
+    else if (n <= BVH_LEAF_CAP)
+        return;
+    if (mid == b || mid == e) /* cannot happen: the split has refs on both sides */
+        mid = b + n / 2;
+    /* else: no useful split, but too many for one leaf: halve by index */
     left = c->next;
     c->next += 2;
     nd->first = left;
     nd->count = 0;
     c->ninterior++;
-    build_rec(c, left, b, mid, depth + 1);
-    build_rec(c, left + 1, mid, e, depth + 1);
+    bvh_build_rec(c, left, b, mid, depth + 1);
+    bvh_build_rec(c, left + 1, mid, e, depth + 1);
 }
 
-/* Slot k of a 4-wide node from binary node c (NULL: empty slot, with an
- * inverted box that no ray enters). */
-static void node4_slot(struct bvh_node4 *nd, int k, const struct bvh_bnode *c)
+/* Slot k of 4-wide node nd from binary node c; NULL: an empty slot (a
+ * leaf of 0 prims behind an inverted box that no ray enters). */
+static void bvh_node4_slot(struct bvh_node4 *nd, int k, const struct bvh_bnode *c)
 {
     int a;
     for (a = 0; a < 3; a++) {
         nd->b[a][k] = c ? c->b[a] : REAL_MAX;
         nd->b[a + 3][k] = c ? c->b[a + 3] : -REAL_MAX;
     }
-    nd->count[k] = c ? c->count : 0;
-    nd->child[k] = c && c->count ? c->first : 0;
+    nd->ref[k] = !c ? ~0 : c->count ? ~(c->first << 4 | c->count) : 0;
 }
 
 /* Fill 4-wide node ni from the binary subtree at bi: start with bi's two
  * children and open the interior child of largest area until there are
  * four.  Interior children get consecutive node slots, then recursion. */
-static void collapse(const struct bvh_bnode *bn, int bi, struct bvh_node4 *out, int ni, int *next)
+static void bvh_collapse(const struct bvh_bnode *bn, int bi, struct bvh_node4 *out, int ni, int *next)
 {
     struct bvh_node4 *nd = &out[ni];
     int kids[4], n = 1, k;
@@ -341,7 +335,7 @@ static void collapse(const struct bvh_bnode *bn, int bi, struct bvh_node4 *out, 
         real best = -1;
         for (k = 0; k < n; k++) {
             const struct bvh_bnode *c = &bn[kids[k]];
-            real ar = box_area(c->b, c->b + 3);
+            real ar = bvh_box_area(c->b, c->b + 3);
             if (c->count == 0 && ar > best) {
                 best = ar;
                 open = k;
@@ -352,18 +346,19 @@ static void collapse(const struct bvh_bnode *bn, int bi, struct bvh_node4 *out, 
         kids[n++] = bn[kids[open]].first + 1;
         kids[open] = bn[kids[open]].first;
     }
+    memset(nd->pad, 0, sizeof nd->pad);
     for (k = 0; k < 4; k++) {
-        node4_slot(nd, k, k < n ? &bn[kids[k]] : NULL);
-        if (k < n && !nd->count[k])
-            nd->child[k] = (*next)++;
+        bvh_node4_slot(nd, k, k < n ? &bn[kids[k]] : NULL);
+        if (k < n && !bn[kids[k]].count)
+            nd->ref[k] = (*next)++;
     }
     for (k = 0; k < n; k++)
-        if (!nd->count[k])
-            collapse(bn, kids[k], out, nd->child[k], next);
+        if (!bn[kids[k]].count)
+            bvh_collapse(bn, kids[k], out, nd->ref[k], next);
 }
 
 /* A 64-byte aligned array of n 4-wide nodes; *block receives what to free. */
-static struct bvh_node4 *nodes_alloc(int n, void **block)
+static struct bvh_node4 *bvh_nodes_alloc(int n, void **block)
 {
     size_t a = 64;
     char *p = malloc((size_t)n * sizeof(struct bvh_node4) + a);
@@ -374,34 +369,32 @@ static struct bvh_node4 *nodes_alloc(int n, void **block)
 }
 
 /* Leaf-ordered copy of the geometry. */
-static void copy_prims(const struct scene *s, struct bvh *t, const struct build_ref *refs)
+static void bvh_copy_prims(const struct scene *s, struct bvh *t, const struct bvh_ref *refs)
 {
     int i, k;
     for (i = 0; i < t->nprims; i++) {
         struct bvh_prim *p = &t->prims[i];
-        int id = refs[i].id;
+        vec3 v[3];
         memset(p, 0, sizeof *p);
-        p->id = id;
-        if (id < s->ntris) {
-            for (k = 0; k < 3; k++) {
-                vec3 v = s->verts[s->tris[id].v[k]];
-                p->p[3 * k] = v.x;
-                p->p[3 * k + 1] = v.y;
-                p->p[3 * k + 2] = v.z;
-            }
+        p->id = refs[i].id;
+        if (p->id < s->ntris) {
+            for (k = 0; k < 3; k++)
+                v[k] = s->verts[s->tris[p->id].v[k]];
         } else {
-            const struct scene_sphere *sp = &s->spheres[id - s->ntris];
-            p->p[0] = sp->center.x;
-            p->p[1] = sp->center.y;
-            p->p[2] = sp->center.z;
-            p->p[3] = sp->radius;
+            v[0] = s->spheres[p->id - s->ntris].center;
+            v[1] = v[2] = v3(s->spheres[p->id - s->ntris].radius, 0, 0);
+        }
+        for (k = 0; k < 3; k++) {
+            p->p[3 * k] = v[k].x;
+            p->p[3 * k + 1] = v[k].y;
+            p->p[3 * k + 2] = v[k].z;
         }
     }
 }
 
-static int build_tree(const struct scene *s, struct bvh *t, struct build_ref *refs, struct err *e)
+static int bvh_build_tree(const struct scene *s, struct bvh *t, struct bvh_ref *refs, struct err *e)
 {
-    struct build_ctx c;
+    struct bvh_ctx c;
     int k;
     c.refs = refs;
     c.nodes = malloc(2 * (size_t)t->nprims * sizeof *c.nodes);
@@ -410,33 +403,34 @@ static int build_tree(const struct scene *s, struct bvh *t, struct build_ref *re
     c.next = 1;
     c.depth = 0;
     c.ninterior = 0;
-    build_rec(&c, 0, 0, t->nprims, 0);
+    bvh_build_rec(&c, 0, 0, t->nprims, 0);
     t->depth = c.depth;
-    t->nodes = nodes_alloc(c.ninterior ? c.ninterior : 1, &t->node_block);
+    t->nodes = bvh_nodes_alloc(c.ninterior ? c.ninterior : 1, &t->node_block);
     if (!t->nodes) {
         free(c.nodes);
         return err_set(e, NULL, 0, "bvh: out of memory");
     }
     t->nnodes = 1;
     if (c.nodes[0].count) { /* the root is a leaf: a 4-wide root holding it */
-        node4_slot(&t->nodes[0], 0, &c.nodes[0]);
+        memset(&t->nodes[0], 0, sizeof t->nodes[0]);
+        bvh_node4_slot(&t->nodes[0], 0, &c.nodes[0]);
         for (k = 1; k < 4; k++)
-            node4_slot(&t->nodes[0], k, NULL);
+            bvh_node4_slot(&t->nodes[0], k, NULL);
     } else {
-        collapse(c.nodes, 0, t->nodes, 0, &t->nnodes);
+        bvh_collapse(c.nodes, 0, t->nodes, 0, &t->nnodes);
     }
     free(c.nodes);
-    copy_prims(s, t, refs);
+    bvh_copy_prims(s, t, refs);
     return 0;
 }
 
 int bvh_build(const struct scene *s, struct bvh **out, struct err *e)
 {
     struct bvh *t;
-    struct build_ref *refs = NULL;
+    struct bvh_ref *refs = NULL;
     int i, n = scene_nprims(s);
     *out = NULL;
-    if (n < 0 || n > (1 << 29))
+    if (n < 0 || n > BVH_MAX_PRIMS)
         return err_set(e, NULL, 0, "bvh: too many primitives (%d)", n);
     t = calloc(1, sizeof *t);
     if (!t)
@@ -455,12 +449,12 @@ int bvh_build(const struct scene *s, struct bvh **out, struct err *e)
         goto fail;
     }
     for (i = 0; i < s->ntris; i++)
-        if (ref_triangle(s, i, &refs[i], e))
+        if (bvh_ref_triangle(s, i, &refs[i], e))
             goto fail;
     for (i = 0; i < s->nspheres; i++)
-        if (ref_sphere(s, i, &refs[s->ntris + i], e))
+        if (bvh_ref_sphere(s, i, &refs[s->ntris + i], e))
             goto fail;
-    if (build_tree(s, t, refs, e))
+    if (bvh_build_tree(s, t, refs, e))
         goto fail;
     free(refs);
     *out = t;
@@ -497,8 +491,8 @@ int bvh_depth(const struct bvh *b) { return b->depth; }
 /* Per-ray constants: origin, direction and its reciprocal, the slab plane
  * offsets into node.b chosen by the direction's signs (so the near plane
  * needs no swap), and Woop's axis permutation and shear. */
-struct ray_pre {
-    real o[3], d[3], inv[3];
+struct bvh_ray {
+    real o[3], d[3], inv[3], ginv[3]; /* ginv = inv x BVH_FAR_SCALE, for exits */
     int near[3], far[3]; /* plane rows of the entry / exit slab per axis */
     int kx, ky, kz;
     real sx, sy, sz;
@@ -506,12 +500,12 @@ struct ray_pre {
 
 /* The closest hit so far; prim == 0 with t == tmax means "none yet", and
  * the tie rule (equal t: smaller prim wins) can then never accept t == tmax. */
-struct best {
+struct bvh_best {
     real t, u, v;
     int prim;
 };
 
-static int ray_prepare(const struct ray *ray, struct ray_pre *r)
+static int bvh_ray_prepare(const struct ray *ray, struct bvh_ray *r)
 {
     static const int perm[3][2] = {{1, 2}, {2, 0}, {0, 1}}; /* kz -> (kx, ky) */
     int a, k, neg;
@@ -533,6 +527,7 @@ static int ray_prepare(const struct ray *ray, struct ray_pre *r)
          * turn these into branches, which incoherent rays mispredict. */
         real q = r->d[a] != 0 ? 1 / r->d[a] : REAL_MAX;
         r->inv[a] = r_fabs(q) <= REAL_MAX ? q : r->d[a] < 0 ? -REAL_MAX : REAL_MAX;
+        r->ginv[a] = r->inv[a] * BVH_FAR_SCALE;
         neg = r->inv[a] < 0;
         r->near[a] = a + 3 * neg;
         r->far[a] = a + 3 - 3 * neg;
@@ -551,24 +546,27 @@ static int ray_prepare(const struct ray *ray, struct ray_pre *r)
 }
 
 /* Entry distances of the ray into the four child boxes of nd within
- * [0, tlim] (BVH_MISS when missed).  The exit distance is widened by
- * BVH_FAR_SCALE so rounding never culls a box the ray touches [Ize 2013].
- * A plain loop over the four children (same plane rows for all four): it
+ * [0, tlim] (BVH_MISS when missed).  Exit distances are widened by
+ * BVH_FAR_SCALE so rounding never culls a box the ray touches [Ize 2013]:
+ * the factor is folded into the reciprocal (ginv), which costs one more
+ * rounding -- covered, since 4 REAL_EPSILON > (1 - u)^-4 - 1 -- and takes
+ * a multiply off the step's critical path; the caller widens tlim.  A
+ * plain loop over the four children (same plane rows for all four): it
  * compiles to 4-wide SIMD where the target has it. */
-MCPM_INLINE void box4_enter(const struct bvh_node4 *nd, const struct ray_pre *r, real tlim, real *t)
+MCPM_INLINE void bvh_box4_enter(const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim, real *t)
 {
     const real *nx = nd->b[r->near[0]], *ny = nd->b[r->near[1]], *nz = nd->b[r->near[2]];
     const real *fx = nd->b[r->far[0]], *fy = nd->b[r->far[1]], *fz = nd->b[r->far[2]];
     int k;
     for (k = 0; k < 4; k++) {
-        real tnx = (nx[k] - r->o[0]) * r->inv[0], tfx = (fx[k] - r->o[0]) * r->inv[0];
-        real tny = (ny[k] - r->o[1]) * r->inv[1], tfy = (fy[k] - r->o[1]) * r->inv[1];
-        real tnz = (nz[k] - r->o[2]) * r->inv[2], tfz = (fz[k] - r->o[2]) * r->inv[2];
+        real tnx = (nx[k] - r->o[0]) * r->inv[0], tfx = (fx[k] - r->o[0]) * r->ginv[0];
+        real tny = (ny[k] - r->o[1]) * r->inv[1], tfy = (fy[k] - r->o[1]) * r->ginv[1];
+        real tnz = (nz[k] - r->o[2]) * r->inv[2], tfz = (fz[k] - r->o[2]) * r->ginv[2];
         real t0 = tnx > tny ? tnx : tny, t1 = tfx < tfy ? tfx : tfy;
         real t2 = tnz > 0 ? tnz : 0, t3 = tfz < tlim ? tfz : tlim;
         t0 = t0 > t2 ? t0 : t2;
         t1 = t1 < t3 ? t1 : t3;
-        t[k] = t0 <= t1 * BVH_FAR_SCALE ? t0 : BVH_MISS;
+        t[k] = t0 <= t1 ? t0 : BVH_MISS;
     }
 }
 
@@ -577,7 +575,7 @@ MCPM_INLINE void box4_enter(const struct bvh_node4 *nd, const struct ray_pre *r,
  * 0 in float, so redo the edge functions in double, where the products of
  * the float coordinates are exact and the sign is right [Woop et al.
  * 2013, §3.3]. */
-static int tri_isect_d(const real *c, real sz, real tlim, real *tt, real *uu, real *vv)
+static int bvh_tri_isect_d(const real *c, real sz, real tlim, real *tt, real *uu, real *vv)
 {
     double u = (double)c[6] * (double)c[4] - (double)c[7] * (double)c[3];
     double v = (double)c[0] * (double)c[7] - (double)c[1] * (double)c[6];
@@ -605,7 +603,7 @@ static int tri_isect_d(const real *c, real sz, real tlim, real *tt, real *uu, re
  * signs of the 2D edge functions.  Shared edges see the same float
  * operations on the same inputs, so no ray slips between two triangles.
  * Hits with 0 < t <= tlim; (u, v) are the weights of p1 and p2. */
-MCPM_INLINE int tri_isect(const real *p, const struct ray_pre *r, real tlim, real *tt, real *uu,
+MCPM_INLINE int bvh_tri_isect(const real *p, const struct bvh_ray *r, real tlim, real *tt, real *uu,
                           real *vv)
 {
     const int kx = r->kx, ky = r->ky, kz = r->kz;
@@ -629,7 +627,7 @@ MCPM_INLINE int tri_isect(const real *p, const struct ray_pre *r, real tlim, rea
         return 0;
 #ifndef MCPM_REAL_DOUBLE
     if ((u == 0) | (v == 0) | (w == 0))
-        return tri_isect_d(c, r->sz, tlim, tt, uu, vv);
+        return bvh_tri_isect_d(c, r->sz, tlim, tt, uu, vv);
 #endif
     det = u + v + w;
     if (det == 0)
@@ -650,7 +648,7 @@ MCPM_INLINE int tri_isect(const real *p, const struct ray_pre *r, real tlim, rea
  * two large squares), and the roots are q/a and c/q with
  * q = b + sign(b) sqrt(a disc) (no cancellation in b -+ sqrt).  Hits with
  * 0 < t <= tlim, nearest root first. */
-static int sph_isect(const real *p, const struct ray_pre *r, real tlim, real *tt)
+static int bvh_sph_isect(const real *p, const struct bvh_ray *r, real tlim, real *tt)
 {
     const real *d = r->d;
     real fx = r->o[0] - p[0], fy = r->o[1] - p[1], fz = r->o[2] - p[2], rad = p[3];
@@ -683,38 +681,32 @@ static int sph_isect(const real *p, const struct ray_pre *r, real tlim, real *tt
     return 1;
 }
 
-/* Closest-hit update over prims[first .. first+count): the routines accept
- * t <= h->t, and equal t goes to the smaller prim id. */
-MCPM_INLINE void prims_closest(const struct bvh *b, int first, int count, const struct ray_pre *r,
-                               struct best *h)
+/* Test prims[first .. first+count).  any = 0: closest-hit update of *h
+ * (the routines accept t <= h->t; equal t goes to the smaller prim id);
+ * any = 1: return 1 at the first hit with t < tmax.  One function for
+ * both, so the triangle test has a single call site and gets inlined. */
+static int bvh_leaf(const struct bvh *b, int first, int count, const struct bvh_ray *r, real tmax, int any,
+                    struct bvh_best *h)
 {
     const struct bvh_prim *p = b->prims + first, *end = p + count;
     for (; p < end; p++) {
-        real t, u = 0, v = 0;
-        int hit = p->id < b->ntris ? tri_isect(p->p, r, h->t, &t, &u, &v) : sph_isect(p->p, r, h->t, &t);
-        if (hit && (t < h->t || p->id < h->prim)) {
+        real t, u = 0, v = 0, tlim = any ? tmax : h->t;
+        if (!(p->id < b->ntris ? bvh_tri_isect(p->p, r, tlim, &t, &u, &v) : bvh_sph_isect(p->p, r, tlim, &t)))
+            continue;
+        if (any) {
+            if (t < tmax)
+                return 1;
+        } else if (t < h->t || p->id < h->prim) {
             h->t = t;
             h->u = u;
             h->v = v;
             h->prim = p->id;
         }
     }
-}
-
-/* Any hit with 0 < t < tmax among prims[first .. first+count). */
-MCPM_INLINE int prims_any(const struct bvh *b, int first, int count, const struct ray_pre *r, real tmax)
-{
-    const struct bvh_prim *p = b->prims + first, *end = p + count;
-    for (; p < end; p++) {
-        real t, u, v;
-        int hit = p->id < b->ntris ? tri_isect(p->p, r, tmax, &t, &u, &v) : sph_isect(p->p, r, tmax, &t);
-        if (hit && t < tmax)
-            return 1;
-    }
     return 0;
 }
 
-static int hit_out(const struct best *h, real tmax, struct bvh_hit *out)
+static int bvh_hit_out(const struct bvh_best *h, real tmax, struct bvh_hit *out)
 {
     if (!(h->t < tmax))
         return 0;
@@ -725,8 +717,8 @@ static int hit_out(const struct best *h, real tmax, struct bvh_hit *out)
     return 1;
 }
 
-struct stack_entry {
-    int child, count; /* as in bvh_node4 */
+struct bvh_stack {
+    int ref;          /* as in bvh_node4 */
     real t;           /* entry distance: skip if a closer hit came since */
 };
 
@@ -743,14 +735,14 @@ typedef uint64_t bvh_key;
 typedef uint32_t bvh_key;
 #endif
 
-MCPM_INLINE bvh_key key_of(real t)
+MCPM_INLINE bvh_key bvh_key_of(real t)
 {
     bvh_key k;
     memcpy(&k, &t, sizeof k);
     return k;
 }
 
-MCPM_INLINE real real_of(bvh_key k)
+MCPM_INLINE real bvh_real_of(bvh_key k)
 {
     real t;
     memcpy(&t, &k, sizeof t);
@@ -770,16 +762,16 @@ MCPM_INLINE real real_of(bvh_key k)
  * current node; returns 0 when no child is hit.  Pushes are unconditional
  * writes with a conditional increment, so the only unpredictable branch
  * is the caller's "any child hit?". */
-MCPM_INLINE int step4(const struct bvh_node4 *nd, const struct ray_pre *r, real tlim,
-                      struct stack_entry *st, int *sp, int *child, int *count)
+MCPM_INLINE int bvh_step4(const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,
+                          struct bvh_stack *st, int *sp, int *ref)
 {
-    const bvh_key miss = key_of(BVH_MISS), low = 3;
+    const bvh_key miss = bvh_key_of(BVH_MISS), low = 3;
     real t[4];
     bvh_key k[4];
     int j, s;
-    box4_enter(nd, r, tlim, t);
+    bvh_box4_enter(nd, r, tlim, t);
     for (j = 0; j < 4; j++)
-        k[j] = (key_of(t[j]) & ~low) | (bvh_key)j;
+        k[j] = (bvh_key_of(t[j]) & ~low) | (bvh_key)j;
     BVH_KSWAP(k, 0, 1);
     BVH_KSWAP(k, 2, 3);
     BVH_KSWAP(k, 0, 2);
@@ -787,84 +779,80 @@ MCPM_INLINE int step4(const struct bvh_node4 *nd, const struct ray_pre *r, real 
     BVH_KSWAP(k, 1, 2);
     for (j = 3; j > 0; j--) {
         s = (int)(k[j] & low);
-        st[*sp].child = nd->child[s];
-        st[*sp].count = nd->count[s];
-        st[*sp].t = real_of(k[j] & ~low);
+        st[*sp].ref = nd->ref[s];
+        st[*sp].t = bvh_real_of(k[j] & ~low);
         *sp += k[j] < miss;
     }
     s = (int)(k[0] & low);
-    *child = nd->child[s];
-    *count = nd->count[s];
+    *ref = nd->ref[s];
     return k[0] < miss;
+}
+
+/* The ordered traversal behind both queries (any: stop at the first
+ * hit, else keep the closest in *h).  Starts at the root's children; a
+ * leaf is tested when it becomes current; popped nodes beyond the closest
+ * hit so far are skipped. */
+static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax, int any, struct bvh_best *h)
+{
+    struct bvh_stack st[BVH_STACK];
+    int sp = 0, ref = 0;
+    for (;;) {
+        if (ref < 0) {
+            if (bvh_leaf(b, ~ref >> 4, ~ref & 15, r, tmax, any, h))
+                return 1;
+        } else if (bvh_step4(&b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, st, &sp, &ref)) {
+            continue;
+        }
+        do {
+            if (!sp)
+                return 0;
+            sp--;
+        } while (!any && st[sp].t > h->t * BVH_FAR_SCALE);
+        ref = st[sp].ref;
+    }
+}
+
+/* Prepare ray and hit record; 0 if nothing can be hit. */
+static int bvh_query(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_ray *r, struct bvh_best *h)
+{
+    h->t = tmax;
+    h->u = h->v = 0;
+    h->prim = 0;
+    return b->nprims && tmax > 0 && bvh_ray_prepare(ray, r);
 }
 
 int bvh_intersect(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_hit *out)
 {
-    struct stack_entry st[BVH_STACK];
-    struct ray_pre r;
-    struct best h;
-    int sp = 0, child = 0, count = 0;
-    if (!b->nnodes || !(tmax > 0) || !ray_prepare(ray, &r))
+    struct bvh_ray r;
+    struct bvh_best h;
+    if (!bvh_query(b, ray, tmax, &r, &h))
         return 0;
-    h.t = tmax;
-    h.u = h.v = 0;
-    h.prim = 0;
-    for (;;) {
-        if (count)
-            prims_closest(b, child, count, &r, &h);
-        else if (step4(&b->nodes[child], &r, h.t, st, &sp, &child, &count))
-            continue;
-        do { /* pop the nearest node not beyond the closest hit */
-            if (!sp)
-                return hit_out(&h, tmax, out);
-            sp--;
-        } while (st[sp].t > h.t * BVH_FAR_SCALE);
-        child = st[sp].child;
-        count = st[sp].count;
-    }
+    bvh_traverse(b, &r, tmax, 0, &h);
+    return bvh_hit_out(&h, tmax, out);
 }
 
 int bvh_occluded(const struct bvh *b, const struct ray *ray, real tmax)
 {
-    struct stack_entry st[BVH_STACK];
-    struct ray_pre r;
-    int sp = 0, child = 0, count = 0;
-    if (!b->nnodes || !(tmax > 0) || !ray_prepare(ray, &r))
-        return 0;
-    for (;;) {
-        if (count) {
-            if (prims_any(b, child, count, &r, tmax))
-                return 1;
-        } else if (step4(&b->nodes[child], &r, tmax, st, &sp, &child, &count)) {
-            continue;
-        }
-        if (!sp)
-            return 0;
-        sp--;
-        child = st[sp].child;
-        count = st[sp].count;
-    }
+    struct bvh_ray r;
+    struct bvh_best h;
+    return bvh_query(b, ray, tmax, &r, &h) && bvh_traverse(b, &r, tmax, 1, &h);
 }
 
 int bvh_intersect_brute(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_hit *out)
 {
-    struct ray_pre r;
-    struct best h;
-    if (!b->nprims || !(tmax > 0) || !ray_prepare(ray, &r))
+    struct bvh_ray r;
+    struct bvh_best h;
+    if (!bvh_query(b, ray, tmax, &r, &h))
         return 0;
-    h.t = tmax;
-    h.u = h.v = 0;
-    h.prim = 0;
-    prims_closest(b, 0, b->nprims, &r, &h);
-    return hit_out(&h, tmax, out);
+    bvh_leaf(b, 0, b->nprims, &r, tmax, 0, &h);
+    return bvh_hit_out(&h, tmax, out);
 }
 
 int bvh_occluded_brute(const struct bvh *b, const struct ray *ray, real tmax)
 {
-    struct ray_pre r;
-    if (!b->nprims || !(tmax > 0) || !ray_prepare(ray, &r))
-        return 0;
-    return prims_any(b, 0, b->nprims, &r, tmax);
+    struct bvh_ray r;
+    struct bvh_best h;
+    return bvh_query(b, ray, tmax, &r, &h) && bvh_leaf(b, 0, b->nprims, &r, tmax, 1, &h);
 }
 
 void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n)

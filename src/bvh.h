@@ -77,7 +77,8 @@ size_t bvh_memory_bytes(const struct bvh *b);
 /* Number of nodes (interior + leaves; 0 for an empty scene). */
 int bvh_node_count(const struct bvh *b);
 
-/* Depth of the deepest leaf (root = 0; -1 for an empty scene). */
+/* Depth of the deepest leaf of the binary build tree (root = 0; -1 for an
+ * empty scene); at most 64 + 24 (SAH depth cap plus halved big leaves). */
 int bvh_depth(const struct bvh *b);
 
 /* Brute-force reference: the same intersection routines and tie rule as

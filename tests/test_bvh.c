@@ -437,7 +437,7 @@ static void test_small_scenes(void)
 
 /* Triangles at 33^-i along each axis, 2^-12 of that thin across it: with
  * 32 bins every binned-SAH split peels off one triangle, so the tree wants
- * ~85 levels and the depth cap (64) must make the last leaves bigger. */
+ * ~85 levels and the depth cap (64) must stop it. */
 static void test_deep(void)
 {
     struct scene s;
@@ -456,8 +456,9 @@ static void test_deep(void)
             add_tri3(&s, p, v3_add(p, v3(u[0], u[1], u[2])), v3_add(p, v3(w[0], w[1], w[2])));
         }
     }
-    TEST_ASSERT(bvh_build(&s, &b, &e) == 0 && bvh_depth(b) == 64, "deep: depth %d, want the cap 64",
-                b ? bvh_depth(b) : -1);
+    /* SAH stops at depth 64; a leftover leaf of > 15 is halved (<= 24 more). */
+    TEST_ASSERT(bvh_build(&s, &b, &e) == 0 && bvh_depth(b) >= 64 && bvh_depth(b) <= 64 + 24,
+                "deep: depth %d, want the cap 64 (+ halvings)", b ? bvh_depth(b) : -1);
     bvh_free(b);
     check_against_brute(&s, "deep (33^-i)", 20000, R(1.5), 100);
     scene_free(&s);

@@ -1,7 +1,7 @@
 /* raybench.c -- ray throughput of mcpm's BVH (build/raybench).
  *
- *   build/raybench [--threads N] [--reps K] [--rays N] [--camera SPEC]
- *                  [--replay DIR] SCENE_OR_OBJ...
+ *   build/raybench [--threads N] [--reps K] [--rays N] [--min-cpu P]
+ *                  [--camera SPEC] [--replay DIR] SCENE_OR_OBJ...
  *
  * For each .scene (parse_scene_file) or .obj (obj_load) file: build the
  * BVH (median build time of up to 3 builds, memory), generate the three ray
@@ -25,7 +25,9 @@
  * compares every answer with Embree's (DIR/NAME_SET.hits).
  *
  * Output: one table per file; "cpu" is process CPU time / (wall x threads),
- * about 100% when the cores were not shared with other jobs.
+ * about 100% when the cores were not shared with other jobs.  --min-cpu P
+ * counts a pass only if its cpu share is at least P% (at most 10 K passes
+ * are tried; "kept" = counted / run), for machines shared with other jobs.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -62,6 +64,7 @@ struct rb_res {
 
 struct rb_opts {
     int threads, reps, have_cam;
+    double min_cpu; /* fraction, 0 = every pass counts */
     size_t nrays;
     real cam[7];
     const char *replay;
@@ -149,23 +152,34 @@ static int rb_cmp_double(const void *a, const void *b)
 
 struct rb_stat {
     double med, lo, hi, cpu; /* Mrays/s median [lo..hi]; median CPU share */
+    int kept, run;           /* passes that counted / passes run */
 };
 
-static struct rb_stat rb_measure(struct rb_job *tmpl, int nth, int reps)
+/* Median of `reps` passes that got at least min_cpu of their cores (on a
+ * shared machine a disturbed pass is dropped), trying at most 10 x reps. */
+static struct rb_stat rb_measure(struct rb_job *tmpl, int nth, int reps, double min_cpu)
 {
-    double mr[RB_MAX_REPS], cpu[RB_MAX_REPS], c;
+    double mr[RB_MAX_REPS], cpu[RB_MAX_REPS], c, w;
     struct rb_stat st;
-    int k;
+    int k = 0;
     rb_pass(tmpl, nth, &c); /* warm-up */
-    for (k = 0; k < reps; k++) {
-        mr[k] = (double)tmpl->n / rb_pass(tmpl, nth, &cpu[k]) * 1e-6;
+    for (st.run = 0; k < reps && st.run < 10 * reps; st.run++) {
+        w = rb_pass(tmpl, nth, &c);
+        if (c >= min_cpu) {
+            mr[k] = (double)tmpl->n / w * 1e-6;
+            cpu[k++] = c;
+        }
     }
-    qsort(mr, (size_t)reps, sizeof mr[0], rb_cmp_double);
-    qsort(cpu, (size_t)reps, sizeof cpu[0], rb_cmp_double);
-    st.med = mr[reps / 2];
+    st.kept = k;
+    st.med = st.lo = st.hi = st.cpu = 0;
+    if (!k)
+        return st;
+    qsort(mr, (size_t)k, sizeof mr[0], rb_cmp_double);
+    qsort(cpu, (size_t)k, sizeof cpu[0], rb_cmp_double);
+    st.med = mr[k / 2];
     st.lo = mr[0];
-    st.hi = mr[reps - 1];
-    st.cpu = cpu[reps / 2];
+    st.hi = mr[k - 1];
+    st.cpu = cpu[k / 2];
     return st;
 }
 
@@ -343,7 +357,7 @@ static int rb_replay_rays(struct rb_ray *rays, size_t n, const char *dir, const 
 static void rb_replay_check(const struct rb_res *res, size_t n, const char *dir, const char *name, int set)
 {
     unsigned char *b = rb_read_dump(dir, name, set, "hits", n, 8);
-    size_t i, hitmiss = 0, prim = 0;
+    size_t i, hitmiss = 0, prim = 0, far = 0;
     double maxrel = 0;
     if (!b) {
         printf("    %-10s replay: no %s/%s_%s.hits\n", rb_set_name[set], dir, name, rb_set_name[set]);
@@ -363,11 +377,13 @@ static void rb_replay_check(const struct rb_res *res, size_t n, const char *dir,
                 double rel = (double)res[i].t / (double)et - 1;
                 rel = rel < 0 ? -rel : rel;
                 maxrel = rel > maxrel ? rel : maxrel;
+                far += rel > 1e-5;
             }
         }
     }
-    printf("    %-10s vs Embree: %lu hit/miss differ, %lu other prim, max |t/t_embree - 1| %.2g (of %lu rays)\n",
-           rb_set_name[set], (unsigned long)hitmiss, (unsigned long)prim, maxrel, (unsigned long)n);
+    printf("    %-10s vs Embree: %lu hit/miss differ, %lu other prim; |t/t_embree - 1| max %.2g, > 1e-5 on %lu"
+           " (of %lu rays)\n", rb_set_name[set], (unsigned long)hitmiss, (unsigned long)prim, maxrel,
+           (unsigned long)far, (unsigned long)n);
     free(b);
 }
 
@@ -464,12 +480,12 @@ static void rb_print_set(int set, const struct rb_res *res, size_t n, struct rb_
             tsum += set == RB_SHADOW ? 0 : (double)res[i].t;
         }
     }
-    printf("  %-10s %7.2f%% %8.4f  %6.2f [%5.2f..%5.2f] %4.0f%%", rb_set_name[set],
+    printf("  %-10s %7.2f%% %8.4f  %6.2f [%5.2f..%5.2f] %4.0f%% %2d/%-2d", rb_set_name[set],
            100.0 * (double)hits / (double)n, hits && set != RB_SHADOW ? tsum / (double)hits : 0.0, s1.med,
-           s1.lo, s1.hi, 100 * s1.cpu);
+           s1.lo, s1.hi, 100 * s1.cpu, s1.kept, s1.run);
     if (nth > 1)
-        printf("   %6.2f [%5.2f..%5.2f] %4.0f%%  %.2fx%s", sn.med, sn.lo, sn.hi, 100 * sn.cpu, sn.med / s1.med,
-               same ? "" : "  MISMATCH 1T vs NT");
+        printf("  %6.2f [%5.2f..%5.2f] %4.0f%% %2d/%-2d %5.2fx%s", sn.med, sn.lo, sn.hi, 100 * sn.cpu, sn.kept,
+               sn.run, s1.med > 0 ? sn.med / s1.med : 0.0, same ? "" : "  MISMATCH 1T vs NT");
     printf("\n");
 }
 
@@ -487,8 +503,8 @@ static int rb_run_sets(const struct bvh *b, const struct scene *s, const struct 
         rc = -1;
     }
     if (!rc)
-        printf("  %-10s %8s %8s  %-26s%s\n", "ray set", "hit", "mean t", "1 thread Mrays/s      cpu",
-               o->threads > 1 ? "   N threads Mrays/s    cpu   NT/1T" : "");
+        printf("  %-10s %8s %8s  %-34s%s\n", "ray set", "hit", "mean t", "1 thread Mrays/s      cpu  kept",
+               o->threads > 1 ? "N threads Mrays/s     cpu  kept   NT/1T" : "");
     for (set = 0; set < RB_NSETS && !rc; set++) {
         struct rb_job j;
         struct rb_stat s1, sn;
@@ -503,11 +519,11 @@ static int rb_run_sets(const struct bvh *b, const struct scene *s, const struct 
         j.n = o->nrays;
         j.occl = set == RB_SHADOW;
         j.res = r1;
-        s1 = rb_measure(&j, 1, o->reps);
+        s1 = rb_measure(&j, 1, o->reps, o->min_cpu);
         sn = s1;
         if (o->threads > 1) {
             j.res = rn;
-            sn = rb_measure(&j, o->threads, o->reps);
+            sn = rb_measure(&j, o->threads, o->reps, o->min_cpu);
         }
         rb_print_set(set, r1, o->nrays, s1, sn, o->threads,
                      o->threads < 2 || memcmp(r1, rn, o->nrays * sizeof *r1) == 0);
@@ -572,8 +588,8 @@ static int rb_parse_camera(const char *spec, real *cam)
 
 static void rb_usage(void)
 {
-    fprintf(stderr, "usage: raybench [--threads N] [--reps K] [--rays N] [--camera ex,ey,ez,tx,ty,tz,fov]\n"
-                    "                [--replay DIR] SCENE_OR_OBJ...\n");
+    fprintf(stderr, "usage: raybench [--threads N] [--reps K] [--rays N] [--min-cpu P]\n"
+                    "                [--camera ex,ey,ez,tx,ty,tz,fov] [--replay DIR] SCENE_OR_OBJ...\n");
 }
 
 int main(int argc, char **argv)
@@ -593,6 +609,8 @@ int main(int argc, char **argv)
             o.nrays = (size_t)strtoul(argv[++a], NULL, 10);
         else if (!strcmp(argv[a], "--camera") && a + 1 < argc && !rb_parse_camera(argv[a + 1], o.cam))
             o.have_cam = ++a > 0;
+        else if (!strcmp(argv[a], "--min-cpu") && a + 1 < argc)
+            o.min_cpu = atof(argv[++a]) / 100;
         else if (!strcmp(argv[a], "--replay") && a + 1 < argc)
             o.replay = argv[++a];
         else if (argv[a][0] == '-') {
