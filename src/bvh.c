@@ -48,7 +48,7 @@
 #define BVH_COST_PRIM R(1.0)
 
 /* Far-distance widening of the slab test: 1 + 2 gamma(3), gamma(n) =
- * n u / (1 - n u) with u = REAL_EPSILON / 2 [Ize 2013; pbrt-v3 §3.9.2].
+ * n u / (1 - n u) with u = REAL_EPSILON / 2 [Ize 2013; Pharr et al. 2016, §3.9.2].
  * 2 gamma(3) is a hair over 3 REAL_EPSILON; 4 REAL_EPSILON rounds it up. */
 #define BVH_FAR_SCALE (1 + 4 * REAL_EPSILON)
 #define BVH_MISS ((real)INFINITY)
@@ -598,7 +598,7 @@ static int bvh_tri_isect_d(const real *c, real sz, real tlim, real *tt, real *uu
 }
 #endif
 
-/* Watertight ray/triangle test [Woop, Benthin & Wald 2013]: translate the
+/* Watertight ray/triangle test [Woop et al. 2013]: translate the
  * vertices to the ray origin, shear so the ray is the +z axis, and take the
  * signs of the 2D edge functions.  Shared edges see the same float
  * operations on the same inputs, so no ray slips between two triangles.
@@ -749,56 +749,71 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
     return t;
 }
 
-#define BVH_KSWAP(k, i, j)                                                   \
+#define BVH_KSWAP(a, b)                                                      \
     do {                                                                     \
-        bvh_key a_ = k[i], b_ = k[j];                                        \
-        k[i] = a_ < b_ ? a_ : b_;                                            \
-        k[j] = a_ < b_ ? b_ : a_;                                            \
+        bvh_key a_ = a, b_ = b;                                              \
+        a = a_ < b_ ? a_ : b_;                                               \
+        b = a_ < b_ ? b_ : a_;                                               \
+    } while (0)
+
+/* Push child slot k (key carries slot and entry distance); unconditional
+ * write, the stack grows only if the child was hit. */
+#define BVH_PUSH(st, sp, nd, key)                                            \
+    do {                                                                     \
+        st[sp].ref = (nd)->ref[(key) & 3];                                   \
+        st[sp].t = bvh_real_of((key) & ~(bvh_key)3);                         \
+        sp += (key) < miss;                                                  \
     } while (0)
 
 /* One 4-wide step of the ordered traversal: test the four child boxes,
  * sort them (the optimal 5-comparator network), push the far ones (far
  * to near, so the nearest is popped first) and make the nearest the
- * current node; returns 0 when no child is hit.  Pushes are unconditional
- * writes with a conditional increment, so the only unpredictable branch
- * is the caller's "any child hit?". */
+ * current node; returns 0 when no child is hit.  Keys live in scalars,
+ * not an array, so they stay in registers; pushes are unconditional, so
+ * the only unpredictable branch is the caller's "any child hit?". */
 MCPM_INLINE int bvh_step4(const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,
-                          struct bvh_stack *st, int *sp, int *ref)
+                          struct bvh_stack *st, int *spp, int *ref)
 {
     const bvh_key miss = bvh_key_of(BVH_MISS), low = 3;
     real t[4];
-    bvh_key k[4];
-    int j, s;
+    bvh_key k0, k1, k2, k3;
+    int sp = *spp;
     bvh_box4_enter(nd, r, tlim, t);
-    for (j = 0; j < 4; j++)
-        k[j] = (bvh_key_of(t[j]) & ~low) | (bvh_key)j;
-    BVH_KSWAP(k, 0, 1);
-    BVH_KSWAP(k, 2, 3);
-    BVH_KSWAP(k, 0, 2);
-    BVH_KSWAP(k, 1, 3);
-    BVH_KSWAP(k, 1, 2);
-    for (j = 3; j > 0; j--) {
-        s = (int)(k[j] & low);
-        st[*sp].ref = nd->ref[s];
-        st[*sp].t = bvh_real_of(k[j] & ~low);
-        *sp += k[j] < miss;
-    }
-    s = (int)(k[0] & low);
-    *ref = nd->ref[s];
-    return k[0] < miss;
+    k0 = (bvh_key_of(t[0]) & ~low) | 0;
+    k1 = (bvh_key_of(t[1]) & ~low) | 1;
+    k2 = (bvh_key_of(t[2]) & ~low) | 2;
+    k3 = (bvh_key_of(t[3]) & ~low) | 3;
+    BVH_KSWAP(k0, k1);
+    BVH_KSWAP(k2, k3);
+    BVH_KSWAP(k0, k2);
+    BVH_KSWAP(k1, k3);
+    BVH_KSWAP(k1, k2);
+    BVH_PUSH(st, sp, nd, k3);
+    BVH_PUSH(st, sp, nd, k2);
+    BVH_PUSH(st, sp, nd, k1);
+    *spp = sp;
+    *ref = nd->ref[k0 & 3];
+    return k0 < miss;
 }
 
-/* The ordered traversal behind both queries (any: stop at the first
- * hit, else keep the closest in *h).  Starts at the root's children; a
- * leaf is tested when it becomes current; popped nodes beyond the closest
- * hit so far are skipped. */
-static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax, int any, struct bvh_best *h)
+/* The ordered traversal behind all four queries (any: stop at the first
+ * hit, else keep the closest in *h).  A leaf is tested when it becomes
+ * current; popped nodes beyond the closest hit so far are skipped.  The
+ * brute-force reference is the same loop over a "tree" whose root is one
+ * leaf holding every primitive -- so the leaf test has a single call site
+ * and the compiler inlines it (and the triangle test) into the traversal. */
+static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax, int any, int brute,
+                        struct bvh_best *h)
 {
     struct bvh_stack st[BVH_STACK];
-    int sp = 0, ref = 0;
+    int sp = 0, ref = brute ? -1 : 0, first = 0, count = b->nprims;
     for (;;) {
         if (ref < 0) {
-            if (bvh_leaf(b, ~ref >> 4, ~ref & 15, r, tmax, any, h))
+            if (!brute) {
+                first = ~ref >> 4;
+                count = ~ref & 15;
+            }
+            if (bvh_leaf(b, first, count, r, tmax, any, h))
                 return 1;
         } else if (bvh_step4(&b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, st, &sp, &ref)) {
             continue;
@@ -812,47 +827,41 @@ static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax,
     }
 }
 
-/* Prepare ray and hit record; 0 if nothing can be hit. */
-static int bvh_query(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_ray *r, struct bvh_best *h)
+/* Run a query; returns the hit flag (closest hit in *h when !any). */
+static int bvh_query(const struct bvh *b, const struct ray *ray, real tmax, int any, int brute,
+                     struct bvh_best *h)
 {
+    struct bvh_ray r;
     h->t = tmax;
     h->u = h->v = 0;
     h->prim = 0;
-    return b->nprims && tmax > 0 && bvh_ray_prepare(ray, r);
+    if (!b->nprims || !(tmax > 0) || !bvh_ray_prepare(ray, &r))
+        return 0;
+    return bvh_traverse(b, &r, tmax, any, brute, h) || (!any && h->t < tmax);
 }
 
 int bvh_intersect(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_hit *out)
 {
-    struct bvh_ray r;
     struct bvh_best h;
-    if (!bvh_query(b, ray, tmax, &r, &h))
-        return 0;
-    bvh_traverse(b, &r, tmax, 0, &h);
-    return bvh_hit_out(&h, tmax, out);
+    return bvh_query(b, ray, tmax, 0, 0, &h) && bvh_hit_out(&h, tmax, out);
 }
 
 int bvh_occluded(const struct bvh *b, const struct ray *ray, real tmax)
 {
-    struct bvh_ray r;
     struct bvh_best h;
-    return bvh_query(b, ray, tmax, &r, &h) && bvh_traverse(b, &r, tmax, 1, &h);
+    return bvh_query(b, ray, tmax, 1, 0, &h);
 }
 
 int bvh_intersect_brute(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_hit *out)
 {
-    struct bvh_ray r;
     struct bvh_best h;
-    if (!bvh_query(b, ray, tmax, &r, &h))
-        return 0;
-    bvh_leaf(b, 0, b->nprims, &r, tmax, 0, &h);
-    return bvh_hit_out(&h, tmax, out);
+    return bvh_query(b, ray, tmax, 0, 1, &h) && bvh_hit_out(&h, tmax, out);
 }
 
 int bvh_occluded_brute(const struct bvh *b, const struct ray *ray, real tmax)
 {
-    struct bvh_ray r;
     struct bvh_best h;
-    return bvh_query(b, ray, tmax, &r, &h) && bvh_leaf(b, 0, b->nprims, &r, tmax, 1, &h);
+    return bvh_query(b, ray, tmax, 1, 1, &h);
 }
 
 void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n)
@@ -862,14 +871,14 @@ void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hi
         vec3 p0 = s->verts[vi[0]];
         vec3 e1 = v3_sub(s->verts[vi[1]], p0), e2 = v3_sub(s->verts[vi[2]], p0);
         /* p0 + (u e1 + v e2): the small terms first, one rounding of the
-         * large coordinate last [pbrt-v3 §3.9.3 error bounds]. */
+         * large coordinate last [Pharr et al. 2016, §3.9.3]. */
         *p = v3_add(p0, v3_add(v3_scale(e1, h->u), v3_scale(e2, h->v)));
         *n = v3_norm(v3_cross(e1, e2));
     } else {
         const struct scene_sphere *sp = &s->spheres[h->prim - s->ntris];
         vec3 w = v3_sub(v3_madd(r->o, r->d, h->t), sp->center);
         *n = v3_is_zero(w) ? v3(0, 0, 1) : v3_norm(w);
-        /* Reproject onto the surface [pbrt-v3 §3.9.4]. */
+        /* Reproject onto the surface [Pharr et al. 2016, §3.9.4]. */
         *p = v3_madd(sp->center, *n, sp->radius);
     }
 }

@@ -1,21 +1,20 @@
 /* bvh.h -- bounding volume hierarchy over the scene's triangles and spheres.
  *
- * What it does: builds a binary BVH with the binned surface area heuristic
- * [Wald 2007, "On fast Construction of SAH-based Bounding Volume
- * Hierarchies"; MacDonald & Booth 1990 for the SAH] over every primitive of
- * a scene (triangles and analytic spheres under one tree) and answers
- * closest-hit and any-hit ray queries.
+ * What it does: builds a BVH over every primitive of a scene (triangles and
+ * analytic spheres under one tree) with the binned surface area heuristic
+ * [MacDonald & Booth 1990; Wald 2007, "On fast construction of SAH-based
+ * bounding volume hierarchies"], collapsed to 4-wide nodes [Dammertz et
+ * al. 2008], and answers closest-hit and any-hit ray queries.
  *
- *  - Ray/triangle: the watertight test of [Woop, Benthin & Wald 2013,
- *    "Watertight Ray/Triangle Intersection", JCGT 2(1)] with its
+ *  - Ray/triangle: the watertight test of [Woop et al. 2013] with its
  *    double-precision fallback for edge-function ties (float build): a ray
  *    through a shared edge or vertex of a closed mesh never leaks.
- *  - Ray/sphere: the quadratic in the cancellation-free form of [Haines,
- *    Guenther & Akenine-Moeller 2019, "Precision Improvements for
- *    Ray/Sphere Intersection", Ray Tracing Gems ch. 7].
- *  - Traversal: slab test whose far distance is widened by 1 + 2 gamma(3)
- *    [Ize 2013, "Robust BVH Ray Traversal", JCGT 2(2); pbrt-v3 §3.9.2],
- *    ordered (near child first), fixed-size stack (build depth is capped).
+ *  - Ray/sphere: the quadratic in the cancellation-free form of [Haines et
+ *    al. 2019]: a ray leaving the surface does not re-hit it, tiny and
+ *    huge spheres behave alike.
+ *  - Traversal: slab test whose exit distance is widened by 1 + 2 gamma(3)
+ *    [Ize 2013; Pharr et al. 2016, §3.9.2], ordered (nearest child first),
+ *    fixed-size stack (the build depth is capped).
  *
  * Nothing here uses an absolute epsilon: scaling a scene by a power of two
  * scales every hit distance by exactly that factor and keeps every
@@ -24,8 +23,11 @@
  * queries accept hits with 0 < t < tmax.
  *
  * Ties: the closest hit is the lexicographic minimum of (t, prim), so the
- * answer does not depend on the tree's shape (bvh_intersect and
- * bvh_intersect_brute agree bit for bit).
+ * answer does not depend on the tree's shape: bvh_intersect equals
+ * bvh_intersect_brute bit for bit, unless a hit's computed t strays outside
+ * its own box by more than the traversal's rounding allowance (possible
+ * only for ill-conditioned hits, e.g. grazing a needle triangle; never seen
+ * in the 10^5-ray tests).
  *
  * Owns: its nodes and a leaf-ordered copy of the primitive geometry; the
  * scene is only read during bvh_build and may not change afterwards
