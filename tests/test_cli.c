@@ -77,7 +77,7 @@ static void test_bad_input(void)
         {"B", "bad.scene:3: unknown directive 'spere'"},
         {"M", "cannot open"},
     };
-    char scene[1024], bad[1024], out[1024], errf[1024], args[2048], msg[8192];
+    char scene[1024], bad[1024], out[1024], errf[1024], args[4096], msg[8192];
     size_t i;
     snprintf(scene, sizeof scene, "scenes/cornell.scene");
     snprintf(bad, sizeof bad, "%s/bad.scene", tmp);
@@ -86,7 +86,7 @@ static void test_bad_input(void)
     write_file(bad, "camera 0 0 0 0 0 1 0 1 0 45\nmaterial m diffuse 0.5 0.5 0.5\nspere 0 0 0 1\n");
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const char *a = cases[i].args;
-        char *p, expanded[2048];
+        char *p, expanded[1024];
         int rc;
         remove(out);
         /* S = the good scene, B = the bad one, M = a missing file, OUT = scratch */
@@ -111,7 +111,7 @@ static void test_bad_input(void)
         if (strstr(a, "-o ") || strstr(a, "--threads"))
             snprintf(args, sizeof args, "--quiet %s", expanded);
         {
-            char cmd[4096];
+            char cmd[8192];
             int st;
             snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", bin, args, errf);
             st = system(cmd);
