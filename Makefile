@@ -54,6 +54,9 @@ TOOL_BIN = $(TOOL_SRC:tools/%.c=$(BUILD)/%)
 STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cksum | cut -d' ' -f1)
 
 .PHONY: all test run bench onefile clean
+# Keep the objects of tests and tools (pattern-chain intermediates), so a
+# second `make` has nothing to do.
+.SECONDARY:
 all: $(BUILD)/mcpm $(TEST_BIN) $(TOOL_BIN)
 
 $(STAMP):
