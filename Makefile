@@ -26,7 +26,9 @@ SIZE    ?= 128x128
 WARN = -std=c99 -pedantic -Wall -Wextra -Werror -Wdouble-promotion -Wshadow \
        -Wstrict-prototypes -Wmissing-prototypes -Wpointer-arith -Wundef \
        -Wwrite-strings -Wvla
-DEFS = -D_POSIX_C_SOURCE=200809L
+# _FILE_OFFSET_BITS=64: 32-bit glibc targets under a 64-bit kernel need it for
+# readdir/stat (docs/porting.md); a no-op on 64-bit hosts.
+DEFS = -D_POSIX_C_SOURCE=200809L -D_FILE_OFFSET_BITS=64
 LIBS = -lm
 ifeq ($(THREADS),0)
 DEFS += -DMCPM_NO_THREADS
@@ -41,6 +43,8 @@ OPT  = -O1 -g -fno-omit-frame-pointer
 SANF = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
 endif
 
+# tcc cannot write dependency files; every other compiler gets -MMD -MP.
+DEPF = $(if $(findstring tcc,$(CC)),,-MMD -MP)
 CFLAGS_ALL = $(WARN) $(OPT) -ffp-contract=off $(DEFS) $(SANF) $(CFLAGS)
 LDFLAGS_ALL = $(SANF) $(LDFLAGS)
 
@@ -65,13 +69,13 @@ $(STAMP):
 	@touch $@
 
 $(BUILD)/obj/%.o: src/%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS_ALL) $(DEPF) -c $< -o $@
 
 $(BUILD)/obj/test_%.o: tests/test_%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) -Isrc -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS_ALL) -Isrc $(DEPF) -c $< -o $@
 
 $(BUILD)/obj/tool_%.o: tools/%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) -Isrc -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS_ALL) -Isrc $(DEPF) -c $< -o $@
 
 $(BUILD)/libmcpm.a: $(LIB_OBJ)
 	rm -f $@

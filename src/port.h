@@ -76,6 +76,17 @@ typedef float real;
 #define MCPM_HAVE_THREADS 1
 #endif
 
+/* Excess precision (x87 without SSE, s390x gcc in ISO mode) silently changes
+ * every float result, so images and the tests' exact comparisons differ from
+ * other platforms.  Refuse such a build unless asked; docs/porting.md lists
+ * the switches (-msse2 -mfpmath=sse, -fexcess-precision=fast).  tcc has no
+ * FLT_EVAL_METHOD, hence the #ifdef. */
+#if defined(FLT_EVAL_METHOD) && !defined(MCPM_ALLOW_EXCESS_PRECISION)
+#if FLT_EVAL_METHOD != 0 && FLT_EVAL_METHOD != -1
+#error "FLT_EVAL_METHOD != 0: build with -msse2 -mfpmath=sse (i686) or -fexcess-precision=fast (s390x), or define MCPM_ALLOW_EXCESS_PRECISION (docs/porting.md)"
+#endif
+#endif
+
 #define MCPM_VERSION "0.1.0"
 
 #endif

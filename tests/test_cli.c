@@ -232,16 +232,17 @@ static void test_sigint(void)
     TEST_ASSERT(exists(st), "SIGINT still writes the stats");
 }
 
-/* --preview rewrites the image while rendering: after SIGKILL (no final
- * write) the preview is there and readable. */
+/* --preview rewrites the image while rendering: the file appears before
+ * the render ends (polled for up to 60 s, so slow emulated targets pass too),
+ * and after SIGKILL -- no final write -- it is readable. */
 static void test_preview(void)
 {
     char out[1024];
     struct img im;
     struct err e;
     pid_t pid;
-    int status;
-    struct timespec ts = {1, 500000000L};
+    int status, waited = 0;
+    struct timespec ts = {0, 100000000L};
     snprintf(out, sizeof out, "%s/preview.pfm", tmp);
     remove(out);
     pid = fork();
@@ -249,6 +250,10 @@ static void test_preview(void)
         execl(bin, bin, "--quiet", "--size", "24x24", "--iterations", "1000000", "--preview",
               "0.2", "-o", out, "scenes/cornell.scene", (char *)NULL);
         _exit(99);
+    }
+    while (!exists(out) && waited < 600) {
+        nanosleep(&ts, NULL);
+        waited++;
     }
     nanosleep(&ts, NULL);
     kill(pid, SIGKILL);

@@ -43,10 +43,12 @@ int main(int argc, char **argv)
     }
     ma /= (double)n;
     mb /= (double)n;
-    rel = mb > 0 ? sqrt(se / (double)n) / mb : 0;
+    /* Relative to the reference's mean; a black reference makes any
+     * non-black image infinitely far, and NaN anywhere fails the check. */
+    rel = mb > 0 ? sqrt(se / (double)n) / mb : (se > 0 ? (double)INFINITY : (se == 0 ? 0.0 : se));
     printf("rmse=%.6g\nrel_rmse=%.6g\nmean_a=%.6g\nmean_b=%.6g\nmax_abs_diff=%.6g\n",
            sqrt(se / (double)n), rel, ma, mb, mx);
     img_free(&a);
     img_free(&b);
-    return max_rel >= 0 && rel > max_rel ? 1 : 0;
+    return max_rel >= 0 && !(rel <= max_rel) ? 1 : 0;
 }
