@@ -15,8 +15,7 @@
  *
  * Build: a binary tree first, top-down binned SAH [Wald 2007] over box
  * centroids with BVH_BINS bins per axis.  A node becomes a leaf when the
- * SAH says splitting does not pay and it holds at most BVH_MAX_LEAF
- * primitives; when all centroids coincide or depth BVH_MAX_DEPTH is
+ * SAH says splitting does not pay and it is small enough (max_leaf); when all centroids coincide or depth BVH_MAX_DEPTH is
  * reached, it is a leaf if it fits BVH_LEAF_CAP, else it is halved.  Then
  * each 4-wide node takes a binary node and opens the largest-area interior
  * children until it has four [Dammertz et al. 2008, "Shallow Bounding
@@ -38,14 +37,20 @@
 
 #define BVH_BINS 32
 #define BVH_MAX_DEPTH 64 /* of SAH splits; halving oversize leaves adds <= 24 */
-#define BVH_MAX_LEAF 8   /* SAH leaves */
 #define BVH_LEAF_CAP 15  /* any leaf: the count is 4 bits of a ref */
 #define BVH_MAX_PRIMS (1 << 27)
 #define BVH_STACK (3 * (BVH_MAX_DEPTH + 24) + 4)
-/* SAH costs of one node visit and one primitive test (measured with
- * tools/raybench: 0.5 to 2 traversal changed little, docs/performance.md). */
-#define BVH_COST_TRAV R(1.0)
-#define BVH_COST_PRIM R(1.0)
+/* SAH cost of a node visit, in primitive tests, and the largest SAH leaf.
+ * A visit is a dependent load: cheap while the tree fits the caches, a
+ * memory round trip once it does not, whereas a leaf's primitives are
+ * contiguous.  So trees over more than BVH_BIG primitives get a dearer
+ * visit and bigger leaves: +12..30% on a 1M-triangle scene, -5..10% if
+ * used on a 40k one (docs/performance.md). */
+#define BVH_BIG (1 << 18)
+#define BVH_COST_TRAV_SMALL R(1.0)
+#define BVH_COST_TRAV_BIG R(4.0)
+#define BVH_MAX_LEAF_SMALL 8
+#define BVH_MAX_LEAF_BIG BVH_LEAF_CAP
 
 /* Far-distance widening of the slab test: 1 + 2 gamma(3), gamma(n) =
  * n u / (1 - n u) with u = REAL_EPSILON / 2 [Ize 2013; Pharr et al. 2016, §3.9.2].
@@ -90,6 +95,8 @@ struct bvh_ref {
 struct bvh_ctx {
     struct bvh_ref *refs;
     struct bvh_bnode *nodes;
+    real cost_trav; /* SAH cost of a node visit (a primitive test costs 1) */
+    int max_leaf;   /* largest leaf the SAH may choose */
     int next;      /* next free binary node slot */
     int depth;     /* deepest leaf so far */
     int ninterior; /* binary interior nodes */
@@ -289,9 +296,9 @@ static void bvh_build_rec(struct bvh_ctx *c, int ni, int b, int e, int depth)
     if (n == 1)
         return;
     can = depth < BVH_MAX_DEPTH && bvh_sah_split(c->refs, b, e, cb, scale, &sp);
-    if (can && n <= BVH_MAX_LEAF) {
+    if (can && n <= c->max_leaf) {
         real ap = bvh_box_area(nd->b, nd->b + 3);
-        if (BVH_COST_TRAV * ap + BVH_COST_PRIM * sp.cost >= BVH_COST_PRIM * (real)n * ap)
+        if (c->cost_trav * ap + sp.cost >= (real)n * ap)
             return;
     }
     if (can)
@@ -403,6 +410,8 @@ static int bvh_build_tree(const struct scene *s, struct bvh *t, struct bvh_ref *
     c.next = 1;
     c.depth = 0;
     c.ninterior = 0;
+    c.cost_trav = t->nprims > BVH_BIG ? BVH_COST_TRAV_BIG : BVH_COST_TRAV_SMALL;
+    c.max_leaf = t->nprims > BVH_BIG ? BVH_MAX_LEAF_BIG : BVH_MAX_LEAF_SMALL;
     bvh_build_rec(&c, 0, 0, t->nprims, 0);
     t->depth = c.depth;
     t->nodes = bvh_nodes_alloc(c.ninterior ? c.ninterior : 1, &t->node_block);

@@ -464,6 +464,22 @@ static void test_deep(void)
     scene_free(&s);
 }
 
+/* Over 2^18 primitives the build switches to bigger leaves (bvh.c
+ * BVH_BIG): check that tree against brute force too, on a few rays. */
+static void test_big(void)
+{
+    struct scene s;
+    struct rng g = rng_make(SEED, RNG_STREAM_TEST, 6, 0);
+    int i;
+    scene_init(&s);
+    for (i = 0; i < 270000; i++) {
+        vec3 c = urand3(&g, -10, 10);
+        add_tri3(&s, v3_madd(c, udir(&g), R(0.05)), v3_madd(c, udir(&g), R(0.05)), v3_madd(c, udir(&g), R(0.05)));
+    }
+    check_against_brute(&s, "big (270k)", 300, 12, 100);
+    scene_free(&s);
+}
+
 int main(void)
 {
     struct scene s;
@@ -484,5 +500,6 @@ int main(void)
     test_self_intersection();
     test_small_scenes();
     test_deep();
+    test_big();
     return TEST_REPORT("bvh");
 }
