@@ -66,7 +66,7 @@ struct rb_opts {
     int threads, reps, have_cam;
     double min_cpu; /* fraction, 0 = every pass counts */
     size_t nrays;
-    real cam[7];
+    struct scene_camera cam; /* --camera */
     const char *replay;
 };
 
@@ -185,14 +185,15 @@ static struct rb_stat rb_measure(struct rb_job *tmpl, int nth, int reps, double 
 
 /* ---- ray generation (README.md of /work/shared/bench/rays) ---- */
 
-/* Primary ray i: frame i / (W H); 8x8 tiles in scanline order. */
-static void rb_gen_primary(struct rb_ray *rays, size_t n, const real *cam)
+/* Primary ray i: frame i / (W H); 8x8 tiles in scanline order.  The basis
+ * is rays_bench's (right = fwd x up, so +x is on the image's left for the
+ * Cornell camera, as in the original data set). */
+static void rb_gen_primary(struct rb_ray *rays, size_t n, const struct scene_camera *cam)
 {
-    vec3 eye = v3(cam[0], cam[1], cam[2]);
-    vec3 fwd = v3_norm(v3_sub(v3(cam[3], cam[4], cam[5]), eye));
-    vec3 right = v3_norm(v3_cross(fwd, v3(0, 1, 0)));
+    vec3 eye = cam->eye, fwd = v3_norm(v3_sub(cam->look, cam->eye));
+    vec3 right = v3_norm(v3_cross(fwd, cam->up));
     vec3 up = v3_cross(right, fwd);
-    real h = r_tan(R(0.5) * cam[6] * R_PI / 180), w = h * (real)RB_W / (real)RB_H;
+    real h = r_tan(R(0.5) * cam->fov_deg * R_PI / 180), w = h * (real)RB_W / (real)RB_H;
     size_t i;
     for (i = 0; i < n; i++) {
         struct rng g = rng_make(1, RNG_STREAM_BENCH, RB_PRIMARY, i);
@@ -399,25 +400,18 @@ static int rb_load(const char *path, struct scene *s, struct err *e)
 }
 
 /* The camera: --camera, the scene's, or one framing the bounds from -z. */
-static void rb_camera(const struct scene *s, const struct rb_opts *o, real *cam)
+static void rb_camera(const struct scene *s, const struct rb_opts *o, struct scene_camera *cam)
 {
-    vec3 lo, hi, c;
-    real rad;
-    if (o->have_cam) {
-        memcpy(cam, o->cam, sizeof o->cam);
-        return;
-    }
-    if (s->has_camera) {
-        cam[0] = s->camera.eye.x, cam[1] = s->camera.eye.y, cam[2] = s->camera.eye.z;
-        cam[3] = s->camera.look.x, cam[4] = s->camera.look.y, cam[5] = s->camera.look.z;
-        cam[6] = s->camera.fov_deg;
+    vec3 lo, hi;
+    if (o->have_cam || s->has_camera) {
+        *cam = o->have_cam ? o->cam : s->camera;
         return;
     }
     scene_bounds(s, &lo, &hi);
-    c = v3_scale(v3_add(lo, hi), R(0.5));
-    rad = R(0.5) * v3_len(v3_sub(hi, lo));
-    cam[0] = c.x, cam[1] = c.y, cam[2] = c.z - R(2.2) * rad;
-    cam[3] = c.x, cam[4] = c.y, cam[5] = c.z, cam[6] = 40;
+    cam->look = v3_scale(v3_add(lo, hi), R(0.5));
+    cam->eye = v3_madd(cam->look, v3(0, 0, -1), R(1.1) * v3_len(v3_sub(hi, lo)));
+    cam->up = v3(0, 1, 0);
+    cam->fov_deg = 40;
 }
 
 static const char *rb_basename(const char *path, char *buf, size_t n)
@@ -435,15 +429,16 @@ static const char *rb_basename(const char *path, char *buf, size_t n)
 static int rb_make_set(int set, struct rb_ray *rays, const struct rb_opts *o, const struct scene *s,
                        const struct rb_sampler *sm, const char *name, double *accept)
 {
+    struct scene_camera cam;
     vec3 lo, hi;
-    real cam[7], eps;
+    real eps;
     if (o->replay)
         return rb_replay_rays(rays, o->nrays, o->replay, name, set);
     scene_bounds(s, &lo, &hi);
     eps = R(1e-5) * v3_len(v3_sub(hi, lo));
     if (set == RB_PRIMARY) {
-        rb_camera(s, o, cam);
-        rb_gen_primary(rays, o->nrays, cam);
+        rb_camera(s, o, &cam);
+        rb_gen_primary(rays, o->nrays, &cam);
     } else if (set == RB_INCOHERENT) {
         rb_gen_incoherent(rays, o->nrays, sm, eps);
     } else if ((*accept = rb_gen_shadow(rays, o->nrays, sm, eps)) <= 0) {
@@ -489,6 +484,16 @@ static void rb_print_set(int set, const struct rb_res *res, size_t n, struct rb_
     printf("\n");
 }
 
+/* The 1-thread and N-thread answers are identical (no memcmp: padding). */
+static int rb_same(const struct rb_res *a, const struct rb_res *b, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (a[i].prim != b[i].prim || a[i].t != b[i].t)
+            return 0;
+    return 1;
+}
+
 /* Trace all three sets of one loaded scene and print its table. */
 static int rb_run_sets(const struct bvh *b, const struct scene *s, const struct rb_opts *o, const char *name)
 {
@@ -526,7 +531,7 @@ static int rb_run_sets(const struct bvh *b, const struct scene *s, const struct 
             sn = rb_measure(&j, o->threads, o->reps, o->min_cpu);
         }
         rb_print_set(set, r1, o->nrays, s1, sn, o->threads,
-                     o->threads < 2 || memcmp(r1, rn, o->nrays * sizeof *r1) == 0);
+                     o->threads < 2 || rb_same(r1, rn, o->nrays));
         if (o->replay)
             rb_replay_check(r1, o->nrays, o->replay, name, set);
     }
@@ -572,18 +577,23 @@ static int rb_file(const char *path, const struct rb_opts *o)
     return rc;
 }
 
-static int rb_parse_camera(const char *spec, real *cam)
+/* --camera ex,ey,ez,tx,ty,tz,fov (up +y). */
+static int rb_parse_camera(const char *spec, struct scene_camera *cam)
 {
+    real x[7];
     char *end;
     int k;
     for (k = 0; k < 7; k++) {
-        double x = strtod(spec, &end);
+        x[k] = (real)strtod(spec, &end);
         if (end == spec || (k < 6 ? *end != ',' : *end != '\0'))
             return -1;
-        cam[k] = (real)x;
         spec = end + 1;
     }
-    return cam[6] > 0 && cam[6] < 180 ? 0 : -1;
+    cam->eye = v3(x[0], x[1], x[2]);
+    cam->look = v3(x[3], x[4], x[5]);
+    cam->up = v3(0, 1, 0);
+    cam->fov_deg = x[6];
+    return x[6] > 0 && x[6] < 180 ? 0 : -1;
 }
 
 static void rb_usage(void)
@@ -607,7 +617,7 @@ int main(int argc, char **argv)
             o.reps = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--rays") && a + 1 < argc)
             o.nrays = (size_t)strtoul(argv[++a], NULL, 10);
-        else if (!strcmp(argv[a], "--camera") && a + 1 < argc && !rb_parse_camera(argv[a + 1], o.cam))
+        else if (!strcmp(argv[a], "--camera") && a + 1 < argc && !rb_parse_camera(argv[a + 1], &o.cam))
             o.have_cam = ++a > 0;
         else if (!strcmp(argv[a], "--min-cpu") && a + 1 < argc)
             o.min_cpu = atof(argv[++a]) / 100;
