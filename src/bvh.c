@@ -52,9 +52,10 @@
 #define BVH_MAX_LEAF_SMALL 8
 #define BVH_MAX_LEAF_BIG BVH_LEAF_CAP
 
-/* Far-distance widening of the slab test: 1 + 2 gamma(3), gamma(n) =
- * n u / (1 - n u) with u = REAL_EPSILON / 2 [Ize 2013; Pharr et al. 2016, §3.9.2].
- * 2 gamma(3) is a hair over 3 REAL_EPSILON; 4 REAL_EPSILON rounds it up. */
+/* Exit-distance widening of the slab test: 1 + 2 gamma(3), gamma(n) =
+ * n u / (1 - n u), u = REAL_EPSILON / 2 [Ize 2013; Pharr et al. 2016,
+ * §3.9.2]: 2 gamma(3) is a hair over 3 REAL_EPSILON, 4 REAL_EPSILON covers
+ * it and the extra rounding of folding it into the reciprocal (ginv). */
 #define BVH_FAR_SCALE (1 + 4 * REAL_EPSILON)
 #define BVH_MISS ((real)INFINITY)
 
@@ -97,9 +98,9 @@ struct bvh_ctx {
     struct bvh_bnode *nodes;
     real cost_trav; /* SAH cost of a node visit (a primitive test costs 1) */
     int max_leaf;   /* largest leaf the SAH may choose */
-    int next;      /* next free binary node slot */
-    int depth;     /* deepest leaf so far */
-    int ninterior; /* binary interior nodes */
+    int next;       /* next free binary node slot */
+    int depth;      /* deepest leaf so far */
+    int ninterior;  /* binary interior nodes */
 };
 
 struct bvh_split {
@@ -530,12 +531,14 @@ static int bvh_ray_prepare(const struct ray *ray, struct bvh_ray *r)
     if (nan_check != 0 || v3_is_zero(ray->d))
         return 0;
     for (a = 0; a < 3; a++) {
-        /* A finite reciprocal (d = 0 or tiny: +-REAL_MAX) keeps (b - o) * inv
-         * free of 0 * inf = NaN; the slab is then still handled right.
-         * Integer arithmetic on comparisons instead of ?: -- compilers
-         * turn these into branches, which incoherent rays mispredict. */
-        real q = r->d[a] != 0 ? 1 / r->d[a] : REAL_MAX;
-        r->inv[a] = r_fabs(q) <= REAL_MAX ? q : r->d[a] < 0 ? -REAL_MAX : REAL_MAX;
+        /* d = 0: inv = inf, so (b - o) * inv is -inf/+inf outside the
+         * slab and NaN (0 * inf) for an origin on its plane; box4_enter's
+         * min/max drop a NaN, which keeps that plane from culling -- right
+         * for a ray running inside a closed slab [Pharr et al. 2016,
+         * §3.1.2].  Integer arithmetic on comparisons instead of ?: for
+         * near/far: compilers turn those into branches, which incoherent
+         * rays mispredict. */
+        r->inv[a] = r->d[a] != 0 ? 1 / r->d[a] : (real)INFINITY;
         r->ginv[a] = r->inv[a] * BVH_FAR_SCALE;
         neg = r->inv[a] < 0;
         r->near[a] = a + 3 * neg;
@@ -548,7 +551,7 @@ static int bvh_ray_prepare(const struct ray *ray, struct bvh_ray *r)
     neg = r->d[r->kz] < 0;
     r->kx = perm[r->kz][neg];
     r->ky = perm[r->kz][1 - neg];
-    r->sz = r->inv[r->kz]; /* d[kz] != 0: it is the largest |d_i| */
+    r->sz = 1 / r->d[r->kz]; /* != 0: the largest |d_i| */
     r->sx = r->d[r->kx] * r->sz;
     r->sy = r->d[r->ky] * r->sz;
     return 1;
@@ -559,9 +562,12 @@ static int bvh_ray_prepare(const struct ray *ray, struct bvh_ray *r)
  * BVH_FAR_SCALE so rounding never culls a box the ray touches [Ize 2013]:
  * the factor is folded into the reciprocal (ginv), which costs one more
  * rounding -- covered, since 4 REAL_EPSILON > (1 - u)^-4 - 1 -- and takes
- * a multiply off the step's critical path; the caller widens tlim.  A
- * plain loop over the four children (same plane rows for all four): it
- * compiles to 4-wide SIMD where the target has it. */
+ * a multiply off the step's critical path; the caller widens tlim.
+ * A NaN (see bvh_ray_prepare) is dropped by "a > b ? a : b" as first
+ * operand, and as second it becomes the first operand of the next max/min
+ * and is dropped there: at worst a pair of planes is ignored, which only
+ * widens the interval.  A plain loop over the four children
+ * (same plane rows for all four): it compiles to 4-wide SIMD. */
 MCPM_INLINE void bvh_box4_enter(const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim, real *t)
 {
     const real *nx = nd->b[r->near[0]], *ny = nd->b[r->near[1]], *nz = nd->b[r->near[2]];

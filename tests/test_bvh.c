@@ -268,6 +268,47 @@ static void check_watertight(vec3 c, real rad, const char *what)
     scene_free(&s);
 }
 
+/* Axis-parallel rays (direction components exactly 0) from lattice points,
+ * some on the cube's faces, edges and corners, i.e. on slab planes: inside
+ * the cube every ray must hit, and everywhere the tree must agree with
+ * brute force. */
+static void check_axis_rays(void)
+{
+    static const int f[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    struct scene s;
+    struct bvh *b = NULL;
+    struct err e;
+    int i, k, n = 0, leaks = 0, bad = 0;
+    scene_init(&s);
+    for (i = 0; i < 8; i++)
+        add_v(&s, v3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+    for (i = 0; i < 6; i++) {
+        scene_add_tri(&s, f[i][0], f[i][1], f[i][2], 0, NULL);
+        scene_add_tri(&s, f[i][0], f[i][2], f[i][3], 0, NULL);
+    }
+    TEST_ASSERT(bvh_build(&s, &b, &e) == 0, "axis: build");
+    for (i = 0; b && i < 125; i++) {
+        for (k = 0; k < 27; k++) {
+            struct ray r;
+            struct bvh_hit h1, h2;
+            int a1, a2, inside = i % 5 > 0 && i % 5 < 4 && i / 5 % 5 > 0 && i / 5 % 5 < 4 && i / 25 > 0 && i / 25 < 4;
+            if (k == 13)
+                continue; /* (0, 0, 0) */
+            r.o = v3(R(0.5) * (real)(i % 5 - 2), R(0.5) * (real)(i / 5 % 5 - 2), R(0.5) * (real)(i / 25 - 2));
+            r.d = v3_norm(v3((real)(k % 3 - 1), (real)(k / 3 % 3 - 1), (real)(k / 9 - 1)));
+            a1 = bvh_intersect(b, &r, REAL_MAX, &h1);
+            a2 = bvh_intersect_brute(b, &r, REAL_MAX, &h2);
+            bad += !same_hit(a1, &h1, a2, &h2);
+            leaks += inside && !a1;
+            n++;
+        }
+    }
+    TEST_ASSERT(bad == 0 && leaks == 0, "axis-parallel rays: %d differ from brute force, %d leaks (of %d)", bad,
+                leaks, n);
+    bvh_free(b);
+    scene_free(&s);
+}
+
 /* Same scene scaled by k: same prims; with exact (power-of-two) k also
  * t' == k t and identical barycentrics.  Returns the share of equal prims. */
 static double check_scaled(real k, int exact, int nrays)
@@ -489,6 +530,7 @@ int main(void)
     scene_free(&s);
     check_watertight(v3(0, 0, 0), 1, "cube sphere r=1");
     check_watertight(v3(1000, -300, R(77.7)), R(3.5), "cube sphere at 1e3");
+    check_axis_rays();
     TEST_ASSERT(check_scaled(R(0.00000095367431640625), 1, 20000) == 1, "scale 2^-20");
     TEST_ASSERT(check_scaled(R(0.0078125), 1, 20000) == 1, "scale 2^-7");
     TEST_ASSERT(check_scaled(512, 1, 20000) == 1, "scale 2^9");
