@@ -237,7 +237,7 @@ static void bvh_sweep_axis(const struct bvh_bin *bins, int axis, struct bvh_spli
 /* Best binned-SAH split of refs[b..e) (centroid box cb); 0 if every
  * centroid coincides (no split separates anything). */
 static int bvh_sah_split(const struct bvh_ref *refs, int b, int e, const real *cb, real *scale,
-                     struct bvh_split *best)
+                         struct bvh_split *best)
 {
     struct bvh_bin bins[3][BVH_BINS];
     int a, k, i, any = 0;
@@ -268,7 +268,7 @@ static int bvh_sah_split(const struct bvh_ref *refs, int b, int e, const real *c
 
 /* Move refs of bins 0..sp->bin to the front; returns the first right index. */
 static int bvh_partition(struct bvh_ref *refs, int b, int e, const real *cb, const real *scale,
-                     const struct bvh_split *sp)
+                         const struct bvh_split *sp)
 {
     int i = b, j = e - 1, a = sp->axis;
     while (i <= j) {
@@ -618,8 +618,7 @@ static int bvh_tri_isect_d(const real *c, real sz, real tlim, real *tt, real *uu
  * signs of the 2D edge functions.  Shared edges see the same float
  * operations on the same inputs, so no ray slips between two triangles.
  * Hits with 0 < t <= tlim; (u, v) are the weights of p1 and p2. */
-MCPM_INLINE int bvh_tri_isect(const real *p, const struct bvh_ray *r, real tlim, real *tt, real *uu,
-                          real *vv)
+MCPM_INLINE int bvh_tri_isect(const real *p, const struct bvh_ray *r, real tlim, real *tt, real *uu, real *vv)
 {
     const int kx = r->kx, ky = r->ky, kz = r->kz;
     const real ox = r->o[kx], oy = r->o[ky], oz = r->o[kz];
@@ -733,8 +732,8 @@ static int bvh_hit_out(const struct bvh_best *h, real tmax, struct bvh_hit *out)
 }
 
 struct bvh_stack {
-    int ref;          /* as in bvh_node4 */
-    real t;           /* entry distance: skip if a closer hit came since */
+    int ref; /* as in bvh_node4 */
+    real t;  /* entry distance: skip if a closer hit came since */
 };
 
 /* Sorting the children by entry distance uses integer keys: for t >= 0
@@ -771,8 +770,9 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
         b = a_ < b_ ? b_ : a_;                                               \
     } while (0)
 
-/* Push child slot k (key carries slot and entry distance); unconditional
- * write, the stack grows only if the child was hit. */
+/* Push the child whose slot and entry distance the key carries: the write
+ * is unconditional, the stack grows only if the child was hit (key below
+ * `miss`, a local of bvh_step4). */
 #define BVH_PUSH(st, sp, nd, key)                                            \
     do {                                                                     \
         st[sp].ref = (nd)->ref[(key) & 3];                                   \

@@ -184,7 +184,9 @@ static void check_against_brute(const struct scene *s, const char *what, int nra
             bvh_surface(s, &r, &h1, &p, &n);
             /* Float edge functions on a 1e-4 sliver carry ~1e-3 relative
              * error in t and (u, v) (cancellation, not a bug): loose there. */
-            real tol = (h1.prim < s->ntris && scene_tri_area(s, h1.prim) < R(1e-3) * tri_len2(s, h1.prim)) ? R(2e-2) : R(1e-4);
+            real tol = (h1.prim < s->ntris && scene_tri_area(s, h1.prim) < R(1e-3) * tri_len2(s, h1.prim))
+                           ? R(2e-2)
+                           : R(1e-4);
             if (!(v3_len(v3_sub(p, q)) <= tol * (box + h1.t)) || !(r_fabs(v3_len(n) - 1) < R(1e-5)))
                 badsurf++;
         }
@@ -256,8 +258,9 @@ static void check_watertight(vec3 c, real rad, const char *what)
         struct ray r;
         struct bvh_hit h;
         int kind = (i / 3) % 3;
-        target = kind == 0 ? a : kind == 1 ? v3_scale(v3_add(a, bb), R(0.5))
-                                           : v3_add(a, v3_scale(v3_sub(bb, a), rng_uniform(&g)));
+        target = kind == 0   ? a
+                 : kind == 1 ? v3_scale(v3_add(a, bb), R(0.5))
+                             : v3_add(a, v3_scale(v3_sub(bb, a), rng_uniform(&g)));
         r.o = i % 4 == 0 ? c : v3_madd(c, udir(&g), rad * R(0.6) * rng_uniform(&g));
         r.d = v3_norm(v3_sub(target, r.o));
         if (!bvh_intersect(b, &r, REAL_MAX, &h) || !bvh_occluded(b, &r, REAL_MAX))
@@ -274,7 +277,8 @@ static void check_watertight(vec3 c, real rad, const char *what)
  * brute force. */
 static void check_axis_rays(void)
 {
-    static const int f[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    static const int f[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     struct scene s;
     struct bvh *b = NULL;
     struct err e;
@@ -291,7 +295,8 @@ static void check_axis_rays(void)
         for (k = 0; k < 27; k++) {
             struct ray r;
             struct bvh_hit h1, h2;
-            int a1, a2, inside = i % 5 > 0 && i % 5 < 4 && i / 5 % 5 > 0 && i / 5 % 5 < 4 && i / 25 > 0 && i / 25 < 4;
+            int a1, a2,
+                inside = i % 5 > 0 && i % 5 < 4 && i / 5 % 5 > 0 && i / 5 % 5 < 4 && i / 25 > 0 && i / 25 < 4;
             if (k == 13)
                 continue; /* (0, 0, 0) */
             r.o = v3(R(0.5) * (real)(i % 5 - 2), R(0.5) * (real)(i / 5 % 5 - 2), R(0.5) * (real)(i / 25 - 2));
@@ -303,8 +308,8 @@ static void check_axis_rays(void)
             n++;
         }
     }
-    TEST_ASSERT(bad == 0 && leaks == 0, "axis-parallel rays: %d differ from brute force, %d leaks (of %d)", bad,
-                leaks, n);
+    TEST_ASSERT(bad == 0 && leaks == 0, "axis-parallel rays: %d differ from brute force, %d leaks (of %d)",
+                bad, leaks, n);
     bvh_free(b);
     scene_free(&s);
 }
@@ -335,8 +340,8 @@ static double check_scaled(real k, int exact, int nrays)
         a = bvh_intersect(b0, &r0, REAL_MAX, &h0);
         c = bvh_intersect(b1, &r1, REAL_MAX, &h1);
         same += a == c && (!a || h0.prim == h1.prim);
-        if (exact && (a != c || (a && (h0.prim != h1.prim || h0.t * k != h1.t || h0.u != h1.u ||
-                                       h0.v != h1.v))))
+        if (exact &&
+            (a != c || (a && (h0.prim != h1.prim || h0.t * k != h1.t || h0.u != h1.u || h0.v != h1.v))))
             bad++;
     }
     if (exact)
@@ -456,7 +461,8 @@ static void test_small_scenes(void)
     TEST_NEAR(h.u, 0.25, 1e-6, "one triangle: u");
     TEST_NEAR(h.v, 0.25, 1e-6, "one triangle: v");
     TEST_ASSERT(!bvh_intersect(b, &r, R(2.9), &h) && !bvh_occluded(b, &r, R(2.9)) &&
-                    bvh_occluded(b, &r, R(3.1)), "one triangle: tmax respected");
+                    bvh_occluded(b, &r, R(3.1)),
+                "one triangle: tmax respected");
     bvh_free(b);
     for (i = 0; i < 1000; i++) /* identical triangles: no split separates them */
         add_tri3(&s, v3(0, 0, 1), v3(1, 0, 1), v3(0, 1, 1));
@@ -515,7 +521,8 @@ static void test_big(void)
     scene_init(&s);
     for (i = 0; i < 270000; i++) {
         vec3 c = urand3(&g, -10, 10);
-        add_tri3(&s, v3_madd(c, udir(&g), R(0.05)), v3_madd(c, udir(&g), R(0.05)), v3_madd(c, udir(&g), R(0.05)));
+        add_tri3(&s, v3_madd(c, udir(&g), R(0.05)), v3_madd(c, udir(&g), R(0.05)),
+                 v3_madd(c, udir(&g), R(0.05)));
     }
     check_against_brute(&s, "big (270k)", 300, 12, 100);
     scene_free(&s);

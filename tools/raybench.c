@@ -268,8 +268,8 @@ static void rb_gen_incoherent(struct rb_ray *rays, size_t n, const struct rb_sam
         u1 = rng_uniform(&g);
         ph = 2 * R_PI * rng_uniform(&g);
         rays[i].r.o = v3_madd(p, nn, eps);
-        rays[i].r.d = v3_norm(v3_from_local(
-            nn, v3(r_sqrt(u1) * r_cos(ph), r_sqrt(u1) * r_sin(ph), r_sqrt(r_fmax(0, 1 - u1)))));
+        rays[i].r.d = v3_norm(
+            v3_from_local(nn, v3(r_sqrt(u1) * r_cos(ph), r_sqrt(u1) * r_sin(ph), r_sqrt(r_fmax(0, 1 - u1)))));
         rays[i].tmax = (real)INFINITY;
     }
 }
@@ -382,9 +382,11 @@ static void rb_replay_check(const struct rb_res *res, size_t n, const char *dir,
             }
         }
     }
-    printf("    %-10s vs Embree: %lu hit/miss differ, %lu other prim; |t/t_embree - 1| max %.2g, > 1e-5 on %lu"
-           " (of %lu rays)\n", rb_set_name[set], (unsigned long)hitmiss, (unsigned long)prim, maxrel,
-           (unsigned long)far, (unsigned long)n);
+    printf(
+        "    %-10s vs Embree: %lu hit/miss differ, %lu other prim; |t/t_embree - 1| max %.2g, > 1e-5 on %lu"
+        " (of %lu rays)\n",
+        rb_set_name[set], (unsigned long)hitmiss, (unsigned long)prim, maxrel, (unsigned long)far,
+        (unsigned long)n);
     free(b);
 }
 
@@ -479,8 +481,8 @@ static void rb_print_set(int set, const struct rb_res *res, size_t n, struct rb_
            100.0 * (double)hits / (double)n, hits && set != RB_SHADOW ? tsum / (double)hits : 0.0, s1.med,
            s1.lo, s1.hi, 100 * s1.cpu, s1.kept, s1.run);
     if (nth > 1)
-        printf("  %6.2f [%5.2f..%5.2f] %4.0f%% %2d/%-2d %5.2fx%s", sn.med, sn.lo, sn.hi, 100 * sn.cpu, sn.kept,
-               sn.run, s1.med > 0 ? sn.med / s1.med : 0.0, same ? "" : "  MISMATCH 1T vs NT");
+        printf("  %6.2f [%5.2f..%5.2f] %4.0f%% %2d/%-2d %5.2fx%s", sn.med, sn.lo, sn.hi, 100 * sn.cpu,
+               sn.kept, sn.run, s1.med > 0 ? sn.med / s1.med : 0.0, same ? "" : "  MISMATCH 1T vs NT");
     printf("\n");
 }
 
@@ -530,8 +532,7 @@ static int rb_run_sets(const struct bvh *b, const struct scene *s, const struct 
             j.res = rn;
             sn = rb_measure(&j, o->threads, o->reps, o->min_cpu);
         }
-        rb_print_set(set, r1, o->nrays, s1, sn, o->threads,
-                     o->threads < 2 || rb_same(r1, rn, o->nrays));
+        rb_print_set(set, r1, o->nrays, s1, sn, o->threads, o->threads < 2 || rb_same(r1, rn, o->nrays));
         if (o->replay)
             rb_replay_check(r1, o->nrays, o->replay, name, set);
     }
