@@ -1,0 +1,61 @@
+/* bvh_impl.h -- PRIVATE to the bvh module: the tree layout shared by
+ * src/bvh_build.c (construction) and src/bvh.c (queries).  Nothing outside
+ * those two files may include it; the public API is bvh.h, where struct
+ * bvh stays opaque.  Any function declared here becomes an external symbol
+ * and carries the bvh_ prefix; the helpers below are MCPM_INLINE (static)
+ * so the traversal's hot path stays inlined across the split.
+ *
+ * Data layout (flat arrays, one malloc each, no per-node allocation):
+ *   nodes[]  4-wide nodes, 128 bytes (two cache lines) in the float build,
+ *            64-byte aligned: the four child boxes stored by plane and
+ *            child, b[plane][child] (planes lo x y z, hi x y z), so one
+ *            visit tests four boxes in a loop the compiler vectorises, and
+ *            four child refs: >= 0 a node index, < 0 a leaf ~(first << 4 |
+ *            count) of count <= 15 primitives from prims[first]; an empty
+ *            slot is a 0-primitive leaf behind an inverted box.  Node 0 is
+ *            the root; the interior children of a node are consecutive.
+ *   prims[]  the geometry in leaf order, copied from the scene: triangle
+ *            p0 p1 p2 (9 reals) or sphere centre + radius, and the scene
+ *            primitive id (id < ntris: triangle).
+ *
+ * Contract between the two files: the build keeps every box around
+ * everything below it and the binary depth <= BVH_MAX_DEPTH + 24; a
+ * traversal step pushes at most 3 entries, so BVH_STACK entries never
+ * overflow.
+ */
+#ifndef MCPM_BVH_IMPL_H
+#define MCPM_BVH_IMPL_H
+
+#include "bvh.h"
+
+#define BVH_MAX_DEPTH 64 /* of SAH splits; halving oversize leaves adds <= 24 */
+#define BVH_LEAF_CAP 15  /* any leaf: the count is 4 bits of a ref */
+#define BVH_STACK (3 * (BVH_MAX_DEPTH + 24) + 4)
+
+struct bvh_node4 {
+    real b[6][4]; /* child boxes b[plane][child]: lo x y z, hi x y z */
+    int ref[4];   /* >= 0: child node; < 0: leaf ~(first << 4 | count) */
+    int pad[4];   /* to 128 bytes (float build): two whole cache lines */
+};
+
+struct bvh_prim {
+    real p[9]; /* triangle p0 p1 p2; sphere: centre x y z, radius */
+    int id;    /* scene primitive id */
+};
+
+struct bvh {
+    struct bvh_node4 *nodes; /* aligned into node_block */
+    void *node_block;
+    struct bvh_prim *prims;
+    int nnodes, nprims, ntris, depth;
+};
+
+/* The leaf ref encoding, in one place: count <= BVH_LEAF_CAP prims from
+ * prims[first]; bvh_leaf_ref(0, 0) = ~0 is the empty slot. */
+MCPM_INLINE int bvh_leaf_ref(int first, int count) { return ~(first << 4 | count); }
+
+MCPM_INLINE int bvh_leaf_first(int ref) { return ~ref >> 4; }
+
+MCPM_INLINE int bvh_leaf_count(int ref) { return ~ref & BVH_LEAF_CAP; }
+
+#endif
