@@ -113,20 +113,33 @@ static int parse_aov(struct cli *c, const char *arg)
     return 0;
 }
 
-/* Options that take a number: name, range, destination kind. */
+/* Options that take a number: name, range, whether it must be an integer,
+ * and where it goes (kind, dispatched in the switch below). */
+enum num_dest {
+    N_ITERATIONS, N_SPP, N_THREADS, N_SEED, N_TIME, N_DEPOSIT, N_EMIT, N_ALPHA, N_RADIUS,
+    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW
+};
+
 static int parse_number_opt(struct cli *c, const char *opt, const char *val)
 {
-    double v;
-    struct {
+    static const struct {
         const char *name;
         double lo, hi;
-        int kind; /* 0 int iterations .. see switch */
-    } t[] = {{"--iterations", 1, 1e9, 0},   {"--spp", 1, 65536, 1},
-             {"--threads", 1, 1024, 2},     {"--seed", 0, 9007199254740992.0, 3},
-             {"--time", 0, 1e9, 4},         {"--photons-deposit", 1, 2e9, 5},
-             {"--photons-emit", 1, 2e9, 6}, {"--alpha", 1e-9, 1 - 1e-9, 7},
-             {"--radius", 1e-6, 1e6, 8},    {"--max-depth", 1, 1e6, 9},
-             {"--rr-depth", 0, 1e6, 10},    {"--preview", 0.01, 1e9, 11}};
+        int integer;
+        enum num_dest dest;
+    } t[] = {{"--iterations", 1, 1e9, 1, N_ITERATIONS},
+             {"--spp", 1, 65536, 1, N_SPP},
+             {"--threads", 1, 1024, 1, N_THREADS},
+             {"--seed", 0, 9007199254740992.0, 1, N_SEED},
+             {"--time", 0, 1e9, 0, N_TIME},
+             {"--photons-deposit", 1, 2e9, 1, N_DEPOSIT},
+             {"--photons-emit", 1, 2e9, 1, N_EMIT},
+             {"--alpha", 1e-9, 1 - 1e-9, 0, N_ALPHA},
+             {"--radius", 1e-6, 1e6, 0, N_RADIUS},
+             {"--max-depth", 1, 1e6, 1, N_MAX_DEPTH},
+             {"--rr-depth", 0, 1e6, 1, N_RR_DEPTH},
+             {"--preview", 0.01, 1e9, 0, N_PREVIEW}};
+    double v;
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
         if (strcmp(opt, t[i].name) == 0)
@@ -135,26 +148,25 @@ static int parse_number_opt(struct cli *c, const char *opt, const char *val)
         return 1; /* not a numeric option */
     if (!val)
         return bad_usage("%s needs a value", opt);
-    if (num(val, t[i].lo, t[i].hi, &v) || (t[i].kind != 4 && t[i].kind != 7 && t[i].kind != 8 &&
-                                           t[i].kind != 11 && v != (double)(long long)v)) {
+    if (num(val, t[i].lo, t[i].hi, &v) || (t[i].integer && v != (double)(long long)v)) {
         fprintf(stderr, "mcpm: %s: bad value '%s' (allowed %g to %g%s)\n", opt, val, t[i].lo,
-                t[i].hi, t[i].kind == 4 || t[i].kind == 7 || t[i].kind == 8 ? "" : ", integer");
+                t[i].hi, t[i].integer ? ", integer" : "");
         fprintf(stderr, "%s", usage_text);
         return 2;
     }
-    switch (t[i].kind) {
-    case 0: c->iterations = (int)v; break;
-    case 1: c->ro.spp = (int)v; break;
-    case 2: c->ro.threads = (int)v; break;
-    case 3: c->ro.seed = (uint64_t)v; break;
-    case 4: c->time_limit = v; break;
-    case 5: c->ro.photons_deposit = (long)v; break;
-    case 6: c->ro.photons_emit = (long)v; break;
-    case 7: c->ro.alpha = v; break;
-    case 8: c->ro.radius_scale = v; break;
-    case 9: c->ro.max_depth = (int)v; break;
-    case 10: c->ro.rr_depth = (int)v; break;
-    default: c->preview = v; break;
+    switch (t[i].dest) {
+    case N_ITERATIONS: c->iterations = (int)v; break;
+    case N_SPP: c->ro.spp = (int)v; break;
+    case N_THREADS: c->ro.threads = (int)v; break;
+    case N_SEED: c->ro.seed = (uint64_t)v; break;
+    case N_TIME: c->time_limit = v; break;
+    case N_DEPOSIT: c->ro.photons_deposit = (long)v; break;
+    case N_EMIT: c->ro.photons_emit = (long)v; break;
+    case N_ALPHA: c->ro.alpha = v; break;
+    case N_RADIUS: c->ro.radius_scale = v; break;
+    case N_MAX_DEPTH: c->ro.max_depth = (int)v; break;
+    case N_RR_DEPTH: c->ro.rr_depth = (int)v; break;
+    case N_PREVIEW: c->preview = v; break;
     }
     return 0;
 }

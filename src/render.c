@@ -99,27 +99,20 @@ void render_analyse(const struct scene *s, enum render_algo algo, struct render_
     }
 }
 
-/* Compile an expression of the renderer's own (cannot fail unless out of
- * memory or the named sets are broken). */
-static int compile(struct pathexpr *p, const char *src, struct err *e)
-{
-    return pathexpr_compile(src, p, e);
-}
-
 /* The AOV `x` of a photon algorithm: its PT part is x AND keep; the photon
  * estimate is added when x contains the whole photon subspace. */
 static int setup_aov(struct render *r, int i, const char *src, struct err *e)
 {
     struct pathexpr x, photon_sub, diff, both;
     int rc = -1;
-    if (compile(&x, src, e))
+    if (pathexpr_compile(src, &x, e))
         return -1;
     if (r->opt.algo == RENDER_PT || !r->an.run_photons) { /* PT renders every path */
         r->aov[i] = x;
         r->aov_photons[i] = 0;
         return 0;
     }
-    if (compile(&photon_sub, r->opt.algo == RENDER_HYBRID ? "caustic" : "!S1", e)) {
+    if (pathexpr_compile(r->opt.algo == RENDER_HYBRID ? "caustic" : "!S1", &photon_sub, e)) {
         pathexpr_free(&x);
         return -1;
     }
@@ -157,9 +150,11 @@ static int setup_filters(struct render *r, struct err *e)
     /* Without a photon pass the hybrid's PT must do everything. */
     if (r->opt.algo != RENDER_PT && !r->an.run_photons)
         keep = "all";
-    if (compile(&r->keep, keep, e) || compile(&r->ends_direct, "E(S|D)*DS+L", e) ||
-        compile(&r->ends_indirect, "E(S|D)*DS+DL", e) ||
-        compile(&r->store, r->opt.algo == RENDER_SPPM ? "photon_all" : "photon_caustic", e))
+    if (pathexpr_compile(keep, &r->keep, e) ||
+        pathexpr_compile("E(S|D)*DS+L", &r->ends_direct, e) ||
+        pathexpr_compile("E(S|D)*DS+DL", &r->ends_indirect, e) ||
+        pathexpr_compile(r->opt.algo == RENDER_SPPM ? "photon_all" : "photon_caustic", &r->store,
+                         e))
         return -1;
     for (i = 0; i < r->opt.naov; i++)
         if (setup_aov(r, i, r->opt.aov_expr[i], e))

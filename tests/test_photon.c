@@ -125,7 +125,6 @@ static void test_filter(void)
         }
         ncaus += cc.n;
         nall += ca.n;
-        (void)rays;
     }
     TEST_ASSERT(bad == 0, "%d caustic photons not among the SPPM photons", bad);
     TEST_ASSERT(ncaus > 0 && ncaus < nall / 4, "caustic photons are a small part (%d of %d)",
