@@ -158,14 +158,15 @@ static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p
     return v3_mul(f, Le);
 }
 
-/* Trace one eye path starting with `ray`; k is the sample number. */
-static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int k, struct rng *r,
-                       struct pt_counters *cnt)
+/* Trace one eye path starting with `ray`; record_hit: this sample gives
+ * the pixel's hitpoint. */
+static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int record_hit,
+                       struct rng *r, struct pt_counters *cnt)
 {
     struct pt_states st;
     vec3 beta = v3(1, 1, 1);
     real prev_pdf = 0, chain_dist = 0;
-    int prev_delta = 1, depth, i, seen_diffuse = 0, need_hit = pp->hit && k == 0;
+    int prev_delta = 1, depth, i, seen_diffuse = 0, need_hit = pp->hit && record_hit;
     int need_dist = pp->hit_dist != NULL;
 
     st.keep = pathexpr_step(pp->keep, pp->keep->start, PATH_E);
@@ -247,20 +248,35 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
     }
 }
 
+/* Which of the pixel's spp samples records this iteration's hitpoint: a
+ * uniform random one.  A fixed sample would be biased: sample k's sub-pixel
+ * positions n = iteration * spp + k of the (0,2)-sequence stay in a fixed
+ * part of the pixel when spp > 1 (n is always even for spp = 2), so the
+ * photon estimate would converge to the average over that part only.
+ * Drawn uniformly, the hitpoint's position is distributed like the whole
+ * sequence, i.e. uniformly over the pixel, as PT's samples are. */
+static int hitpoint_sample(const struct pt_pass *pp, size_t pix)
+{
+    struct rng r = rng_make(pp->seed, RNG_STREAM_HITPOINT, (uint64_t)pp->iteration, (uint64_t)pix);
+    return (int)(rng_bits(&r) % (uint64_t)pp->spp);
+}
+
 void pt_pixel(const struct pt_pass *pp, int x, int y, struct pt_counters *c)
 {
-    int k, w = pp->cam->w;
+    int k, w = pp->cam->w, khit = 0;
     size_t pix = (size_t)y * (size_t)w + (size_t)x;
     uint64_t scramble = rng_mix64(rng_mix64(pp->seed ^ UINT64_C(0x5ca1ab1e)) ^ (uint64_t)pix);
-    if (pp->hit)
+    if (pp->hit) {
         pp->hit[pix].valid = 0;
+        khit = hitpoint_sample(pp, pix);
+    }
     for (k = 0; k < pp->spp; k++) {
         uint64_t n = (uint64_t)pp->iteration * (uint64_t)pp->spp + (uint64_t)k;
         struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)pp->iteration,
                                 (uint64_t)pix * (uint64_t)pp->spp + (uint64_t)k);
         real u, v;
         camera_sample_2d((uint32_t)n, scramble, &u, &v);
-        trace_path(pp, camera_ray(pp->cam, (real)x + u, (real)y + v), pix, k, &r, c);
+        trace_path(pp, camera_ray(pp->cam, (real)x + u, (real)y + v), pix, k == khit, &r, c);
     }
 }
 

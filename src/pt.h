@@ -14,13 +14,16 @@
  * never changes a sampling decision: two runs with complementary filters
  * and the same seed sum to the unfiltered run.
  *
- * It also records, per pixel, the first diffuse vertex of sample 0 (the
- * SPPM hitpoint, with the throughput of the specular chain before it) and
+ * It also records, per pixel, the first diffuse vertex of one of the pixel's
+ * samples, drawn uniformly per iteration (the SPPM hitpoint, with the
+ * throughput of the specular chain before it; the draw keeps the hitpoints
+ * uniform over the pixel for every spp) and
  * the path lengths to the first diffuse vertices of all samples (for the
  * initial photon radius) [paper §3.3].
  *
  * Determinism: sample k of pixel p in iteration i uses
- * rng_make(seed, RNG_STREAM_EYE, i, p * spp + k) only.  Each tile is written
+ * rng_make(seed, RNG_STREAM_EYE, i, p * spp + k) only; the hitpoint's
+ * sample is drawn from rng_make(seed, RNG_STREAM_HITPOINT, i, p).  Each tile is written
  * by one worker; counters are per worker and summed in worker order.
  */
 #ifndef MCPM_PT_H
@@ -41,7 +44,7 @@ struct pt_hitpoint {
     vec3 wo;     /* unit direction back along the eye path */
     vec3 weight; /* throughput of E S* up to (excluding) this vertex */
     int mat;     /* material index (diffuse) */
-    int valid;   /* 0: this iteration's sample 0 found no diffuse vertex */
+    int valid;   /* 0: this iteration's hitpoint sample found no diffuse vertex */
 };
 
 /* Per-worker counters, summed after the pass. */
@@ -72,7 +75,7 @@ struct pt_pass {
     /* outputs (owned by the caller, w*h entries; NULL = not wanted) */
     double *sum;                /* 3 per pixel: sum of kept contributions */
     double *aov_sum[PT_MAX_AOV];
-    struct pt_hitpoint *hit;    /* sample 0's first diffuse vertex */
+    struct pt_hitpoint *hit;    /* the hitpoint sample's first diffuse vertex */
     double *hit_dist;           /* 2 per pixel: sum and count of path lengths to E S* D */
     struct pt_counters *counters; /* one per worker */
 };

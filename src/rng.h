@@ -24,7 +24,8 @@ enum rng_stream {
     RNG_STREAM_EYE = 1,     /* a = iteration, b = pixel*spp + sample */
     RNG_STREAM_PHOTON = 2,  /* a = iteration, b = photon index */
     RNG_STREAM_TEST = 3,    /* unit tests and tools */
-    RNG_STREAM_BENCH = 4
+    RNG_STREAM_BENCH = 4,
+    RNG_STREAM_HITPOINT = 5 /* a = iteration, b = pixel: which sample records it */
 };
 
 struct rng {
