@@ -34,6 +34,20 @@ int err_set(struct err *e, const char *file, int line, const char *fmt, ...)
     return -1;
 }
 
+int err_at(struct err *e, const char *file, int line)
+{
+    size_t n;
+    if (!e)
+        return -1;
+    n = file ? strlen(file) : 0;
+    if (n >= sizeof e->file)
+        n = sizeof e->file - 1;
+    memmove(e->file, file ? file : "", n);
+    e->file[n] = '\0';
+    e->line = line;
+    return -1;
+}
+
 void err_format(const struct err *e, char *buf, size_t n)
 {
     if (e->file[0] && e->line > 0)

@@ -33,6 +33,10 @@ int err_set(struct err *e, const char *file, int line, const char *fmt, ...)
 #endif
     ;
 
+/* Keep e->msg but move the error to (file, line); returns -1.  For errors
+ * of location-free functions (the scene appenders: out of memory). */
+int err_at(struct err *e, const char *file, int line);
+
 /* Format the record as "file:line: msg" (or "msg") into buf. */
 void err_format(const struct err *e, char *buf, size_t n);
 

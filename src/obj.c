@@ -1,9 +1,6 @@
 /* obj.c -- see obj.h.
  *
- * Two layers.  The lexer (obj_lex_*) copies one line at a time into the
- * caller's struct obj_lexer and splits it in place into tokens: no
- * allocation, and the only limit is OBJ_LINE_MAX, checked before copying,
- * so an overlong line is an error and never an overflow.  The importer
+ * Lines are cut and numbers read by lex.c.  The importer
  * (obj_load_text) keeps the counts of the obj's own `v`, `vt`, `vn` lines.
  * An .obj cannot include anything, so its vertices are contiguous in
  * scene.verts from `base` (= nverts when the import started): local vertex
@@ -14,240 +11,15 @@
  * end of the file closes the definition; mtl_convert() is the mapping table
  * of docs/scene-format.md in code.
  */
-#include <ctype.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "lex.h"
 #include "obj.h"
 
 #define OBJ_FILE_MAX (1L << 30) /* refuse to slurp more than 1 GiB */
-
-/* ---------------------------------------------------------------- lexer */
-
-int obj_err_at(struct err *e, const char *file, int line)
-{
-    size_t n;
-    if (!e)
-        return -1;
-    n = file ? strlen(file) : 0;
-    if (n >= sizeof e->file)
-        n = sizeof e->file - 1;
-    memmove(e->file, file ? file : "", n);
-    e->file[n] = '\0';
-    e->line = line;
-    return -1;
-}
-
-static int lex_space(int c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-void obj_lex_init(struct obj_lexer *lx, const char *text, const char *file)
-{
-    const unsigned char *u = (const unsigned char *)text;
-    /* Tolerate the UTF-8 byte-order mark some Windows editors write. */
-    lx->p = (u[0] == 0xEF && u[1] == 0xBB && u[2] == 0xBF) ? text + 3 : text;
-    lx->file = file;
-    lx->lineno = 0;
-    lx->ntok = 0;
-}
-
-/* Split lx->buf in place; `#` starts a comment anywhere on the line. */
-static void lex_split(struct obj_lexer *lx)
-{
-    char *s = lx->buf;
-    lx->ntok = 0;
-    for (;;) {
-        while (lex_space((unsigned char)*s))
-            s++;
-        if (*s == '\0' || *s == '#' || lx->ntok == OBJ_TOK_MAX)
-            return;
-        lx->tok[lx->ntok++] = s;
-        while (*s && *s != '#' && !lex_space((unsigned char)*s))
-            s++;
-        if (*s == '#') {
-            *s = '\0';
-            return;
-        }
-        if (*s)
-            *s++ = '\0';
-    }
-}
-
-int obj_lex_next(struct obj_lexer *lx, struct err *e)
-{
-    while (*lx->p) {
-        const char *q = lx->p;
-        size_t n = 0;
-        while (q[n] && q[n] != '\n')
-            n++;
-        lx->lineno++;
-        lx->p = q[n] ? q + n + 1 : q + n;
-        if (n > 0 && q[n - 1] == '\r')
-            n--; /* CRLF line ending */
-        if (n > OBJ_LINE_MAX)
-            return err_set(e, lx->file, lx->lineno, "line too long (more than %d characters)",
-                           OBJ_LINE_MAX);
-        memcpy(lx->buf, q, n);
-        lx->buf[n] = '\0';
-        lex_split(lx);
-        if (lx->ntok > 0)
-            return 1;
-    }
-    return 0;
-}
-
-/* Is every character of t in `set` (and t non-empty)? */
-static int lex_all_in(const char *t, const char *set) { return t[0] && t[strspn(t, set)] == '\0'; }
-
-int obj_lex_real(const struct obj_lexer *lx, int i, real *out, struct err *e)
-{
-    const char *t = lx->tok[i];
-    char *end;
-    double d;
-    /* strtod also takes "nan", "inf" and hex floats; a scene number is
-     * decimal, so look at the characters first. */
-    if (!lex_all_in(t, "0123456789+-.eE"))
-        return err_set(e, lx->file, lx->lineno, "number expected, got '%s'", t);
-    errno = 0;
-    d = strtod(t, &end);
-    if (end == t || *end != '\0')
-        return err_set(e, lx->file, lx->lineno, "number expected, got '%s'", t);
-    if (!isfinite(d) || fabs(d) > OBJ_NUM_MAX)
-        return err_set(e, lx->file, lx->lineno,
-                       "number out of range '%s' (magnitude must be <= " OBJ_NUM_MAX_TEXT ")", t);
-    *out = (real)d; /* tiny values may round to 0: harmless */
-    return 0;
-}
-
-int obj_lex_reals(const struct obj_lexer *lx, int first, int n, real *out, struct err *e)
-{
-    int k;
-    for (k = 0; k < n; k++)
-        if (obj_lex_real(lx, first + k, &out[k], e))
-            return -1;
-    return 0;
-}
-
-int obj_lex_int(const struct obj_lexer *lx, int i, long *out, struct err *e)
-{
-    const char *t = lx->tok[i];
-    char *end;
-    long v;
-    if (!lex_all_in(t, "0123456789+-"))
-        return err_set(e, lx->file, lx->lineno, "integer expected, got '%s'", t);
-    errno = 0;
-    v = strtol(t, &end, 10);
-    if (end == t || *end != '\0')
-        return err_set(e, lx->file, lx->lineno, "integer expected, got '%s'", t);
-    if (errno == ERANGE || v > 2147483647L || v < -2147483647L)
-        return err_set(e, lx->file, lx->lineno, "integer out of range '%s'", t);
-    *out = v;
-    return 0;
-}
-
-/* --------------------------------------------------------------- faces */
-
-/* Split "i", "i/t", "i//n", "i/t/n" into idx[0..2] (has[k] set when present). */
-static int face_split(const char *t, long idx[3], int has[3])
-{
-    const char *p = t;
-    int part, nslash = 0;
-    for (part = 0; part < 3; part++) {
-        has[part] = 0;
-        idx[part] = 0;
-    }
-    for (part = 0; part < 3; part++) {
-        if (isdigit((unsigned char)p[0]) ||
-            ((p[0] == '-' || p[0] == '+') && isdigit((unsigned char)p[1]))) {
-            char *end;
-            errno = 0;
-            idx[part] = strtol(p, &end, 10);
-            if (errno == ERANGE) /* keep the sign; surely out of range */
-                idx[part] = idx[part] < 0 ? -0x7fffffffL : 0x7fffffffL;
-            has[part] = 1;
-            p = end;
-        }
-        if (*p != '/')
-            break;
-        nslash++;
-        p++;
-    }
-    if (*p != '\0' || !has[0] || nslash > 2 || (nslash == 1 && !has[1]) || (nslash == 2 && !has[2]))
-        return -1;
-    return 0;
-}
-
-/* 1-based or negative (relative) index i among n items -> 0-based, or -1. */
-static long face_resolve(long i, int n)
-{
-    if (i > 0 && i <= n)
-        return i - 1;
-    if (i < 0 && -i <= n)
-        return n + i;
-    return -1;
-}
-
-/* Token k of the face line -> local vertex index (range-checks t and n). */
-static int face_index(const struct obj_lexer *lx, int k, int nv, int nvt, int nvn, int *out,
-                      struct err *e)
-{
-    const char *t = lx->tok[k];
-    long idx[3], r;
-    int has[3];
-    if (face_split(t, idx, has))
-        return err_set(e, lx->file, lx->lineno, "face index expected, got '%s'", t);
-    if (idx[0] == 0 || (has[1] && idx[1] == 0) || (has[2] && idx[2] == 0))
-        return err_set(e, lx->file, lx->lineno, "face index 0 is invalid (indices start at 1) in '%s'", t);
-    if (has[1] && nvt >= 0 && face_resolve(idx[1], nvt) < 0)
-        return err_set(e, lx->file, lx->lineno,
-                       "texture index %ld out of range (have %d texture coordinates)", idx[1], nvt);
-    if (has[2] && nvn >= 0 && face_resolve(idx[2], nvn) < 0)
-        return err_set(e, lx->file, lx->lineno, "normal index %ld out of range (have %d normals)",
-                       idx[2], nvn);
-    r = face_resolve(idx[0], nv);
-    if (r < 0)
-        return err_set(e, lx->file, lx->lineno, "face index %ld out of range (have %d vertices)",
-                       idx[0], nv);
-    *out = (int)r;
-    return 0;
-}
-
-/* Append triangle (a,b,c) unless its normal cannot be formed: a zero (or
- * underflowing) cross product means zero area [scene.h invariant]. */
-static int face_add(struct scene *s, int a, int b, int c, int mat, struct err *e)
-{
-    vec3 n = v3_cross(v3_sub(s->verts[b], s->verts[a]), v3_sub(s->verts[c], s->verts[a]));
-    if (v3_dot(n, n) == 0)
-        return 0;
-    return scene_add_tri(s, a, b, c, mat, e) < 0 ? -1 : 0;
-}
-
-int obj_lex_face(const struct obj_lexer *lx, int nv, int nvt, int nvn, const int *map, int base,
-                 int mat, struct scene *s, struct err *e)
-{
-    int k, first, prev, cur;
-    if (lx->ntok < 4)
-        return err_set(e, lx->file, lx->lineno, "'%s' needs at least 3 vertices, got %d",
-                       lx->tok[0], lx->ntok - 1);
-    /* Validate every index before adding anything, so a bad line adds no
-     * triangle. */
-    for (k = 1; k < lx->ntok; k++)
-        if (face_index(lx, k, nv, nvt, nvn, &cur, e))
-            return -1;
-    face_index(lx, 1, nv, nvt, nvn, &first, e);
-    face_index(lx, 2, nv, nvt, nvn, &prev, e);
-    first = map ? map[first] : base + first;
-    prev = map ? map[prev] : base + prev;
-    for (k = 3; k < lx->ntok; k++) {
-        face_index(lx, k, nv, nvt, nvn, &cur, e);
-        cur = map ? map[cur] : base + cur;
-        if (face_add(s, first, prev, cur, mat, e))
-            return obj_err_at(e, lx->file, lx->lineno);
-        prev = cur;
-    }
-    return 0;
-}
 
 /* ------------------------------------------------------------ files */
 
@@ -379,7 +151,7 @@ static int mtl_finish(const struct mtl_def *d, const char *file, struct scene *s
         return err_set(e, file, d->line, "material '%s' already defined", m.name);
     }
     if (scene_add_material(s, &m, e) < 0)
-        return obj_err_at(e, file, d->line);
+        return err_at(e, file, d->line);
     return 0;
 }
 
@@ -394,24 +166,24 @@ static void mtl_reset(struct mtl_def *d, const char *name, int line)
 }
 
 /* Kd/Ks/Ke/Tf: one number (grey) or three. */
-static int mtl_color(const struct obj_lexer *lx, vec3 *c, struct err *e)
+static int mtl_color(const struct lex *lx, vec3 *c, struct err *e)
 {
     real v[3];
     if (lx->ntok != 2 && lx->ntok != 4)
         return err_set(e, lx->file, lx->lineno, "'%s' takes 1 or 3 numbers, got %d", lx->tok[0],
                        lx->ntok - 1);
-    if (obj_lex_reals(lx, 1, lx->ntok - 1, v, e))
+    if (lex_reals(lx, 1, lx->ntok - 1, v, e))
         return -1;
     *c = lx->ntok == 2 ? v3(v[0], v[0], v[0]) : v3(v[0], v[1], v[2]);
     return 0;
 }
 
-static int mtl_one(const struct obj_lexer *lx, real *x, struct err *e)
+static int mtl_one(const struct lex *lx, real *x, struct err *e)
 {
     if (lx->ntok != 2)
         return err_set(e, lx->file, lx->lineno, "'%s' takes 1 number, got %d", lx->tok[0],
                        lx->ntok - 1);
-    return obj_lex_real(lx, 1, x, e);
+    return lex_real(lx, 1, x, e);
 }
 
 /* Statements read for their meaning elsewhere or deliberately ignored. */
@@ -429,7 +201,7 @@ static int mtl_ignored(const char *k)
 }
 
 /* One statement inside a newmtl block. */
-static int mtl_statement(const struct obj_lexer *lx, struct mtl_def *d, struct err *e)
+static int mtl_statement(const struct lex *lx, struct mtl_def *d, struct err *e)
 {
     const char *k = lx->tok[0];
     if (strcmp(k, "Kd") == 0)
@@ -444,7 +216,7 @@ static int mtl_statement(const struct obj_lexer *lx, struct mtl_def *d, struct e
             return -1;
         for (i = 1; i < lx->ntok; i++) { /* name the offending token */
             real x;
-            obj_lex_real(lx, i, &x, e);
+            lex_real(lx, i, &x, e);
             if (x < 0)
                 return err_set(e, lx->file, lx->lineno, "'Ke' must be >= 0 (got %s)", lx->tok[i]);
         }
@@ -459,7 +231,7 @@ static int mtl_statement(const struct obj_lexer *lx, struct mtl_def *d, struct e
     if (strcmp(k, "illum") == 0) {
         if (lx->ntok != 2)
             return err_set(e, lx->file, lx->lineno, "'illum' takes 1 number, got %d", lx->ntok - 1);
-        if (obj_lex_int(lx, 1, &d->illum, e))
+        if (lex_int(lx, 1, &d->illum, e))
             return -1;
         if (d->illum < 0 || d->illum > 10)
             return err_set(e, lx->file, lx->lineno, "illum must be in 0..10 (got %s)", lx->tok[1]);
@@ -470,12 +242,12 @@ static int mtl_statement(const struct obj_lexer *lx, struct mtl_def *d, struct e
     return err_set(e, lx->file, lx->lineno, "unknown mtl statement '%s'", k);
 }
 
-static int mtl_parse(struct obj_lexer *lx, struct scene *s, struct err *e)
+static int mtl_parse(struct lex *lx, struct scene *s, struct err *e)
 {
     struct mtl_def d;
     int r;
     d.name[0] = '\0';
-    while ((r = obj_lex_next(lx, e)) == 1) {
+    while ((r = lex_next(lx, e)) == 1) {
         if (strcmp(lx->tok[0], "newmtl") == 0) {
             if (lx->ntok != 2)
                 return err_set(e, lx->file, lx->lineno, "'newmtl' takes 1 name, got %d",
@@ -500,16 +272,16 @@ static int mtl_parse(struct obj_lexer *lx, struct scene *s, struct err *e)
 static int mtl_load(const char *path, const char *efile, int eline, struct scene *s, struct err *e)
 {
     char *text;
-    struct obj_lexer *lx;
+    struct lex *lx;
     int r;
     if (obj_read_text(path, &text, efile, eline, e))
         return -1;
-    lx = (struct obj_lexer *)malloc(sizeof *lx);
+    lx = (struct lex *)malloc(sizeof *lx);
     if (!lx) {
         free(text);
         return err_set(e, efile, eline, "out of memory");
     }
-    obj_lex_init(lx, text, path);
+    lex_init(lx, text, path);
     r = mtl_parse(lx, s, e);
     free(lx);
     free(text);
@@ -520,7 +292,7 @@ static int mtl_load(const char *path, const char *efile, int eline, struct scene
 
 struct obj_state {
     struct scene *s;
-    struct obj_lexer *lx;
+    struct lex *lx;
     int base;          /* scene index of this file's first vertex */
     int nv, nvt, nvn;  /* this file's v / vt / vn counts so far */
     int mat;           /* current usemtl, -1 before the first */
@@ -543,31 +315,31 @@ static int obj_default_mat(struct obj_state *st, struct err *e)
 
 static int obj_counted(struct obj_state *st, int lo, int hi, const char *range, struct err *e)
 {
-    const struct obj_lexer *lx = st->lx;
+    const struct lex *lx = st->lx;
     int n = lx->ntok - 1;
     real v[7];
     if (n < lo || n > hi || (hi == 6 && n == 5))
         return err_set(e, lx->file, lx->lineno, "'%s' takes %s numbers, got %d", lx->tok[0],
                        range, n);
-    return obj_lex_reals(lx, 1, n, v, e);
+    return lex_reals(lx, 1, n, v, e);
 }
 
 static int obj_vertex(struct obj_state *st, struct err *e)
 {
-    const struct obj_lexer *lx = st->lx;
+    const struct lex *lx = st->lx;
     real v[3];
     /* x y z, x y z w, or x y z r g b (vertex colours, as some tools write) */
-    if (obj_counted(st, 3, 6, "3, 4 or 6", e) || obj_lex_reals(lx, 1, 3, v, e))
+    if (obj_counted(st, 3, 6, "3, 4 or 6", e) || lex_reals(lx, 1, 3, v, e))
         return -1;
     if (scene_add_vert(st->s, v3(v[0], v[1], v[2]), e) < 0)
-        return obj_err_at(e, lx->file, lx->lineno);
+        return err_at(e, lx->file, lx->lineno);
     st->nv++;
     return 0;
 }
 
 static int obj_usemtl(struct obj_state *st, struct err *e)
 {
-    const struct obj_lexer *lx = st->lx;
+    const struct lex *lx = st->lx;
     if (lx->ntok != 2)
         return err_set(e, lx->file, lx->lineno, "'usemtl' takes 1 name, got %d", lx->ntok - 1);
     st->mat = scene_find_material(st->s, lx->tok[1]);
@@ -578,7 +350,7 @@ static int obj_usemtl(struct obj_state *st, struct err *e)
 
 static int obj_mtllib(struct obj_state *st, struct err *e)
 {
-    const struct obj_lexer *lx = st->lx;
+    const struct lex *lx = st->lx;
     char path[ERR_FILE_MAX];
     int k;
     if (lx->ntok < 2)
@@ -608,7 +380,7 @@ static int obj_ignored(const char *k)
 
 static int obj_statement(struct obj_state *st, struct err *e)
 {
-    const struct obj_lexer *lx = st->lx;
+    const struct lex *lx = st->lx;
     const char *k = lx->tok[0];
     if (strcmp(k, "v") == 0)
         return obj_vertex(st, e);
@@ -626,8 +398,8 @@ static int obj_statement(struct obj_state *st, struct err *e)
     }
     if (strcmp(k, "f") == 0) {
         if (st->mat < 0 && (st->mat = obj_default_mat(st, e)) < 0)
-            return obj_err_at(e, lx->file, lx->lineno);
-        return obj_lex_face(lx, st->nv, st->nvt, st->nvn, NULL, st->base, st->mat, st->s, e);
+            return err_at(e, lx->file, lx->lineno);
+        return lex_face(lx, st->nv, st->nvt, st->nvn, NULL, st->base, st->mat, st->s, e);
     }
     if (strcmp(k, "usemtl") == 0)
         return obj_usemtl(st, e);
@@ -646,11 +418,11 @@ int obj_load_text(const char *text, const char *name, struct scene *s, struct er
     st.s = s;
     st.base = s->nverts;
     st.mat = -1;
-    st.lx = (struct obj_lexer *)malloc(sizeof *st.lx);
+    st.lx = (struct lex *)malloc(sizeof *st.lx);
     if (!st.lx)
         return err_set(e, name, 0, "out of memory");
-    obj_lex_init(st.lx, text, name);
-    while ((r = obj_lex_next(st.lx, e)) == 1)
+    lex_init(st.lx, text, name);
+    while ((r = lex_next(st.lx, e)) == 1)
         if (obj_statement(&st, e))
             break;
     free(st.lx);

@@ -20,6 +20,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "lex.h"
 #include "obj.h"
 #include "parse.h"
 
@@ -42,7 +43,7 @@ struct parse_ctx {
 
 struct parse_file {
     struct parse_ctx *c;
-    struct obj_lexer *lx;
+    struct lex *lx;
     int *map; /* local vertex k -> scene vertex map[k] */
     int nmap, cap_map;
     int mat;  /* current `use` material, -1 = none yet */
@@ -68,7 +69,7 @@ static int want(struct parse_file *f, int lo, int hi, const char *unit)
 
 static int nums(struct parse_file *f, int first, int n, real *out)
 {
-    return obj_lex_reals(f->lx, first, n, out, f->c->e);
+    return lex_reals(f->lx, first, n, out, f->c->e);
 }
 
 /* Three numbers from token `first`, each in [0,1] (unit01) or >= 0. */
@@ -90,8 +91,8 @@ static int color_arg(struct parse_file *f, int first, int unit01, const char *wh
 static int d_size(struct parse_file *f)
 {
     long w, h;
-    if (want(f, 2, 2, "numbers") || obj_lex_int(f->lx, 1, &w, f->c->e) ||
-        obj_lex_int(f->lx, 2, &h, f->c->e))
+    if (want(f, 2, 2, "numbers") || lex_int(f->lx, 1, &w, f->c->e) ||
+        lex_int(f->lx, 2, &h, f->c->e))
         return -1;
     if (f->c->have_size)
         return FAIL(f, "size already defined");
@@ -220,7 +221,7 @@ static int d_material(struct parse_file *f)
     if (scene_find_material(f->c->s, m.name) >= 0)
         return FAIL(f, "material '%s' already defined", m.name);
     if (scene_add_material(f->c->s, &m, f->c->e) < 0)
-        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+        return err_at(f->c->e, f->lx->file, f->lx->lineno);
     return 0;
 }
 
@@ -255,7 +256,7 @@ static int d_vertex(struct parse_file *f)
     }
     id = scene_add_vert(f->c->s, v3(v[0], v[1], v[2]), f->c->e);
     if (id < 0)
-        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+        return err_at(f->c->e, f->lx->file, f->lx->lineno);
     f->map[f->nmap++] = id;
     return 0;
 }
@@ -264,7 +265,7 @@ static int d_face(struct parse_file *f)
 {
     if (need_mat(f))
         return -1;
-    return obj_lex_face(f->lx, f->nmap, -1, -1, f->map, 0, f->mat, f->c->s, f->c->e);
+    return lex_face(f->lx, f->nmap, -1, -1, f->map, 0, f->mat, f->c->s, f->c->e);
 }
 
 static int d_sphere(struct parse_file *f)
@@ -277,7 +278,7 @@ static int d_sphere(struct parse_file *f)
     if (need_mat(f))
         return -1;
     if (scene_add_sphere(f->c->s, v3(v[0], v[1], v[2]), v[3], f->mat, f->c->e) < 0)
-        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+        return err_at(f->c->e, f->lx->file, f->lx->lineno);
     return 0;
 }
 
@@ -289,7 +290,7 @@ static int d_pointlight(struct parse_file *f)
         color_arg(f, 4, 0, "intensity", &intensity))
         return -1;
     if (scene_add_point(f->c->s, v3(v[0], v[1], v[2]), intensity, f->c->e) < 0)
-        return obj_err_at(f->c->e, f->lx->file, f->lx->lineno);
+        return err_at(f->c->e, f->lx->file, f->lx->lineno);
     return 0;
 }
 
@@ -391,12 +392,12 @@ static int parse_text(struct parse_ctx *c, const char *text, const char *name)
     memset(&f, 0, sizeof f);
     f.c = c;
     f.mat = -1;
-    f.lx = (struct obj_lexer *)malloc(sizeof *f.lx);
+    f.lx = (struct lex *)malloc(sizeof *f.lx);
     if (!f.lx)
         return err_set(c->e, name, 0, "out of memory");
     c->depth++;
-    obj_lex_init(f.lx, text, slot);
-    while ((r = obj_lex_next(f.lx, c->e)) == 1)
+    lex_init(f.lx, text, slot);
+    while ((r = lex_next(f.lx, c->e)) == 1)
         if (run_line(&f))
             break;
     c->depth--;

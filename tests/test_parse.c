@@ -13,6 +13,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "lex.h"
 #include "obj.h"
 #include "parse.h"
 #include "rng.h"
@@ -173,16 +174,16 @@ static void test_error_table(void)
 
 static void test_long_lines(void)
 {
-    char *t = (char *)malloc(OBJ_LINE_MAX + 64), buf[1024];
+    char *t = (char *)malloc(LEX_LINE_MAX + 64), buf[1024];
     struct scene s;
-    memset(t, 'x', OBJ_LINE_MAX + 1);
-    t[OBJ_LINE_MAX + 1] = '\0';
+    memset(t, 'x', LEX_LINE_MAX + 1);
+    t[LEX_LINE_MAX + 1] = '\0';
     parse_msg(t, &s, buf, sizeof buf);
     TEST_ASSERT(strcmp(buf, "t.scene:1: line too long (more than 4096 characters)") == 0, "%s", buf);
     scene_free(&s);
-    /* exactly OBJ_LINE_MAX characters (a comment), CRLF: accepted */
+    /* exactly LEX_LINE_MAX characters (a comment), CRLF: accepted */
     t[0] = '#';
-    strcpy(t + OBJ_LINE_MAX, "\r\nbogus\n");
+    strcpy(t + LEX_LINE_MAX, "\r\nbogus\n");
     parse_msg(t, &s, buf, sizeof buf);
     TEST_ASSERT(strcmp(buf, "t.scene:2: unknown directive 'bogus'") == 0, "%s", buf);
     scene_free(&s);

@@ -1,0 +1,224 @@
+/* lex.c -- see lex.h.
+ *
+ * The lexer copies one line at a time into the caller's struct lex and
+ * splits it in place into tokens: no allocation, and the only limit is
+ * LEX_LINE_MAX, checked before copying, so an overlong line is an error and
+ * never an overflow.  Face indices are validated for the whole line before
+ * any triangle is added, so a bad `f` line adds nothing.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lex.h"
+
+static int lex_space(int c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+void lex_init(struct lex *lx, const char *text, const char *file)
+{
+    const unsigned char *u = (const unsigned char *)text;
+    /* Tolerate the UTF-8 byte-order mark some Windows editors write. */
+    lx->p = (u[0] == 0xEF && u[1] == 0xBB && u[2] == 0xBF) ? text + 3 : text;
+    lx->file = file;
+    lx->lineno = 0;
+    lx->ntok = 0;
+}
+
+/* Split lx->buf in place; `#` starts a comment anywhere on the line. */
+static void lex_split(struct lex *lx)
+{
+    char *s = lx->buf;
+    lx->ntok = 0;
+    for (;;) {
+        while (lex_space((unsigned char)*s))
+            s++;
+        if (*s == '\0' || *s == '#' || lx->ntok == LEX_TOK_MAX)
+            return;
+        lx->tok[lx->ntok++] = s;
+        while (*s && *s != '#' && !lex_space((unsigned char)*s))
+            s++;
+        if (*s == '#') {
+            *s = '\0';
+            return;
+        }
+        if (*s)
+            *s++ = '\0';
+    }
+}
+
+int lex_next(struct lex *lx, struct err *e)
+{
+    while (*lx->p) {
+        const char *q = lx->p;
+        size_t n = 0;
+        while (q[n] && q[n] != '\n')
+            n++;
+        lx->lineno++;
+        lx->p = q[n] ? q + n + 1 : q + n;
+        if (n > 0 && q[n - 1] == '\r')
+            n--; /* CRLF line ending */
+        if (n > LEX_LINE_MAX)
+            return err_set(e, lx->file, lx->lineno, "line too long (more than %d characters)",
+                           LEX_LINE_MAX);
+        memcpy(lx->buf, q, n);
+        lx->buf[n] = '\0';
+        lex_split(lx);
+        if (lx->ntok > 0)
+            return 1;
+    }
+    return 0;
+}
+
+/* Is every character of t in `set` (and t non-empty)? */
+static int lex_all_in(const char *t, const char *set) { return t[0] && t[strspn(t, set)] == '\0'; }
+
+int lex_real(const struct lex *lx, int i, real *out, struct err *e)
+{
+    const char *t = lx->tok[i];
+    char *end;
+    double d;
+    /* strtod also takes "nan", "inf" and hex floats; a scene number is
+     * decimal, so look at the characters first. */
+    if (!lex_all_in(t, "0123456789+-.eE"))
+        return err_set(e, lx->file, lx->lineno, "number expected, got '%s'", t);
+    errno = 0;
+    d = strtod(t, &end);
+    if (end == t || *end != '\0')
+        return err_set(e, lx->file, lx->lineno, "number expected, got '%s'", t);
+    if (!isfinite(d) || fabs(d) > LEX_NUM_MAX)
+        return err_set(e, lx->file, lx->lineno,
+                       "number out of range '%s' (magnitude must be <= " LEX_NUM_MAX_TEXT ")", t);
+    *out = (real)d; /* tiny values may round to 0: harmless */
+    return 0;
+}
+
+int lex_reals(const struct lex *lx, int first, int n, real *out, struct err *e)
+{
+    int k;
+    for (k = 0; k < n; k++)
+        if (lex_real(lx, first + k, &out[k], e))
+            return -1;
+    return 0;
+}
+
+int lex_int(const struct lex *lx, int i, long *out, struct err *e)
+{
+    const char *t = lx->tok[i];
+    char *end;
+    long v;
+    if (!lex_all_in(t, "0123456789+-"))
+        return err_set(e, lx->file, lx->lineno, "integer expected, got '%s'", t);
+    errno = 0;
+    v = strtol(t, &end, 10);
+    if (end == t || *end != '\0')
+        return err_set(e, lx->file, lx->lineno, "integer expected, got '%s'", t);
+    if (errno == ERANGE || v > 2147483647L || v < -2147483647L)
+        return err_set(e, lx->file, lx->lineno, "integer out of range '%s'", t);
+    *out = v;
+    return 0;
+}
+
+/* --------------------------------------------------------------- faces */
+
+/* Split "i", "i/t", "i//n", "i/t/n" into idx[0..2] (has[k] set when present). */
+static int face_split(const char *t, long idx[3], int has[3])
+{
+    const char *p = t;
+    int part, nslash = 0;
+    for (part = 0; part < 3; part++) {
+        has[part] = 0;
+        idx[part] = 0;
+    }
+    for (part = 0; part < 3; part++) {
+        if (isdigit((unsigned char)p[0]) ||
+            ((p[0] == '-' || p[0] == '+') && isdigit((unsigned char)p[1]))) {
+            char *end;
+            errno = 0;
+            idx[part] = strtol(p, &end, 10);
+            if (errno == ERANGE) /* keep the sign; surely out of range */
+                idx[part] = idx[part] < 0 ? -0x7fffffffL : 0x7fffffffL;
+            has[part] = 1;
+            p = end;
+        }
+        if (*p != '/')
+            break;
+        nslash++;
+        p++;
+    }
+    if (*p != '\0' || !has[0] || nslash > 2 || (nslash == 1 && !has[1]) || (nslash == 2 && !has[2]))
+        return -1;
+    return 0;
+}
+
+/* 1-based or negative (relative) index i among n items -> 0-based, or -1. */
+static long face_resolve(long i, int n)
+{
+    if (i > 0 && i <= n)
+        return i - 1;
+    if (i < 0 && -i <= n)
+        return n + i;
+    return -1;
+}
+
+/* Token k of the face line -> local vertex index (range-checks t and n). */
+static int face_index(const struct lex *lx, int k, int nv, int nvt, int nvn, int *out,
+                      struct err *e)
+{
+    const char *t = lx->tok[k];
+    long idx[3], r;
+    int has[3];
+    if (face_split(t, idx, has))
+        return err_set(e, lx->file, lx->lineno, "face index expected, got '%s'", t);
+    if (idx[0] == 0 || (has[1] && idx[1] == 0) || (has[2] && idx[2] == 0))
+        return err_set(e, lx->file, lx->lineno, "face index 0 is invalid (indices start at 1) in '%s'", t);
+    if (has[1] && nvt >= 0 && face_resolve(idx[1], nvt) < 0)
+        return err_set(e, lx->file, lx->lineno,
+                       "texture index %ld out of range (have %d texture coordinates)", idx[1], nvt);
+    if (has[2] && nvn >= 0 && face_resolve(idx[2], nvn) < 0)
+        return err_set(e, lx->file, lx->lineno, "normal index %ld out of range (have %d normals)",
+                       idx[2], nvn);
+    r = face_resolve(idx[0], nv);
+    if (r < 0)
+        return err_set(e, lx->file, lx->lineno, "face index %ld out of range (have %d vertices)",
+                       idx[0], nv);
+    *out = (int)r;
+    return 0;
+}
+
+/* Append triangle (a,b,c) unless its normal cannot be formed: a zero (or
+ * underflowing) cross product means zero area [scene.h invariant]. */
+static int face_add(struct scene *s, int a, int b, int c, int mat, struct err *e)
+{
+    vec3 n = v3_cross(v3_sub(s->verts[b], s->verts[a]), v3_sub(s->verts[c], s->verts[a]));
+    if (v3_dot(n, n) == 0)
+        return 0;
+    return scene_add_tri(s, a, b, c, mat, e) < 0 ? -1 : 0;
+}
+
+int lex_face(const struct lex *lx, int nv, int nvt, int nvn, const int *map, int base,
+                 int mat, struct scene *s, struct err *e)
+{
+    int k, first, prev, cur;
+    if (lx->ntok < 4)
+        return err_set(e, lx->file, lx->lineno, "'%s' needs at least 3 vertices, got %d",
+                       lx->tok[0], lx->ntok - 1);
+    /* Validate every index before adding anything, so a bad line adds no
+     * triangle. */
+    for (k = 1; k < lx->ntok; k++)
+        if (face_index(lx, k, nv, nvt, nvn, &cur, e))
+            return -1;
+    face_index(lx, 1, nv, nvt, nvn, &first, e);
+    face_index(lx, 2, nv, nvt, nvn, &prev, e);
+    first = map ? map[first] : base + first;
+    prev = map ? map[prev] : base + prev;
+    for (k = 3; k < lx->ntok; k++) {
+        face_index(lx, k, nv, nvt, nvn, &cur, e);
+        cur = map ? map[cur] : base + cur;
+        if (face_add(s, first, prev, cur, mat, e))
+            return err_at(e, lx->file, lx->lineno);
+        prev = cur;
+    }
+    return 0;
+}

@@ -1,0 +1,57 @@
+/* lex.h -- the lexical layer shared by the scene reader and the OBJ/MTL importer.
+ *
+ * What it does: cuts NUL-terminated text into lines of whitespace-separated
+ * tokens (`#` comments, CRLF tolerated, lines longer than LEX_LINE_MAX
+ * rejected), reads tokens as numbers of the one number grammar of
+ * docs/scene-format.md, and reads the face-index syntax (`i`, `i/t`,
+ * `i//n`, `i/t/n`) of `f` lines.  parse.c and obj.c both use it, so both
+ * readers reject the same malformed input with the same words.
+ * References: the Wavefront OBJ and MTL specifications (Wavefront
+ * Technologies, "Advanced Visualizer" manual, appendices B1 and B2).
+ *
+ * Owns: nothing; a struct lex points into the caller's text.  Errors are
+ * values: -1 with `e` holding file, 1-based line and message.
+ * Thread-safety: re-entrant (no globals).
+ */
+#ifndef MCPM_LEX_H
+#define MCPM_LEX_H
+
+#include "scene.h"
+
+#define LEX_LINE_MAX 4096                  /* characters per line, CR/LF excluded */
+#define LEX_TOK_MAX (LEX_LINE_MAX / 2 + 1) /* tokens per line can never exceed this */
+#define LEX_NUM_MAX 1e15                   /* largest magnitude a number may have */
+#define LEX_NUM_MAX_TEXT "1e15"
+
+/* A line cursor over NUL-terminated text.  After lex_next() returns 1,
+ * tok[0..ntok) are the current line's tokens (ntok >= 1), lineno its
+ * 1-based number.  Big (about 21 KB): allocate it, don't put it on a small
+ * stack. */
+struct lex {
+    const char *p;    /* next unread byte */
+    const char *file; /* name used in messages (not copied) */
+    int lineno;
+    int ntok;
+    char *tok[LEX_TOK_MAX];
+    char buf[LEX_LINE_MAX + 1];
+};
+
+void lex_init(struct lex *lx, const char *text, const char *file);
+/* Next line with at least one token: 1; end of text: 0; -1 if the line is
+ * longer than LEX_LINE_MAX (e filled). */
+int lex_next(struct lex *lx, struct err *e);
+/* Token i as a finite number with |x| <= LEX_NUM_MAX / as an int. */
+int lex_real(const struct lex *lx, int i, real *out, struct err *e);
+int lex_int(const struct lex *lx, int i, long *out, struct err *e);
+/* Tokens first..first+n-1 as numbers into out[0..n). */
+int lex_reals(const struct lex *lx, int first, int n, real *out, struct err *e);
+
+/* The current line is `f I J K ...`: fan the polygon into triangles of
+ * material `mat`.  Each index is i, i/t, i//n or i/t/n, 1-based, negative
+ * counting back from the last of nv vertices (nvt texture coordinates, nvn
+ * normals; pass -1 to skip those range checks).  Local vertex k becomes
+ * scene vertex map[k], or base + k when map is NULL. */
+int lex_face(const struct lex *lx, int nv, int nvt, int nvn, const int *map, int base, int mat,
+             struct scene *s, struct err *e);
+
+#endif
