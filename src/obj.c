@@ -11,59 +11,24 @@
  * end of the file closes the definition; mtl_convert() is the mapping table
  * of docs/scene-format.md in code.
  */
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "io.h"
 #include "lex.h"
 #include "obj.h"
-
-#define OBJ_FILE_MAX (1L << 30) /* refuse to slurp more than 1 GiB */
 
 /* ------------------------------------------------------------ files */
 
 int obj_read_text(const char *path, char **text, const char *efile, int eline, struct err *e)
 {
-    FILE *f = fopen(path, "rb");
-    char *buf = NULL, *nul;
-    size_t len = 0, cap = 0;
+    char *buf, *nul;
+    size_t len;
     *text = NULL;
-    if (!f)
-        return err_set(e, efile, eline, "cannot open '%s': %s", path, strerror(errno));
-    for (;;) {
-        size_t got;
-        if (cap - len < 65536) {
-            char *nb;
-            if (cap > (size_t)OBJ_FILE_MAX) {
-                free(buf);
-                fclose(f);
-                return err_set(e, efile, eline, "'%s' is too large", path);
-            }
-            cap = cap ? cap * 2 : 65536 * 2;
-            nb = (char *)realloc(buf, cap + 1);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return err_set(e, efile, eline, "out of memory reading '%s'", path);
-            }
-            buf = nb;
-        }
-        errno = 0;
-        got = fread(buf + len, 1, cap - len, f);
-        len += got;
-        if (got == 0)
-            break;
-    }
-    if (ferror(f)) {
-        int er = errno;
-        free(buf);
-        fclose(f);
-        return err_set(e, efile, eline, "cannot read '%s': %s", path,
-                       er ? strerror(er) : "read error");
-    }
-    fclose(f);
-    buf[len] = '\0';
+    /* bounded: devices, FIFOs and files over the limit are refused unread */
+    if (io_read_file(path, IO_READ_MAX, &buf, &len, e))
+        return efile ? err_at(e, efile, eline) : -1;
     nul = (char *)memchr(buf, '\0', len);
     if (nul) {
         int line = 1;

@@ -35,7 +35,8 @@ int obj_load_text(const char *text, const char *name, struct scene *s, struct er
 
 /* Read a whole file into a malloc'd NUL-terminated string (*text, caller
  * frees).  Failing to open/read is reported at (efile, eline); a NUL byte
- * inside the file is an error at its own line. */
+ * inside the file is an error at its own line.  Devices, FIFOs, directories
+ * and files over IO_READ_MAX (1 GiB) are refused unread (io.h). */
 int obj_read_text(const char *path, char **text, const char *efile, int eline, struct err *e);
 
 /* out = folder of `base` + rel (rel as is if absolute).  -1 if it does not fit. */

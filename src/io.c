@@ -1,0 +1,434 @@
+/* io.c -- see io.h.
+ *
+ * The POSIX calls of mcpm's file handling (open, fstat, lstat, fcntl,
+ * getpid, unlink) live here and nowhere else; -DMCPM_ISO swaps them for the
+ * ISO C fallback at the end of the file (docs/porting.md).
+ *
+ * Reading: stat() first, so a device is refused without even being opened
+ * (opening some devices has side effects), then open(O_NONBLOCK) and
+ * fstat() the descriptor -- the file could have been swapped between the
+ * two calls, and a FIFO opened for reading without O_NONBLOCK would block
+ * until a writer came.  The buffer grows from the stat size toward the
+ * limit; when it is full one byte is read aside to tell "end of file" from
+ * "larger than the limit", so the allocation never exceeds limit + 1.
+ *
+ * Writing: the temporary's name is built in a malloc'd buffer from the
+ * target's folder, at most IO_TMP_BASE bytes of its last component, the
+ * process id and a counter that moves on while the name exists (O_EXCL
+ * says EEXIST).  The last component is shortened because a target name
+ * near the OS's limit (255 bytes) would otherwise make its temporary too
+ * long; exclusivity, not the name, is what makes the temporary safe.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "io.h"
+
+#define IO_TMP_BASE 96  /* bytes of the target's name kept in the temporary's */
+#define IO_TMP_TRIES 1000
+
+/* The target's folder with its trailing '/' ("" for a bare name) and its
+ * last component, as lengths into path. */
+static size_t io_dir_len(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    return slash ? (size_t)(slash - path) + 1 : 0;
+}
+
+/* A malloc'd "DIR/.BASE.mcpm-PID-K.tmp" (ISO: "PATH.tmp"); NULL if out of memory. */
+static char *io_tmp_name(const char *path, long pid, int k)
+{
+    size_t dl = io_dir_len(path), bl = strlen(path + dl), n;
+    char *t;
+    if (pid < 0) { /* ISO fallback: the whole path + ".tmp" */
+        t = malloc(dl + bl + 5);
+        if (t)
+            sprintf(t, "%s.tmp", path);
+        return t;
+    }
+    if (bl > IO_TMP_BASE) {
+        bl = IO_TMP_BASE;
+        /* do not split a UTF-8 sequence: back off over continuation bytes */
+        while (bl > 0 && ((unsigned char)path[dl + bl] & 0xc0) == 0x80)
+            bl--;
+    }
+    n = dl + bl + 64;
+    t = malloc(n);
+    if (t)
+        snprintf(t, n, "%.*s.%.*s.mcpm-%ld-%d.tmp", (int)dl, path, (int)bl, path + dl, pid, k);
+    return t;
+}
+
+static int io_out_fail(struct io_out *o, struct err *e, const char *what, int code)
+{
+    io_out_abort(o);
+    return err_set(e, o->path, 0, "cannot write: %s%s%s", what, code ? ": " : "",
+                   code ? strerror(code) : "");
+}
+
+int io_out_close(struct io_out *o, struct err *e)
+{
+    int bad, code;
+    if (!o->f)
+        return o->tmp ? 0 : err_set(e, o->path, 0, "cannot write: output not open");
+    errno = 0;
+    bad = ferror(o->f) || fflush(o->f) != 0;
+    code = errno;
+    errno = 0;
+    if (fclose(o->f) != 0 && !bad) {
+        bad = 1;
+        code = errno;
+    }
+    o->f = NULL;
+    if (bad)
+        return io_out_fail(o, e, "write error", code ? code : EIO);
+    return 0;
+}
+
+int io_out_commit(struct io_out *o, struct err *e)
+{
+    if (o->f && io_out_close(o, e))
+        return -1;
+    if (!o->tmp)
+        return err_set(e, o->path, 0, "cannot write: output not open");
+    errno = 0;
+    if (rename(o->tmp, o->path) != 0)
+        return io_out_fail(o, e, "cannot rename the temporary file onto it", errno);
+    free(o->tmp);
+    o->tmp = NULL;
+    return 0;
+}
+
+void io_out_abort(struct io_out *o)
+{
+    if (o->f)
+        fclose(o->f);
+    o->f = NULL;
+    if (o->tmp) {
+        remove(o->tmp);
+        free(o->tmp);
+    }
+    o->tmp = NULL;
+}
+
+int io_check_writable(const char *path, struct err *e)
+{
+    struct io_out o;
+    if (io_out_open(&o, path, e))
+        return -1;
+    io_out_abort(&o);
+    return 0;
+}
+
+#ifndef MCPM_ISO
+/* ---- POSIX -------------------------------------------------------------- */
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+static const char *io_kind(mode_t m)
+{
+    return S_ISDIR(m) ? "a directory" : S_ISCHR(m) ? "a character device"
+         : S_ISBLK(m) ? "a block device" : S_ISFIFO(m) ? "a FIFO"
+         : S_ISSOCK(m) ? "a socket" : "not a regular file";
+}
+
+/* A regular file within the limit, or an error naming what it is. */
+static int io_check_stat(const struct stat *st, const char *path, size_t limit, struct err *e)
+{
+    if (!S_ISREG(st->st_mode))
+        return err_set(e, NULL, 0, "cannot read '%s': %s, not a regular file", path,
+                       io_kind(st->st_mode));
+    if ((unsigned long long)st->st_size > (unsigned long long)limit)
+        return err_set(e, NULL, 0, "'%s' is too large: %llu bytes (the limit is %llu)", path,
+                       (unsigned long long)st->st_size, (unsigned long long)limit);
+    return 0;
+}
+
+static int io_read_error(const char *path, int code, struct err *e)
+{
+    return err_set(e, NULL, 0, "cannot read '%s': %s", path, strerror(code ? code : EIO));
+}
+
+/* Read fd to its end into *data (cap bytes to start with, never more than
+ * limit); returns 0, or -1 with e filled. */
+static int io_read_fd(int fd, const char *path, size_t cap, size_t limit, char **data,
+                      size_t *len, struct err *e)
+{
+    char *buf = malloc(cap + 1), *nb, extra;
+    size_t n = 0;
+    ssize_t got;
+    for (;;) {
+        if (!buf)
+            return err_set(e, NULL, 0, "out of memory reading '%s' (%llu bytes)", path,
+                           (unsigned long long)cap + 1);
+        if (n == cap) { /* full: one byte aside says whether more follows */
+            got = read(fd, &extra, 1);
+            if (got == 0)
+                break;
+            if (got > 0 && cap >= limit) {
+                free(buf);
+                return err_set(e, NULL, 0, "'%s' is too large: more than %llu bytes (the limit)",
+                               path, (unsigned long long)limit);
+            }
+            if (got > 0) {
+                cap = cap > limit / 2 ? limit : cap < 2048 ? 4096 : cap * 2;
+                cap = cap < limit ? cap : limit;
+                nb = realloc(buf, cap + 1);
+                if (!nb)
+                    free(buf);
+                buf = nb;
+                if (buf)
+                    buf[n++] = extra;
+                continue;
+            }
+        } else {
+            got = read(fd, buf + n, cap - n);
+            if (got == 0)
+                break;
+            if (got > 0) {
+                n += (size_t)got;
+                continue;
+            }
+        }
+        if (errno != EINTR) {
+            int code = errno;
+            free(buf);
+            return io_read_error(path, code, e);
+        }
+    }
+    buf[n] = '\0';
+    *data = buf;
+    *len = n;
+    return 0;
+}
+
+int io_read_file(const char *path, size_t limit, char **data, size_t *len, struct err *e)
+{
+    struct stat st;
+    int fd, rc, fl;
+    *data = NULL;
+    *len = 0;
+    if (stat(path, &st) != 0)
+        return err_set(e, NULL, 0, "cannot open '%s': %s", path, strerror(errno));
+    if (io_check_stat(&st, path, limit, e))
+        return -1;
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY);
+    if (fd < 0)
+        return err_set(e, NULL, 0, "cannot open '%s': %s", path, strerror(errno));
+    if (fstat(fd, &st) != 0) {
+        int code = errno;
+        close(fd);
+        return io_read_error(path, code, e);
+    }
+    if (io_check_stat(&st, path, limit, e)) { /* swapped since the stat() */
+        close(fd);
+        return -1;
+    }
+    /* A regular file ignores O_NONBLOCK on most systems; clear it anyway so
+     * a short read means what it says. */
+    fl = fcntl(fd, F_GETFL);
+    if (fl != -1)
+        fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
+    rc = io_read_fd(fd, path, st.st_size > 0 ? (size_t)st.st_size : (limit < 4096 ? limit : 4096),
+                    limit, data, len, e);
+    close(fd);
+    return rc;
+}
+
+/* Refuse a target that is, or is a symlink to, anything but a regular
+ * file, and a path the OS calls too long.  A missing target is fine. */
+static int io_check_target(const char *path, struct err *e)
+{
+    struct stat st, to;
+    size_t n = strlen(path);
+    if (n == 0)
+        return err_set(e, NULL, 0, "empty output file name");
+    if (path[n - 1] == '/')
+        return err_set(e, path, 0, "cannot write: names a directory");
+    errno = 0;
+    if (lstat(path, &st) != 0) {
+        int code = errno;
+        if (code == ENOENT)
+            return 0; /* the folder is checked when the temporary is created */
+        if (code == ENAMETOOLONG)
+            return err_set(e, path, 0, "cannot write: path too long for the file system "
+                                       "(%lu characters)", (unsigned long)n);
+        return err_set(e, path, 0, "cannot write: %s", strerror(code));
+    }
+    if (S_ISLNK(st.st_mode) && stat(path, &to) == 0 && !S_ISREG(to.st_mode))
+        return err_set(e, path, 0, "cannot write: a symlink to %s", io_kind(to.st_mode));
+    if (!S_ISLNK(st.st_mode) && !S_ISREG(st.st_mode))
+        return err_set(e, path, 0, "cannot write: %s, not a regular file", io_kind(st.st_mode));
+    return 0;
+}
+
+int io_out_open(struct io_out *o, const char *path, struct err *e)
+{
+    int k, fd = -1, code = 0;
+    o->path = path;
+    o->tmp = NULL;
+    o->f = NULL;
+    if (!path)
+        return err_set(e, NULL, 0, "no output file name");
+    if (io_check_target(path, e))
+        return -1;
+    for (k = 0; k < IO_TMP_TRIES && fd < 0; k++) {
+        free(o->tmp);
+        o->tmp = io_tmp_name(path, (long)getpid(), k);
+        if (!o->tmp)
+            return io_out_fail(o, e, "out of memory", 0);
+        /* O_EXCL: never an existing name, not even a symlink [POSIX open()] */
+        fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOCTTY, 0666);
+        code = errno;
+        if (fd < 0 && code != EEXIST) {
+            free(o->tmp);
+            o->tmp = NULL;
+            if (code == ENAMETOOLONG)
+                return io_out_fail(o, e, "path too long for the file system", 0);
+            return io_out_fail(o, e, "cannot create a temporary file in its folder", code);
+        }
+    }
+    if (fd < 0) {
+        free(o->tmp);
+        o->tmp = NULL;
+        return io_out_fail(o, e, "no free temporary file name in its folder", EEXIST);
+    }
+    o->f = fdopen(fd, "wb");
+    if (!o->f) {
+        code = errno;
+        close(fd);
+        return io_out_fail(o, e, "cannot open the temporary file", code);
+    }
+    return 0;
+}
+
+/* The folder part of path as a malloc'd string ("." for a bare name). */
+static char *io_parent(const char *path)
+{
+    size_t dl = io_dir_len(path);
+    char *p = malloc(dl + 2);
+    if (!p)
+        return NULL;
+    if (dl == 0)
+        strcpy(p, ".");
+    else
+        snprintf(p, dl + 1, "%s", path);
+    return p;
+}
+
+int io_same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    int ha, hb, same;
+    char *pa, *pb;
+    if (strcmp(a, b) == 0)
+        return 1;
+    ha = stat(a, &sa) == 0;
+    hb = stat(b, &sb) == 0;
+    if (ha || hb)
+        return ha && hb && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    if (strcmp(a + io_dir_len(a), b + io_dir_len(b)) != 0)
+        return 0;
+    pa = io_parent(a);
+    pb = io_parent(b);
+    if (!pa || !pb)
+        same = 1; /* cannot tell: say "same", the caller refuses */
+    else if (stat(pa, &sa) == 0 && stat(pb, &sb) == 0)
+        same = sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    else
+        same = strcmp(pa, pb) == 0;
+    free(pa);
+    free(pb);
+    return same;
+}
+
+#else
+/* ---- ISO C fallback: the size bound only, a plain PATH.tmp -------------- */
+
+int io_read_file(const char *path, size_t limit, char **data, size_t *len, struct err *e)
+{
+    FILE *f;
+    char *buf = malloc(1), *nb;
+    size_t n = 0, cap = 0;
+    int c;
+    *data = NULL;
+    *len = 0;
+    errno = 0;
+    f = fopen(path, "rb");
+    if (!f || !buf) {
+        free(buf);
+        if (f)
+            fclose(f);
+        return err_set(e, NULL, 0, "cannot open '%s': %s", path,
+                       f ? "out of memory" : strerror(errno ? errno : EIO));
+    }
+    for (;;) {
+        if (n < cap) {
+            size_t got = fread(buf + n, 1, cap - n, f);
+            n += got;
+            if (got > 0)
+                continue;
+            break;
+        }
+        if ((c = fgetc(f)) == EOF) /* full: one byte aside, as above */
+            break;
+        if (cap >= limit) {
+            free(buf);
+            fclose(f);
+            return err_set(e, NULL, 0, "'%s' is too large: more than %llu bytes (the limit)",
+                           path, (unsigned long long)limit);
+        }
+        cap = cap > limit / 2 ? limit : cap < 2048 ? 4096 : cap * 2;
+        cap = cap < limit ? cap : limit;
+        nb = realloc(buf, cap + 1);
+        if (!nb) {
+            free(buf);
+            fclose(f);
+            return err_set(e, NULL, 0, "out of memory reading '%s' (%llu bytes)", path,
+                           (unsigned long long)cap + 1);
+        }
+        buf = nb;
+        buf[n++] = (char)c;
+    }
+    c = ferror(f);
+    fclose(f);
+    if (c) {
+        free(buf);
+        return err_set(e, NULL, 0, "cannot read '%s': read error", path);
+    }
+    buf[n] = '\0';
+    *data = buf;
+    *len = n;
+    return 0;
+}
+
+int io_out_open(struct io_out *o, const char *path, struct err *e)
+{
+    o->path = path;
+    o->tmp = NULL;
+    o->f = NULL;
+    if (!path || !*path)
+        return err_set(e, NULL, 0, "empty output file name");
+    o->tmp = io_tmp_name(path, -1, 0);
+    if (!o->tmp)
+        return io_out_fail(o, e, "out of memory", 0);
+    errno = 0;
+    o->f = fopen(o->tmp, "wb");
+    if (!o->f) {
+        int code = errno ? errno : EIO;
+        free(o->tmp);
+        o->tmp = NULL;
+        return io_out_fail(o, e, "cannot create a temporary file in its folder", code);
+    }
+    return 0;
+}
+
+int io_same_file(const char *a, const char *b)
+{
+    return strcmp(a, b) == 0;
+}
+#endif

@@ -1,0 +1,79 @@
+/* io.h -- the file system, guarded: bounded whole-file reads, atomic outputs.
+ *
+ * What it does: the only module that opens files by name.  Two rules hold
+ * for every file mcpm reads or writes [DESIGN.md, "Checked IO"]:
+ *
+ *   Reads are bounded.  io_read_file() refuses a directory, device, FIFO or
+ *   socket from stat()/fstat() before reading a byte (a FIFO is opened
+ *   non-blocking, so it cannot hang), refuses a regular file larger than
+ *   the caller's limit from its size, and never allocates more than the
+ *   limit + 1 bytes, even for a file that grows while it is read.
+ *
+ *   Outputs touch only the file the user named.  io_out_open() refuses a
+ *   target that is (or is a symlink to) a directory, device, FIFO or socket,
+ *   and a path the OS calls too long; it writes to a temporary file created
+ *   exclusively (O_CREAT|O_EXCL, so no existing name -- a planted symlink
+ *   included -- is ever followed or reused) in the target's directory, named
+ *   ".NAME.mcpm-PID-N.tmp".  io_out_commit() renames the temporary onto the
+ *   target; io_out_abort() unlinks the temporary and nothing else.  A target
+ *   that is a symlink to a regular file is replaced by the new file (the
+ *   link's target is left alone), as rename(2) does.  Temporary names are
+ *   malloc'd: no fixed-size path buffer can truncate one name into another.
+ *
+ * With -DMCPM_ISO (no POSIX), reads use fopen and keep only the size
+ * bound (a FIFO or device cannot be detected), and the temporary is
+ * "PATH.tmp" opened with fopen "wb", which may follow an existing symlink of
+ * that name: the weaker guarantee of ISO C99, which has no exclusive create.
+ *
+ * Errors are values: -1 with `e` holding a message that names the path in
+ * quotes and no file location, so a caller may move it to its own location
+ * (err_at).  Owns: io_read_file's buffer passes to the caller; a struct
+ * io_out owns its stream and temporary name until commit or abort.
+ * Thread-safety: re-entrant, no globals.
+ */
+#ifndef MCPM_IO_H
+#define MCPM_IO_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "err.h"
+
+/* The documented read limit for scene, OBJ and MTL files: 1 GiB. */
+#define IO_READ_MAX ((size_t)1 << 30)
+
+/* Read the regular file at path into a malloc'd buffer with a NUL byte
+ * appended (*data; *len excludes the NUL), at most `limit` bytes. */
+int io_read_file(const char *path, size_t limit, char **data, size_t *len, struct err *e);
+
+/* An output in progress: the user's path, the temporary and its stream. */
+struct io_out {
+    const char *path; /* the target, borrowed from the caller */
+    char *tmp;        /* malloc'd temporary name; NULL when none exists */
+    FILE *f;          /* write here between open and close */
+};
+
+/* Check the target and create its temporary; on failure nothing exists
+ * and *o is empty (safe to abort). */
+int io_out_open(struct io_out *o, const char *path, struct err *e);
+/* Flush and close the stream, each step checked; on failure the temporary
+ * is removed.  Does not rename: a set of outputs can be committed only
+ * once all of them were written. */
+int io_out_close(struct io_out *o, struct err *e);
+/* Rename the closed temporary onto the target (closing it first if still
+ * open); on failure the temporary is removed. */
+int io_out_commit(struct io_out *o, struct err *e);
+/* Close and unlink the temporary, if any; *o becomes empty.  Idempotent. */
+void io_out_abort(struct io_out *o);
+
+/* Would io_out_open(path) succeed?  Checks the target and creates and
+ * removes a probe temporary in its directory, so an unwritable output is
+ * found before a render starts, not after it. */
+int io_check_writable(const char *path, struct err *e);
+
+/* 1 if the two paths name the same file: the same (st_dev, st_ino) when
+ * both exist, else the same last component in the same directory (so
+ * "x.pfm" and "./x.pfm" match before either exists). */
+int io_same_file(const char *a, const char *b);
+
+#endif
