@@ -71,23 +71,74 @@ int lex_next(struct lex *lx, struct err *e)
     return 0;
 }
 
-/* Is every character of t in `set` (and t non-empty)? */
-static int lex_all_in(const char *t, const char *set) { return t[0] && t[strspn(t, set)] == '\0'; }
+/* The end of a run of decimal digits (not isdigit: locale-free). */
+static const char *lex_digits(const char *s)
+{
+    while (*s >= '0' && *s <= '9')
+        s++;
+    return s;
+}
+
+int lex_number(const char *t, double *out)
+{
+    const char *p = t + (*t == '+' || *t == '-'), *q = lex_digits(p);
+    char *end;
+    double d;
+    int mantissa = q > p;
+    p = q;
+    if (*p == '.') {
+        q = lex_digits(++p);
+        mantissa |= q > p;
+        p = q;
+    }
+    if (!mantissa)
+        return LEX_ESYNTAX;
+    if (*p == 'e' || *p == 'E') {
+        p += 1 + (p[1] == '+' || p[1] == '-');
+        if ((q = lex_digits(p)) == p)
+            return LEX_ESYNTAX;
+        p = q;
+    }
+    if (*p)
+        return LEX_ESYNTAX;
+    /* The grammar above is a subset of what strtod reads, so strtod now
+     * only converts; it never sees hex, inf or nan. */
+    d = strtod(t, &end);
+    if (*end)
+        return LEX_ESYNTAX;
+    if (!isfinite(d))
+        return LEX_ERANGE;
+    *out = d;
+    return 0;
+}
+
+int lex_integer(const char *t, int *negative, uint64_t *magnitude)
+{
+    const char *p = t + (*t == '+' || *t == '-');
+    uint64_t m = 0;
+    int over = 0;
+    if (p == lex_digits(p) || *lex_digits(p))
+        return LEX_ESYNTAX;
+    for (; *p; p++) {
+        unsigned d = (unsigned)(*p - '0');
+        over |= m > (UINT64_MAX - d) / 10;
+        m = m * 10 + d; /* wraps only once `over` is set */
+    }
+    if (over)
+        return LEX_ERANGE;
+    *negative = t[0] == '-';
+    *magnitude = m;
+    return 0;
+}
 
 int lex_real(const struct lex *lx, int i, real *out, struct err *e)
 {
     const char *t = lx->tok[i];
-    char *end;
-    double d;
-    /* strtod also takes "nan", "inf" and hex floats; a scene number is
-     * decimal, so look at the characters first. */
-    if (!lex_all_in(t, "0123456789+-.eE"))
+    double d = 0;
+    int r = lex_number(t, &d);
+    if (r == LEX_ESYNTAX)
         return err_set(e, lx->file, lx->lineno, "number expected, got '%s'", t);
-    errno = 0;
-    d = strtod(t, &end);
-    if (end == t || *end != '\0')
-        return err_set(e, lx->file, lx->lineno, "number expected, got '%s'", t);
-    if (!isfinite(d) || fabs(d) > LEX_NUM_MAX)
+    if (r == LEX_ERANGE || fabs(d) > LEX_NUM_MAX)
         return err_set(e, lx->file, lx->lineno,
                        "number out of range '%s' (magnitude must be <= " LEX_NUM_MAX_TEXT ")", t);
     *out = (real)d; /* tiny values may round to 0: harmless */
@@ -106,17 +157,13 @@ int lex_reals(const struct lex *lx, int first, int n, real *out, struct err *e)
 int lex_int(const struct lex *lx, int i, long *out, struct err *e)
 {
     const char *t = lx->tok[i];
-    char *end;
-    long v;
-    if (!lex_all_in(t, "0123456789+-"))
+    uint64_t m = 0;
+    int neg = 0, r = lex_integer(t, &neg, &m);
+    if (r == LEX_ESYNTAX)
         return err_set(e, lx->file, lx->lineno, "integer expected, got '%s'", t);
-    errno = 0;
-    v = strtol(t, &end, 10);
-    if (end == t || *end != '\0')
-        return err_set(e, lx->file, lx->lineno, "integer expected, got '%s'", t);
-    if (errno == ERANGE || v > 2147483647L || v < -2147483647L)
+    if (r == LEX_ERANGE || m > 2147483647u)
         return err_set(e, lx->file, lx->lineno, "integer out of range '%s'", t);
-    *out = v;
+    *out = neg ? -(long)m : (long)m;
     return 0;
 }
 

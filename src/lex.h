@@ -16,6 +16,8 @@
 #ifndef MCPM_LEX_H
 #define MCPM_LEX_H
 
+#include <stdint.h>
+
 #include "scene.h"
 
 #define LEX_LINE_MAX 4096                  /* characters per line, CR/LF excluded */
@@ -35,6 +37,19 @@ struct lex {
     char *tok[LEX_TOK_MAX];
     char buf[LEX_LINE_MAX + 1];
 };
+
+/* The one number grammar of scene, OBJ and MTL files and of the command
+ * line (docs/scene-format.md, "Numbers"):
+ *   number  = [sign] (digits ["." [digits]] | "." digits) [("e"|"E") [sign] digits]
+ *   integer = [sign] digits          sign = "+" | "-"
+ * Decimal only: no hexadecimal, inf, nan, spaces or other characters.
+ * lex_number: a finite double (0, LEX_ESYNTAX, or LEX_ERANGE if it
+ * overflows).  lex_integer: sign and exact magnitude, no double involved
+ * (LEX_ERANGE beyond 2^64 - 1); the caller checks its own range. */
+#define LEX_ESYNTAX (-1)
+#define LEX_ERANGE (-2)
+int lex_number(const char *t, double *out);
+int lex_integer(const char *t, int *negative, uint64_t *magnitude);
 
 void lex_init(struct lex *lx, const char *text, const char *file);
 /* Next line with at least one token: 1; end of text: 0; -1 if the line is

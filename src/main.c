@@ -16,6 +16,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "lex.h"
 #include "parse.h"
 #include "render.h"
 
@@ -57,6 +58,9 @@ static const char usage_text[] =
     "  --quiet               no progress bar or pass summary on stderr\n"
     "  --help, --version\n"
     "\n"
+    "Numbers are decimal, as in scene files: 12, -0.5, .5, 2e-3, +8 (no hex, inf or\n"
+    "nan); integer options take digits only.  A value out of an option's range is an\n"
+    "error that states the range, never clamped or rounded.\n"
     "No bias knob (clamping, radius floor) exists; --stats says so (bias.clamp=none).\n"
     "Exit status: 0 ok, 1 write/memory failure, 2 bad input, 130 interrupted.\n";
 
@@ -75,20 +79,6 @@ static int bad_usage(const char *fmt, const char *arg)
     fprintf(stderr, fmt, arg);
     fprintf(stderr, "\n%s", usage_text);
     return 2;
-}
-
-/* Strict number parsing: the whole token, finite, within [lo, hi]. */
-static int num(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    double v;
-    if (!s || !*s)
-        return -1;
-    v = strtod(s, &end);
-    if (*end || !isfinite(v) || v < lo || v > hi)
-        return -1;
-    *out = v;
-    return 0;
 }
 
 static int parse_aov(struct cli *c, const char *arg)
@@ -113,61 +103,152 @@ static int parse_aov(struct cli *c, const char *arg)
     return 0;
 }
 
-/* Options that take a number: name, range, whether it must be an integer,
- * and where it goes (kind, dispatched in the switch below). */
+/* Options that take a number: name, grammar, range and where it goes
+ * (dispatched in the switch below).  This table is the one statement of
+ * each range: messages print it from here, and where the library has a cap
+ * (SCHED_MAX_THREADS) the table uses it, so no second range can disagree.
+ * Numbers follow the scene files' grammar (lex_number, lex_integer);
+ * integers are read exactly, so a 64-bit --seed is never rounded. */
 enum num_dest {
     N_ITERATIONS, N_SPP, N_THREADS, N_SEED, N_TIME, N_DEPOSIT, N_EMIT, N_ALPHA, N_RADIUS,
     N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW
 };
 
+struct num_opt {
+    const char *name;
+    int integer;      /* integer grammar and bounds [ilo, ihi], else a real */
+    uint64_t ilo, ihi;
+    double lo, hi;    /* real bounds, exclusive where open_lo / open_hi */
+    int open_lo, open_hi;
+    enum num_dest dest;
+};
+
+static const struct num_opt num_opts[] = {
+    {"--iterations", 1, 1, 1000000000, 0, 0, 0, 0, N_ITERATIONS},
+    {"--spp", 1, 1, 65536, 0, 0, 0, 0, N_SPP},
+    {"--threads", 1, 1, SCHED_MAX_THREADS, 0, 0, 0, 0, N_THREADS},
+    {"--seed", 1, 0, UINT64_MAX, 0, 0, 0, 0, N_SEED},
+    {"--time", 0, 0, 0, 0, 1e9, 0, 0, N_TIME},
+    {"--photons-deposit", 1, 1, 2000000000, 0, 0, 0, 0, N_DEPOSIT},
+    {"--photons-emit", 1, 1, 2000000000, 0, 0, 0, 0, N_EMIT},
+    {"--alpha", 0, 0, 0, 0, 1, 1, 1, N_ALPHA},
+    {"--radius", 0, 0, 0, 1e-6, 1e6, 0, 0, N_RADIUS},
+    {"--max-depth", 1, 1, 1000000, 0, 0, 0, 0, N_MAX_DEPTH},
+    {"--rr-depth", 1, 0, 1000000, 0, 0, 0, 0, N_RR_DEPTH},
+    {"--preview", 0, 0, 0, 0.01, 1e9, 0, 0, N_PREVIEW},
+};
+
+/* A real bound as a reader writes it: 1000000000, 0.01, 1e-6. */
+static void num_text(double v, char *buf, size_t n)
+{
+    char *x;
+    snprintf(buf, n, "%.15g", v);
+    if ((x = strstr(buf, "e-0")) != NULL || (x = strstr(buf, "e+0")) != NULL)
+        memmove(x + 2, x + 3, strlen(x + 3) + 1);
+}
+
+/* "an integer in [1, 256]", "a number in (0, 1)" */
+static void num_range(const struct num_opt *o, char *buf, size_t n)
+{
+    char lo[32], hi[32];
+    if (o->integer) {
+        snprintf(buf, n, "an integer in [%llu, %llu]", (unsigned long long)o->ilo,
+                 (unsigned long long)o->ihi);
+        return;
+    }
+    num_text(o->lo, lo, sizeof lo);
+    num_text(o->hi, hi, sizeof hi);
+    snprintf(buf, n, "a number in %c%s, %s%c", o->open_lo ? '(' : '[', lo, hi,
+             o->open_hi ? ')' : ']');
+}
+
+/* Every option-value message has this one shape:
+ *   mcpm: OPTION 'VALUE': PROBLEM (WHAT IS ALLOWED)        */
+static int bad_value(const char *opt, const char *val, const char *problem, const char *allowed)
+{
+    if (val)
+        fprintf(stderr, "mcpm: %s '%s': %s (%s)\n%s", opt, val, problem, allowed, usage_text);
+    else
+        fprintf(stderr, "mcpm: %s: %s (%s)\n%s", opt, problem, allowed, usage_text);
+    return 2;
+}
+
+/* Read `val` for option o: 0, LEX_ESYNTAX or LEX_ERANGE. */
+static int num_read(const struct num_opt *o, const char *val, uint64_t *iv, double *dv)
+{
+    int neg = 0, r;
+    if (o->integer) {
+        if ((r = lex_integer(val, &neg, iv)) != 0)
+            return r;
+        return (neg && *iv) || *iv < o->ilo || *iv > o->ihi ? LEX_ERANGE : 0;
+    }
+    if ((r = lex_number(val, dv)) != 0)
+        return r;
+    if (o->open_lo ? !(*dv > o->lo) : !(*dv >= o->lo))
+        return LEX_ERANGE;
+    return (o->open_hi ? !(*dv < o->hi) : !(*dv <= o->hi)) ? LEX_ERANGE : 0;
+}
+
 static int parse_number_opt(struct cli *c, const char *opt, const char *val)
 {
-    static const struct {
-        const char *name;
-        double lo, hi;
-        int integer;
-        enum num_dest dest;
-    } t[] = {{"--iterations", 1, 1e9, 1, N_ITERATIONS},
-             {"--spp", 1, 65536, 1, N_SPP},
-             {"--threads", 1, 1024, 1, N_THREADS},
-             {"--seed", 0, 9007199254740992.0, 1, N_SEED},
-             {"--time", 0, 1e9, 0, N_TIME},
-             {"--photons-deposit", 1, 2e9, 1, N_DEPOSIT},
-             {"--photons-emit", 1, 2e9, 1, N_EMIT},
-             {"--alpha", 1e-9, 1 - 1e-9, 0, N_ALPHA},
-             {"--radius", 1e-6, 1e6, 0, N_RADIUS},
-             {"--max-depth", 1, 1e6, 1, N_MAX_DEPTH},
-             {"--rr-depth", 0, 1e6, 1, N_RR_DEPTH},
-             {"--preview", 0.01, 1e9, 0, N_PREVIEW}};
-    double v;
+    const struct num_opt *o = NULL;
+    char allowed[96];
+    uint64_t iv = 0;
+    double v = 0;
     size_t i;
-    for (i = 0; i < sizeof t / sizeof t[0]; i++)
-        if (strcmp(opt, t[i].name) == 0)
-            break;
-    if (i == sizeof t / sizeof t[0])
+    int r;
+    for (i = 0; i < sizeof num_opts / sizeof num_opts[0]; i++)
+        if (strcmp(opt, num_opts[i].name) == 0)
+            o = &num_opts[i];
+    if (!o)
         return 1; /* not a numeric option */
+    num_range(o, allowed, sizeof allowed);
     if (!val)
-        return bad_usage("%s needs a value", opt);
-    if (num(val, t[i].lo, t[i].hi, &v) || (t[i].integer && v != (double)(long long)v)) {
-        fprintf(stderr, "mcpm: %s: bad value '%s' (allowed %g to %g%s)\n", opt, val, t[i].lo,
-                t[i].hi, t[i].integer ? ", integer" : "");
-        fprintf(stderr, "%s", usage_text);
-        return 2;
-    }
-    switch (t[i].dest) {
-    case N_ITERATIONS: c->iterations = (int)v; break;
-    case N_SPP: c->ro.spp = (int)v; break;
-    case N_THREADS: c->ro.threads = (int)v; break;
-    case N_SEED: c->ro.seed = (uint64_t)v; break;
+        return bad_value(opt, NULL, "missing value", allowed);
+    if ((r = num_read(o, val, &iv, &v)) != 0)
+        return bad_value(opt, val,
+                         r == LEX_ERANGE ? "out of range"
+                         : o->integer    ? "not a decimal integer"
+                                         : "not a decimal number",
+                         allowed);
+    switch (o->dest) {
+    case N_ITERATIONS: c->iterations = (int)iv; break;
+    case N_SPP: c->ro.spp = (int)iv; break;
+    case N_THREADS: c->ro.threads = (int)iv; break;
+    case N_SEED: c->ro.seed = iv; break;
     case N_TIME: c->time_limit = v; break;
-    case N_DEPOSIT: c->ro.photons_deposit = (long)v; break;
-    case N_EMIT: c->ro.photons_emit = (long)v; break;
+    case N_DEPOSIT: c->ro.photons_deposit = (long)iv; break;
+    case N_EMIT: c->ro.photons_emit = (long)iv; break;
     case N_ALPHA: c->ro.alpha = v; break;
     case N_RADIUS: c->ro.radius_scale = v; break;
-    case N_MAX_DEPTH: c->ro.max_depth = (int)v; break;
-    case N_RR_DEPTH: c->ro.rr_depth = (int)v; break;
+    case N_MAX_DEPTH: c->ro.max_depth = (int)iv; break;
+    case N_RR_DEPTH: c->ro.rr_depth = (int)iv; break;
     case N_PREVIEW: c->preview = v; break;
     }
+    return 0;
+}
+
+/* --size WxH: two integers of the number grammar, each in [1, SCENE_MAX_RES]. */
+static int parse_size(struct cli *c, const char *v)
+{
+    char w[32], allowed[64];
+    const char *x = strchr(v, 'x');
+    uint64_t mw = 0, mh = 0;
+    int nw = 0, nh = 0, rw, rh;
+    size_t n = x ? (size_t)(x - v) : 0;
+    snprintf(allowed, sizeof allowed, "WxH, integers in [1, %d]", SCENE_MAX_RES);
+    if (!x || n >= sizeof w)
+        return bad_value("--size", v, "not WxH", allowed);
+    memcpy(w, v, n);
+    w[n] = '\0';
+    rw = lex_integer(w, &nw, &mw);
+    rh = lex_integer(x + 1, &nh, &mh);
+    if (rw == LEX_ESYNTAX || rh == LEX_ESYNTAX)
+        return bad_value("--size", v, "not WxH", allowed);
+    if (rw || rh || nw || nh || mw < 1 || mh < 1 || mw > SCENE_MAX_RES || mh > SCENE_MAX_RES)
+        return bad_value("--size", v, "out of range", allowed);
+    c->size_w = (int)mw;
+    c->size_h = (int)mh;
     return 0;
 }
 
@@ -229,17 +310,8 @@ static int parse_args(struct cli *c, int argc, char **argv)
             if ((rc = parse_aov(c, v)) != 0)
                 return rc;
         } else if (strcmp(a, "--size") == 0) {
-            char *end;
-            long w = strtol(v, &end, 10), h;
-            if (*end != 'x' || w < 1)
-                return bad_usage("--size wants WxH, got '%s'", v);
-            h = strtol(end + 1, &end, 10);
-            if (*end || h < 1)
-                return bad_usage("--size wants WxH, got '%s'", v);
-            if (w > SCENE_MAX_RES || h > SCENE_MAX_RES)
-                return bad_usage("--size '%s' exceeds 16384", v);
-            c->size_w = (int)w;
-            c->size_h = (int)h;
+            if ((rc = parse_size(c, v)) != 0)
+                return rc;
         } else {
             return bad_usage("unknown option '%s'", a);
         }

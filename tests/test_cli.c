@@ -62,17 +62,17 @@ static void test_bad_input(void)
         const char *args, *expect;
     } cases[] = {
         {"--algo foo S", "unknown algorithm 'foo'"},
-        {"--spp 0 S", "--spp: bad value '0'"},
-        {"--iterations 1.5 S", "--iterations: bad value '1.5'"},
-        {"--size 20000x10 S", "exceeds 16384"},
-        {"--size 10 S", "--size wants WxH"},
+        {"--spp 0 S", "--spp '0': out of range"},
+        {"--iterations 1.5 S", "--iterations '1.5': not a decimal integer"},
+        {"--size 20000x10 S", "integers in [1, 16384]"},
+        {"--size 10 S", "--size '10': not WxH"},
         {"-o OUT.jpg S", "unknown image extension"},
         {"--bogus S", "unknown option '--bogus'"},
-        {"--threads", "--threads needs a value"},
+        {"--threads", "--threads: missing value"},
         {"", "no scene file given"},
         {"--algo pt --pt-paths 'E(D' S", "missing ')'"},
         {"--aov novalue S", "--aov wants FILE=EXPR"},
-        {"--alpha 1 S", "--alpha: bad value '1'"},
+        {"--alpha 1 S", "--alpha '1': out of range"},
         {"--algo hybrid --pt-paths caustic S", "--pt-paths applies to --algo pt only"},
         {"B", "bad.scene:3: unknown directive 'spere'"},
         {"M", "cannot open"},
@@ -262,6 +262,94 @@ static void test_preview(void)
     img_free(&im);
 }
 
+/* ---- issue 8 item 5: option messages tell the truth ---- */
+
+/* Run mcpm on the good scene with `args` last; the first stderr line goes
+ * to `line` and the exit status is returned. */
+static int msg_run(const char *args, char *line, size_t cap)
+{
+    char cmd[4096], errf[1024], buf[8192], *nl;
+    int st;
+    snprintf(errf, sizeof errf, "%s/msg_err.txt", tmp);
+    snprintf(cmd, sizeof cmd,
+             "%s --quiet -o %s/msg_out.png --iterations 1 --size 8x8 scenes/cornell.scene %s "
+             ">/dev/null 2>%s",
+             bin, tmp, args, errf);
+    st = system(cmd);
+    buf[0] = '\0';
+    slurp(errf, buf, sizeof buf);
+    if ((nl = strchr(buf, '\n')) != NULL)
+        *nl = '\0';
+    snprintf(line, cap, "%s", buf);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* One range per option, stated once in one format naming the option; one
+ * number grammar (decimal, as in scene files); --seed is a uint64 read
+ * exactly, never through a double. */
+static void test_option_messages(void)
+{
+    static const struct {
+        const char *args, *want;
+    } cases[] = {
+        {"--threads 1000", "mcpm: --threads '1000': out of range (an integer in [1, 256])"},
+        {"--threads 1025", "mcpm: --threads '1025': out of range (an integer in [1, 256])"},
+        {"--threads 0x2", "mcpm: --threads '0x2': not a decimal integer (an integer in [1, 256])"},
+        {"--threads", "mcpm: --threads: missing value (an integer in [1, 256])"},
+        {"--spp 0", "mcpm: --spp '0': out of range (an integer in [1, 65536])"},
+        {"--iterations 1e3",
+         "mcpm: --iterations '1e3': not a decimal integer (an integer in [1, 1000000000])"},
+        {"--iterations 1.5",
+         "mcpm: --iterations '1.5': not a decimal integer (an integer in [1, 1000000000])"},
+        {"--alpha 0x0.8p0", "mcpm: --alpha '0x0.8p0': not a decimal number (a number in (0, 1))"},
+        {"--alpha 1", "mcpm: --alpha '1': out of range (a number in (0, 1))"},
+        {"--alpha 0", "mcpm: --alpha '0': out of range (a number in (0, 1))"},
+        {"--time ' 5'", "mcpm: --time ' 5': not a decimal number (a number in [0, 1000000000])"},
+        {"--time inf", "mcpm: --time 'inf': not a decimal number (a number in [0, 1000000000])"},
+        {"--time 1e999", "mcpm: --time '1e999': out of range (a number in [0, 1000000000])"},
+        {"--seed 18446744073709551616",
+         "mcpm: --seed '18446744073709551616': out of range (an integer in [0, "
+         "18446744073709551615])"},
+        {"--seed 99999999999999999999999",
+         "mcpm: --seed '99999999999999999999999': out of range (an integer in [0, "
+         "18446744073709551615])"},
+        {"--seed -1", "mcpm: --seed '-1': out of range (an integer in [0, 18446744073709551615])"},
+        {"--size 20000x10",
+         "mcpm: --size '20000x10': out of range (WxH, integers in [1, 16384])"},
+        {"--size 0x10", "mcpm: --size '0x10': out of range (WxH, integers in [1, 16384])"},
+        {"--size 10", "mcpm: --size '10': not WxH (WxH, integers in [1, 16384])"},
+        {"--size ' 8x8'", "mcpm: --size ' 8x8': not WxH (WxH, integers in [1, 16384])"},
+    };
+    char line[8192], st[1024], args[2048], buf[8192];
+    size_t i;
+    int rc;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        rc = msg_run(cases[i].args, line, sizeof line);
+        TEST_ASSERT(rc == 2, "'%s' exits 2 (got %d)", cases[i].args, rc);
+        TEST_ASSERT(strcmp(line, cases[i].want) == 0, "'%s' says\n  \"%s\", want\n  \"%s\"",
+                    cases[i].args, line, cases[i].want);
+    }
+    /* the grammar of scene files: a leading '+' and exponents are fine */
+    rc = msg_run("--spp +2 --time 1e1 --alpha 0.5e0", line, sizeof line);
+    TEST_ASSERT(rc == 0, "'+2', '1e1', '0.5e0' accepted (got %d: %s)", rc, line);
+    /* the ends of the seed range, exactly (2^53 + 1 used to become 2^53) */
+    snprintf(st, sizeof st, "%s/msg_stats.txt", tmp);
+    snprintf(args, sizeof args, "--seed 9007199254740993 --stats %s", st);
+    TEST_ASSERT(msg_run(args, line, sizeof line) == 0, "seed 2^53+1 runs: %s", line);
+    slurp(st, buf, sizeof buf);
+    TEST_ASSERT(strstr(buf, "seed=9007199254740993\n") != NULL, "seed kept exactly");
+    snprintf(args, sizeof args, "--seed 18446744073709551615 --stats %s", st);
+    TEST_ASSERT(msg_run(args, line, sizeof line) == 0, "seed 2^64-1 runs: %s", line);
+    slurp(st, buf, sizeof buf);
+    TEST_ASSERT(strstr(buf, "seed=18446744073709551615\n") != NULL, "largest seed kept");
+    /* --help states the grammar */
+    snprintf(args, sizeof args, "%s --help > %s", bin, st);
+    TEST_ASSERT(system(args) == 0, "--help");
+    slurp(st, buf, sizeof buf);
+    TEST_ASSERT(strstr(buf, "Numbers are decimal") != NULL, "--help states the number grammar");
+}
+/* ---- end of issue 8 item 5 ---- */
+
 int main(void)
 {
     bin = getenv("MCPM_BIN") ? getenv("MCPM_BIN") : "build/mcpm";
@@ -277,5 +365,6 @@ int main(void)
     test_stats_and_aov();
     test_sigint();
     test_preview();
+    test_option_messages();
     return TEST_REPORT("cli");
 }
