@@ -9,6 +9,7 @@
 #   make run             render scenes/cornell.scene to cornell.png
 #   make bench           ray throughput and accuracy-vs-time benchmarks
 #   make onefile         build/mcpm-onefile.c, the whole program in one file
+#   make fuzz SECONDS=N  fuzz the scene/OBJ/MTL readers (not part of test)
 #
 # Changing any of CC, THREADS, REAL, SAN or OPT rebuilds everything (the
 # flags are stamped into build/flags.*).
@@ -57,11 +58,11 @@ TOOL_BIN = $(TOOL_SRC:tools/%.c=$(BUILD)/%)
 
 STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cksum | cut -d' ' -f1)
 
-.PHONY: all test run bench onefile clean
+.PHONY: all test run bench onefile clean fuzz
 # Keep the objects of tests and tools (pattern-chain intermediates), so a
 # second `make` has nothing to do.
 .SECONDARY:
-all: $(BUILD)/mcpm $(TEST_BIN) $(TOOL_BIN)
+all: $(BUILD)/mcpm $(TEST_BIN) $(TOOL_BIN) $(BUILD)/fuzz_scene
 
 $(STAMP):
 	@mkdir -p $(BUILD)/obj
@@ -90,10 +91,23 @@ $(BUILD)/test_%: $(BUILD)/obj/test_%.o $(BUILD)/libmcpm.a
 $(BUILD)/%: $(BUILD)/obj/tool_%.o $(BUILD)/libmcpm.a
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
 
+# The fuzz target's plain-main form (tests/test_bad.c runs it over scenes/
+# and tests/bad/); `make fuzz` builds the libFuzzer/AFL++ form.
+$(BUILD)/obj/fuzz_%.o: tests/fuzz_%.c $(STAMP)
+	$(CC) $(CFLAGS_ALL) -Isrc $(DEPF) -c $< -o $@
+
+$(BUILD)/fuzz_scene: $(BUILD)/obj/fuzz_scene.o $(BUILD)/libmcpm.a
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
+
 # The tests find the binary, the scenes and a scratch folder through these.
 test: all
 	@mkdir -p $(BUILD)/tmp
 	@MCPM_BIN=$(BUILD)/mcpm MCPM_TMP=$(BUILD)/tmp sh tests/run.sh $(TEST_BIN)
+
+# Not part of `make test`: fuzz tests/fuzz_scene.c for SECONDS seconds
+# (libFuzzer, else AFL++; docs/verification.md "Hostile input").
+fuzz:
+	MAKE="$(MAKE)" sh tests/fuzz/run.sh $(BUILD) $(SECONDS)
 
 run: $(BUILD)/mcpm
 	$(BUILD)/mcpm -o cornell.png scenes/cornell.scene

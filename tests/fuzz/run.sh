@@ -1,0 +1,68 @@
+#!/bin/sh
+# tests/fuzz/run.sh -- what `make fuzz SECONDS=N` runs (docs/verification.md,
+# "Hostile input").  Builds tests/fuzz_scene.c with clang's libFuzzer and
+# ASan+UBSan when that links, else with AFL++ (afl-clang-fast, afl-fuzz),
+# and fuzzes for N seconds.  Everything it writes is under BUILD:
+#   BUILD/fuzz-corpus/     the corpus: seeded from scenes/, tests/bad/ and
+#                          tests/fuzz/seeds/, grown by the fuzzer, kept
+#                          between runs (delete it to start over)
+#   BUILD/fuzz-artifacts/  crashes, timeouts, leaks (libFuzzer)
+#   BUILD/fuzz-afl/        AFL++'s state (AFL++)
+# Usage: MAKE=make sh tests/fuzz/run.sh BUILD SECONDS
+set -e
+B=${1:-build}
+SECS=${2:-10}
+MAKE=${MAKE:-make}
+corpus=$B/fuzz-corpus
+mkdir -p "$corpus" "$B/fuzz-artifacts"
+
+# Seeds.  Each file goes in under a "#@NAME" marker, so .obj and .mtl files
+# reach their own readers; a scene with a same-named .obj travels with its
+# .obj and .mtl, so its include resolves.
+seed() { # seed OUT FILE...: bundle the files into one input
+    out=$1
+    shift
+    : > "$out"
+    for f in "$@"; do
+        [ -f "$f" ] || continue
+        printf '#@%s\n' "$(basename "$f")" >> "$out"
+        cat "$f" >> "$out"
+        [ -z "$(tail -c 1 "$f")" ] || printf '\n' >> "$out"
+    done
+}
+for f in scenes/* tests/bad/*; do
+    [ -f "$f" ] || continue
+    seed "$corpus/seed-$(basename "$f")" "$f"
+done
+for f in scenes/*.scene; do
+    stem=${f%.scene}
+    [ -f "$stem.obj" ] && seed "$corpus/seed-bundle-$(basename "$stem")" "$f" "$stem.obj" "$stem.mtl"
+done
+cp tests/fuzz/seeds/* "$corpus/"
+
+probe=$B/fuzz-probe.c
+echo 'int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n);
+int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n) { return d && n; }' > "$probe"
+if clang -fsanitize=fuzzer,address,undefined "$probe" -o "$B/fuzz-probe" 2>/dev/null; then
+    echo "fuzz: libFuzzer + ASan + UBSan, $SECS s, corpus $corpus"
+    "$MAKE" -s CC=clang SAN=1 BUILD="$B/libfuzzer" CFLAGS=-fsanitize=fuzzer-no-link \
+        "$B/libfuzzer/libmcpm.a"
+    clang -std=c99 -O1 -g -fno-omit-frame-pointer -D_POSIX_C_SOURCE=200809L -DMCPM_LIBFUZZER \
+        -fsanitize=fuzzer,address,undefined,float-cast-overflow -fno-sanitize-recover=all \
+        -Isrc tests/fuzz_scene.c "$B/libfuzzer/libmcpm.a" -lm -pthread -o "$B/fuzz_scene_libfuzzer"
+    # -max_len fits the largest seed (ring.scene with its .obj); -timeout: a
+    # 4x4 render of any input this size should take well under a second.
+    "$B/fuzz_scene_libfuzzer" -max_total_time="$SECS" -max_len=20000 -timeout=10 \
+        -dict=tests/fuzz/scene.dict -print_final_stats=1 -artifact_prefix="$B/fuzz-artifacts/" \
+        "$corpus"
+elif command -v afl-clang-fast >/dev/null 2>&1 && command -v afl-fuzz >/dev/null 2>&1; then
+    echo "fuzz: AFL++ (afl-clang-fast, ASan + UBSan), $SECS s, corpus $corpus"
+    AFL_USE_ASAN=1 AFL_USE_UBSAN=1 "$MAKE" -s CC=afl-clang-fast BUILD="$B/afl" "$B/afl/fuzz_scene"
+    AFL_SKIP_CPUFREQ=1 AFL_NO_UI=1 afl-fuzz -V "$SECS" -t 10000 -m none -x tests/fuzz/scene.dict \
+        -i "$corpus" \
+        -o "$B/fuzz-afl" -- "$B/afl/fuzz_scene" @@
+else
+    echo "make fuzz needs clang with libFuzzer (Debian: clang and libclang-rt-dev)" >&2
+    echo "or AFL++ (Debian: afl++); see docs/verification.md" >&2
+    exit 1
+fi
