@@ -212,7 +212,53 @@ static void fuzz_default_camera(struct scene *s)
     s->has_camera = 1;
 }
 
-/* Parse the entry file (from memory) into s; 0 or -1 with e filled. */
+/* An entry holding a NUL byte: the in-memory readers would stop at it, the
+ * file readers must refuse it (obj.h), so read it as the CLI would, from
+ * its file.  (An .mtl entry always is read from its file.) */
+static int fuzz_parse_with_nul(const struct fuzz_file *entry, const char *path, struct scene *s,
+                               struct err *e)
+{
+    int r;
+    if (fuzz_has_ext(entry->name, ".obj")) {
+        scene_init(s);
+        err_clear(e);
+        r = obj_load(path, s, e);
+    } else {
+        r = parse_scene_file(path, s, e);
+    }
+    if (r == 0)
+        fuzz_fail("NUL byte accepted", entry->name);
+    return r;
+}
+
+/* An .obj entry from memory, or an .mtl entry through a host OBJ that
+ * names it; either way the scene gets the default camera. */
+static int fuzz_parse_obj(const struct fuzz_file *entry, const char *text, struct scene *s,
+                          struct err *e)
+{
+    char path[600], host[FUZZ_NAME_MAX + 128];
+    int mtl = fuzz_has_ext(entry->name, ".mtl"), r, dflt;
+    scene_init(s);
+    err_clear(e);
+    snprintf(host, sizeof host, "mtllib %s\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n",
+             entry->name);
+    /* the host's mtllib resolves beside it, in the private folder */
+    fuzz_path(path, sizeof path, mtl ? "fuzz-host.obj" : entry->name);
+    r = obj_load_text(mtl ? host : text, path, s, e);
+    if (r == 0 && mtl && s->ntris == 2) {
+        /* show the renderer the first and the last material the MTL
+         * defined (the host's faces got `default`, appended after them) */
+        dflt = scene_find_material(s, "default");
+        s->tris[0].mat = 0;
+        s->tris[1].mat = dflt > 0 ? dflt - 1 : s->nmats - 1;
+    }
+    if (r != 0)
+        return r;
+    fuzz_default_camera(s);
+    return scene_nprims(s) ? 0 : err_set(e, path, 0, "scene has no geometry");
+}
+
+/* Parse the entry file into s; 0, or -1 with e filled. */
 static int fuzz_parse(const struct fuzz_file *entry, struct scene *s, struct err *e)
 {
     char path[600], *text = (char *)malloc(entry->len + 1);
@@ -224,45 +270,12 @@ static int fuzz_parse(const struct fuzz_file *entry, struct scene *s, struct err
     memcpy(text, entry->text, entry->len);
     text[entry->len] = '\0';
     fuzz_path(path, sizeof path, entry->name);
-    if (strlen(text) < entry->len && !fuzz_has_ext(entry->name, ".mtl")) {
-        /* The in-memory readers end at a NUL; the file readers must refuse
-         * it (obj.h).  Read such an entry as the CLI would, from its file
-         * (an .mtl entry always is). */
-        free(text);
-        if (fuzz_has_ext(entry->name, ".obj")) {
-            scene_init(s);
-            err_clear(e);
-            r = obj_load(path, s, e);
-        } else {
-            r = parse_scene_file(path, s, e);
-        }
-        if (r == 0)
-            fuzz_fail("NUL byte accepted", entry->name);
-        return r;
-    }
-    if (fuzz_has_ext(entry->name, ".obj") || fuzz_has_ext(entry->name, ".mtl")) {
-        char host[FUZZ_NAME_MAX + 128];
-        int mtl = fuzz_has_ext(entry->name, ".mtl");
-        scene_init(s);
-        err_clear(e);
-        if (mtl)
-            snprintf(host, sizeof host, "mtllib %s\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n",
-                     entry->name);
-        if (mtl)
-            fuzz_path(path, sizeof path, "fuzz-host.obj"); /* its mtllib resolves beside it */
-        r = obj_load_text(mtl ? host : text, path, s, e);
-        if (r == 0 && mtl && s->ntris == 2 && s->nmats > 0) {
-            /* show the renderer the first and the last material read */
-            s->tris[0].mat = 0;
-            s->tris[1].mat = s->nmats - 1;
-        }
-        if (r == 0)
-            fuzz_default_camera(s);
-        if (r == 0 && scene_nprims(s) == 0)
-            r = err_set(e, path, 0, "scene has no geometry");
-    } else {
+    if (strlen(text) < entry->len && !fuzz_has_ext(entry->name, ".mtl"))
+        r = fuzz_parse_with_nul(entry, path, s, e);
+    else if (fuzz_has_ext(entry->name, ".obj") || fuzz_has_ext(entry->name, ".mtl"))
+        r = fuzz_parse_obj(entry, text, s, e);
+    else
         r = parse_scene_string(text, path, s, e);
-    }
     free(text);
     return r;
 }
