@@ -399,21 +399,31 @@ int bvh_occluded_brute(const struct bvh *b, const struct ray *ray, real tmax)
     return bvh_query(b, ray, tmax, 1, 1, &h);
 }
 
-void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n)
+void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n,
+                 real *perr)
 {
     if (h->prim < s->ntris) {
         const int *vi = s->tris[h->prim].v;
-        vec3 p0 = s->verts[vi[0]];
-        vec3 e1 = v3_sub(s->verts[vi[1]], p0), e2 = v3_sub(s->verts[vi[2]], p0);
+        vec3 p0 = s->verts[vi[0]], p1 = s->verts[vi[1]], p2 = s->verts[vi[2]];
+        vec3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0);
+        real m0 = v3_max_abs(p0), au = r_fabs(h->u), av = r_fabs(h->v);
         /* p0 + (u e1 + v e2): the small terms first, one rounding of the
          * large coordinate last [Pharr et al. 2016, §3.9.3]. */
         *p = v3_add(p0, v3_add(v3_scale(e1, h->u), v3_scale(e2, h->v)));
         *n = v3_norm(v3_cross(e1, e2));
+        /* Whatever (u, v) came out, p0 + u E1 + v E2 with the exact edges
+         * lies on the triangle's plane; p differs from it by the rounding
+         * of the edges (|E| <= |p0| + |p_k|), the two products and the two
+         * sums: at most 5 roundings of these magnitudes. */
+        *perr = V3_GAMMA(5) * (v3_max_abs(*p) + au * (m0 + v3_max_abs(p1)) + av * (m0 + v3_max_abs(p2)));
     } else {
         const struct scene_sphere *sp = &s->spheres[h->prim - s->ntris];
         vec3 w = v3_sub(v3_madd(r->o, r->d, h->t), sp->center);
         *n = v3_is_zero(w) ? v3(0, 0, 1) : v3_norm(w);
-        /* Reproject onto the surface [Pharr et al. 2016, §3.9.4]. */
+        /* Reproject onto the surface [Pharr et al. 2016, §3.9.4]: c + r n
+         * is on the sphere up to the rounding of n (a few ulps, times r)
+         * and of the product and sum. */
         *p = v3_madd(sp->center, *n, sp->radius);
+        *perr = V3_GAMMA(5) * (v3_max_abs(sp->center) + sp->radius);
     }
 }

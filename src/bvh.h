@@ -19,7 +19,8 @@
  * Nothing here uses an absolute epsilon: scaling a scene by a power of two
  * scales every hit distance by exactly that factor and keeps every
  * primitive id and barycentric bit-identical.  Self-intersection of
- * secondary rays is the caller's business (v3_offset_origin in vec.h); the
+ * secondary rays is the caller's business (v3_offset_origin in vec.h, fed
+ * with bvh_surface's error bound); the
  * queries accept hits with 0 < t < tmax.
  *
  * Ties: the closest hit is the lexicographic minimum of (t, prim), so the
@@ -69,9 +70,12 @@ int bvh_occluded(const struct bvh *b, const struct ray *r, real tmax);
 
 /* Surface at a hit from bvh_intersect: position p (recomputed from the
  * barycentrics for triangles, projected onto the sphere for spheres -- more
- * accurate than o + t d) and the unit GEOMETRIC normal n of the front face
- * (triangle: normalised (p1-p0)x(p2-p0); sphere: outward). */
-void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n);
+ * accurate than o + t d), the unit GEOMETRIC normal n of the front face
+ * (triangle: normalised (p1-p0)x(p2-p0); sphere: outward), and perr, a
+ * bound on the error of each coordinate of p against the true surface
+ * (the input of v3_offset_origin). */
+void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n,
+                 real *perr);
 
 /* Bytes held by the tree (nodes, leaf primitives, header). */
 size_t bvh_memory_bytes(const struct bvh *b);

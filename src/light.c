@@ -126,16 +126,20 @@ void light_sample_point(const struct scene *s, const struct light_set *ls, int l
         out->p = v3_add(v3_add(v3_scale(p0, b0), v3_scale(p1, b1)), v3_scale(p2, 1 - b0 - b1));
         out->n = scene_tri_normal(s, L->index);
         out->pdf_area = 1 / L->area;
+        /* three products and two sums of the vertex magnitudes */
+        out->perr = V3_GAMMA(6) * (v3_max_abs(p0) + v3_max_abs(p1) + v3_max_abs(p2));
     } else if (L->kind == LIGHT_SPHERE) {
         const struct scene_sphere *sp = &s->spheres[L->index];
         out->n = sphere_uniform(u0, u1);
         out->p = v3_madd(sp->center, out->n, sp->radius);
         out->pdf_area = 1 / L->area;
+        out->perr = V3_GAMMA(5) * (v3_max_abs(sp->center) + sp->radius);
     } else {
         out->p = s->points[L->index].pos;
         out->n = v3(0, 0, 0);
         out->pdf_area = 0;
         out->delta = 1;
+        out->perr = 0;
     }
 }
 
@@ -151,25 +155,25 @@ vec3 light_point_intensity(const struct scene *s, const struct light_set *ls, in
     return s->points[ls->lights[l].index].intensity;
 }
 
-int light_emit(const struct scene *s, const struct light_set *ls, const real u[5], struct ray *r,
-               vec3 *flux)
+int light_emit(const struct scene *s, const struct light_set *ls, double u_light, const real u[4],
+               struct ray *r, vec3 *flux)
 {
     struct light_sample ps;
     const struct light *L;
-    int l = light_pick(ls, (double)u[0]);
+    int l = light_pick(ls, u_light);
     if (l < 0)
         return 0;
     L = &ls->lights[l];
-    light_sample_point(s, ls, l, u[1], u[2], &ps);
+    light_sample_point(s, ls, l, u[0], u[1], &ps);
     if (ps.delta) {
         r->o = ps.p;
-        r->d = sphere_uniform(u[3], u[4]);
+        r->d = sphere_uniform(u[2], u[3]);
         *flux = v3_scale(light_point_intensity(s, ls, l), 4 * R_PI / L->prob);
     } else {
         const struct scene_material *m =
             &s->mats[L->kind == LIGHT_TRI ? s->tris[L->index].mat : s->spheres[L->index].mat];
         vec3 n = ps.n;
-        real uu = u[3];
+        real uu = u[2];
         if (m->two_sided) { /* choose a face with probability 1/2 each */
             if (uu < R(0.5)) {
                 n = v3_neg(n);
@@ -179,10 +183,10 @@ int light_emit(const struct scene *s, const struct light_set *ls, const real u[5
             }
         }
         {
-            real rr = r_sqrt(uu), phi = 2 * R_PI * u[4], z = r_sqrt(r_fmax(0, 1 - uu));
+            real rr = r_sqrt(uu), phi = 2 * R_PI * u[3], z = r_sqrt(r_fmax(0, 1 - uu));
             r->d = v3_from_local(n, v3(rr * r_cos(phi), rr * r_sin(phi), z));
         }
-        r->o = v3_offset_origin(ps.p, n);
+        r->o = v3_offset_origin(ps.p, ps.perr, n);
         /* Le cos / (P(l) pdf_A pdf_w) with pdf_w = cos/pi (per face: x2 for two faces) */
         *flux = v3_scale(m->emission, R_PI * L->area * (m->two_sided ? 2 : 1) / L->prob);
     }

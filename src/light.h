@@ -44,13 +44,18 @@ struct light_sample {
     vec3 n;       /* unit front normal there (zero for point lights) */
     real pdf_area;/* area pdf of p on this light (1/A), 0 for point lights */
     int delta;    /* point light */
+    real perr;    /* bound on the error of each coordinate of p (v3_offset_origin) */
 };
 
 int light_build(const struct scene *s, struct light_set *ls, struct err *e);
 void light_free(struct light_set *ls);
 
 /* Pick a light by power with uniform u; returns its index or -1 if the
- * scene has no light of nonzero power. */
+ * scene has no light of nonzero power.  u must carry full double precision
+ * (rng_uniform_d): a 24-bit uniform can never pick a light whose
+ * probability interval holds no multiple of 2^-24, so an emitter of ~10^6
+ * faces would be biased while the estimator divides by the exact
+ * probability. */
 int light_pick(const struct light_set *ls, double u);
 
 /* Uniform point on light l from the uniforms u0, u1. */
@@ -65,11 +70,13 @@ vec3 light_emitted(const struct scene_material *m, vec3 n, vec3 w);
 /* Intensity of point light l (W/sr). */
 vec3 light_point_intensity(const struct scene *s, const struct light_set *ls, int l);
 
-/* Emit one photon from the scene's lights with 5 uniforms u[0..4]: fills
- * the ray (origin already offset off the surface) and the photon's flux
- * Phi = Le A pi / P(l) (area) or 4 pi I / P(l) (point), before division by
- * the number of photons emitted.  Returns 0 if there is nothing to emit. */
-int light_emit(const struct scene *s, const struct light_set *ls, const real u[5], struct ray *r,
-               vec3 *flux);
+/* Emit one photon from the scene's lights: u_light (full precision, see
+ * light_pick) chooses the light, u[0..3] the point and the direction.
+ * Fills the ray (origin already offset off the surface) and the photon's
+ * flux Phi = Le A pi / P(l) (area) or 4 pi I / P(l) (point), before
+ * division by the number of photons emitted.  Returns 0 if there is
+ * nothing to emit. */
+int light_emit(const struct scene *s, const struct light_set *ls, double u_light, const real u[4],
+               struct ray *r, vec3 *flux);
 
 #endif

@@ -62,11 +62,12 @@ int photon_trace_one(const struct scene *s, const struct bvh *b, const struct li
     struct rng r = rng_make(seed, RNG_STREAM_PHOTON, (uint64_t)iteration, (uint64_t)q);
     struct ray ray;
     vec3 flux;
-    real u[5];
+    real u[4];
+    double u_light = rng_uniform_d(&r);
     int i, depth, state, stored = 0;
-    for (i = 0; i < 5; i++)
+    for (i = 0; i < 4; i++)
         u[i] = rng_uniform(&r);
-    if (!light_emit(s, ls, u, &ray, &flux))
+    if (!light_emit(s, ls, u_light, u, &ray, &flux))
         return 0;
     state = pathexpr_step(store, store->start, PATH_L);
     for (depth = 0; depth < o->max_depth; depth++) {
@@ -74,11 +75,11 @@ int photon_trace_one(const struct scene *s, const struct bvh *b, const struct li
         struct bsdf_sample bs;
         const struct scene_material *m;
         vec3 p, n, wo;
-        real u0, u1, u2;
+        real u0, u1, u2, perr;
         (*rays)++;
         if (!bvh_intersect(b, &ray, REAL_MAX, &h))
             break;
-        bvh_surface(s, &ray, &h, &p, &n);
+        bvh_surface(s, &ray, &h, &p, &n, &perr);
         m = &s->mats[scene_prim_mat(s, h.prim)];
         wo = v3_neg(ray.d);
         state = pathexpr_step(store, state, bsdf_is_specular(m) ? PATH_S : PATH_D);
@@ -112,7 +113,7 @@ int photon_trace_one(const struct scene *s, const struct bvh *b, const struct li
             }
         }
         flux = v3_mul(flux, bs.weight);
-        ray.o = v3_offset_origin(p, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
+        ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
         ray.d = bs.wi;
     }
     return stored;

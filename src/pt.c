@@ -85,11 +85,24 @@ static void contribute(const struct pt_pass *pp, const struct pt_states *before,
     }
 }
 
-/* Power heuristic with exponent 2 [Veach & Guibas 1995]. */
-static real mis_weight(real pa, real pb)
+/* Power heuristic with exponent 2 [Veach & Guibas 1995], pa^2/(pa^2+pb^2),
+ * written with the ratio of the smaller pdf to the larger (<= 1), so that
+ * no square can overflow: a tiny light seen at a grazing angle has a
+ * solid-angle pdf above 1.8e19, whose float square is Inf and Inf/Inf a
+ * NaN, which dropped the sample. */
+real pt_mis_power(real pa, real pb)
 {
-    real a = pa * pa, b = pb * pb;
-    return a + b > 0 ? a / (a + b) : 0;
+    real q;
+    if (!(pa > 0))
+        return 0;
+    if (!(pb > 0) || pa == pb)
+        return pb > 0 ? R(0.5) : 1;
+    if (pa > pb) {
+        q = pb / pa;
+        return 1 / (1 + q * q);
+    }
+    q = pa / pb;
+    return q * q / (1 + q * q);
 }
 
 /* Solid-angle pdf with which NEE would have chosen the point `y` (normal
@@ -109,14 +122,15 @@ static real light_pdf_sa(const struct pt_pass *pp, int prim, vec3 ny, vec3 d, re
 
 /* Next-event estimation at diffuse vertex p: one light point, one shadow
  * ray, weighted against BSDF sampling by MIS (area lights) [paper §3.2]. */
-static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p, vec3 n, vec3 wo,
-                struct rng *r, struct pt_counters *cnt)
+static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p, real perr, vec3 n,
+                vec3 wo, struct rng *r, struct pt_counters *cnt)
 {
     struct light_sample ls;
     struct ray sr;
     vec3 d, f, target, Le;
-    real dist2, dist, prob, u0 = rng_uniform(r), u1 = rng_uniform(r), u2 = rng_uniform(r);
-    int l = light_pick(pp->lights, (double)u0);
+    double u0 = rng_uniform_d(r); /* full precision: see light_pick */
+    real dist2, dist, prob, u1 = rng_uniform(r), u2 = rng_uniform(r);
+    int l = light_pick(pp->lights, u0);
     if (l < 0)
         return v3(0, 0, 0);
     prob = pp->lights->lights[l].prob;
@@ -143,17 +157,21 @@ static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p
             return v3(0, 0, 0);
         pdf_light = prob * ls.pdf_area * dist2 / cos_y;
         pdf_bsdf = bsdf_pdf(m, n, wo, d);
-        Le = v3_scale(Le, mis_weight(pdf_light, pdf_bsdf) / pdf_light);
-        target = v3_offset_origin(ls.p, v3_dot(ls.n, d) < 0 ? ls.n : v3_neg(ls.n));
+        Le = v3_scale(Le, pt_mis_power(pdf_light, pdf_bsdf) / pdf_light);
+        /* leave the light's surface toward p by its own error bound, so
+         * the shadow ray ends just off the light: an occluder near the
+         * light still counts, the light itself never does */
+        target = v3_offset_origin(ls.p, ls.perr, v3_dot(ls.n, d) < 0 ? ls.n : v3_neg(ls.n));
     }
-    sr.o = v3_offset_origin(p, v3_dot(n, d) > 0 ? n : v3_neg(n));
+    sr.o = v3_offset_origin(p, perr, v3_dot(n, d) > 0 ? n : v3_neg(n));
     sr.d = v3_sub(target, sr.o);
     dist = v3_len(sr.d);
     if (!(dist > 0))
         return v3(0, 0, 0);
     sr.d = v3_scale(sr.d, 1 / dist);
     cnt->rays_shadow++;
-    if (bvh_occluded(pp->bvh, &sr, dist * (1 - R(1e-4))))
+    /* 1 - 4 eps: the rounding of |target - o| and of the unit direction */
+    if (bvh_occluded(pp->bvh, &sr, dist * (1 - 4 * REAL_EPSILON)))
         return v3(0, 0, 0);
     return v3_mul(f, Le);
 }
@@ -181,10 +199,10 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
         struct bsdf_sample bs;
         const struct scene_material *m;
         vec3 p, n, wo, Le;
-        real u0, u1, u2;
+        real u0, u1, u2, perr;
         if (!bvh_intersect(pp->bvh, &ray, REAL_MAX, &h))
             break; /* no environment light */
-        bvh_surface(pp->scene, &ray, &h, &p, &n);
+        bvh_surface(pp->scene, &ray, &h, &p, &n, &perr);
         m = &pp->scene->mats[scene_prim_mat(pp->scene, h.prim)];
         wo = v3_neg(ray.d);
         if (!seen_diffuse)
@@ -193,7 +211,7 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
         /* 1. emission reached by the last ray: the BSDF half of MIS */
         Le = light_emitted(m, n, wo);
         if (!v3_is_zero(Le)) {
-            real w = prev_delta ? 1 : mis_weight(prev_pdf, light_pdf_sa(pp, h.prim, n, ray.d, h.t));
+            real w = prev_delta ? 1 : pt_mis_power(prev_pdf, light_pdf_sa(pp, h.prim, n, ray.d, h.t));
             contribute(pp, &st, v3_scale(v3_mul(beta, Le), w), pix, cnt);
         }
 
@@ -222,7 +240,7 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
 
         /* 3. next-event estimation at a diffuse vertex */
         if (!bsdf_is_specular(m) && pp->lights->n > 0)
-            contribute(pp, &st, v3_mul(beta, nee(pp, m, p, n, wo, r, cnt)), pix, cnt);
+            contribute(pp, &st, v3_mul(beta, nee(pp, m, p, perr, n, wo, r, cnt)), pix, cnt);
 
         /* 4. Russian roulette, then BSDF sampling */
         u0 = rng_uniform(r);
@@ -242,7 +260,7 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
         beta = v3_mul(beta, bs.weight);
         prev_delta = bs.delta;
         prev_pdf = bs.pdf;
-        ray.o = v3_offset_origin(p, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
+        ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
         ray.d = bs.wi;
         cnt->rays_bounce++;
     }

@@ -84,6 +84,11 @@ struct pt_pass {
  * aov_sum, overwrites hit[] and adds into hit_dist[]. */
 void pt_run(struct pt_pass *pp, struct sched *pool);
 
+/* MIS weight of a sample drawn with pdf pa against a technique with pdf pb:
+ * the power heuristic pa^2 / (pa^2 + pb^2) [Veach & Guibas 1995], finite
+ * for every pdf (0 when pa is 0 or NaN, 1 when pb is 0). */
+real pt_mis_power(real pa, real pb);
+
 /* Trace the `spp` samples of one pixel (exposed for tests and tools). */
 void pt_pixel(const struct pt_pass *pp, int x, int y, struct pt_counters *c);
 

@@ -4,11 +4,12 @@
  * functions are pure and inline; names carry the `v3_` prefix (module vec).
  * `v3_offset_origin` is the one place that decides how a secondary ray
  * leaves a surface without re-hitting it: it moves the point along the
- * geometric normal by an amount proportional to the point's own magnitude
- * (a few float ulps of max|p_i|), not by a scene-scale epsilon, so a scene
- * scaled by 1e-3 or 1e4 renders the same image [Wächter & Binder, "A Fast
- * and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems 2019,
- * ch. 6 -- the relative-error idea, not its absolute constants].
+ * geometric normal by a floating-point error bound of the computed hit
+ * point (which the caller gets from bvh_surface or light_sample_point),
+ * never by a scene-scale epsilon, so a scene translated or scaled by
+ * 1e-3 .. 1e4 renders the same image [Pharr et al. 2016, §3.9; Wächter &
+ * Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray
+ * Tracing Gems 2019, ch. 6].
  *
  * Thread-safety: pure functions.
  */
@@ -90,24 +91,28 @@ MCPM_INLINE vec3 v3_from_local(vec3 n, vec3 l)
               t.z * l.x + b.z * l.y + n.z * l.z);
 }
 
-/* Relative size of the offset, in units of max|p_i|.  The hit point of a
- * float ray/triangle test is accurate to a few ulps of the largest
- * coordinate involved; 2^-19 (about 32 float ulps) leaves a safety margin
- * and stays far below any feature a scene resolves.  In a double build the
- * margin is scaled down with the precision. */
-#ifdef MCPM_REAL_DOUBLE
-#define V3_OFFSET_REL (1.0 / 4398046511104.0) /* 2^-42 */
-#else
-#define V3_OFFSET_REL R(1.9073486328125e-06) /* 2^-19 */
-#endif
+/* gamma(n) = n u / (1 - n u), u = REAL_EPSILON / 2: a bound on the relative
+ * error of n successive roundings [Higham 2002, §3.1; Pharr et al. 2016,
+ * §3.9.1].  Used to bound the error of a computed hit point. */
+#define V3_GAMMA(n) ((real)(n) * (REAL_EPSILON / 2) / (1 - (real)(n) * (REAL_EPSILON / 2)))
 
 /* Move p off its surface to the side the unit direction `side` points to
- * (the geometric normal flipped toward the outgoing ray).  The distance is
- * relative to max|p_i| (plus the smallest normal float, so p = 0 moves). */
-MCPM_INLINE vec3 v3_offset_origin(vec3 p, vec3 n_side)
+ * (the geometric normal flipped toward the outgoing ray).  perr bounds the
+ * error of each coordinate of p against the true surface point (from
+ * bvh_surface or light_sample_point: it scales with the vertices, the
+ * sphere's centre and radius, not with |p|, so a hit near the origin on a
+ * big triangle still leaves it).  The offset along `side` is twice the
+ * largest projection of that error box onto the normal, sum_i |n_i| perr
+ * [Pharr et al. 2016, §3.9.5, "OffsetRayOrigin"], plus the rounding of the
+ * addition itself (an ulp of max|p_i|, which pbrt does with nextafter) and
+ * the smallest normal number so p = 0 moves.  The factor 2 covers the
+ * rounding of the next intersection test, whose error is of the same kind
+ * (tests/test_bias.c: no self-hit in 10^6 diffuse rays). */
+MCPM_INLINE vec3 v3_offset_origin(vec3 p, real perr, vec3 side)
 {
-    real eps = v3_max_abs(p) * V3_OFFSET_REL + (real)FLT_MIN;
-    return v3_madd(p, n_side, eps);
+    real nl1 = r_fabs(side.x) + r_fabs(side.y) + r_fabs(side.z);
+    real d = 2 * (perr + v3_max_abs(p) * REAL_EPSILON) * nl1 + (real)FLT_MIN;
+    return v3_madd(p, side, d);
 }
 
 #endif

@@ -17,8 +17,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bvh.h"
 #include "parse.h"
 #include "render.h"
+#include "rng.h"
 #include "test.h"
 
 static int load_text(struct scene *s, const char *text)
@@ -122,8 +124,138 @@ static void test_half_pixel(void)
             }
 }
 
+/* ---- secondary rays never re-hit their own surface ------------------- */
+
+static vec3 unit_dir(struct rng *g)
+{
+    real z = 1 - 2 * rng_uniform(g), phi = 2 * R_PI * rng_uniform(g);
+    real q = r_sqrt(r_fmax(0, 1 - z * z));
+    return v3(q * r_cos(phi), q * r_sin(phi), z);
+}
+
+/* Cosine-distributed direction around unit n (a diffuse bounce). */
+static vec3 cos_dir(struct rng *g, vec3 n)
+{
+    real u = rng_uniform(g), phi = 2 * R_PI * rng_uniform(g), q = r_sqrt(u);
+    return v3_from_local(n, v3(q * r_cos(phi), q * r_sin(phi), r_sqrt(r_fmax(0, 1 - u))));
+}
+
+/* Aim n rays from around `eye` (radius eye_r) at points around `aim`
+ * (radius aim_r); from every hit leave by a diffuse bounce to the side the
+ * ray came from, and (triangles only: a thin sheet) through the surface,
+ * the way pt.c and photon.c leave a vertex.  Returns the number of leaving
+ * rays that hit the primitive they left; *nleft counts the leaving rays. */
+static long self_hits(const struct scene *s, long n, vec3 eye, real eye_r, vec3 aim, real aim_r,
+                      long *nleft)
+{
+    struct bvh *b = NULL;
+    struct err e;
+    long i, bad = 0;
+    *nleft = 0;
+    if (bvh_build(s, &b, &e))
+        return -1;
+    for (i = 0; i < n; i++) {
+        struct rng g = rng_make(7, RNG_STREAM_TEST, 11, (uint64_t)i);
+        struct ray r, r2;
+        struct bvh_hit h, h2;
+        vec3 p, nn, side;
+        real perr;
+        int k;
+        r.o = v3_madd(eye, unit_dir(&g), eye_r);
+        r.d = v3_norm(v3_sub(v3_madd(aim, unit_dir(&g), aim_r * rng_uniform(&g)), r.o));
+        if (!bvh_intersect(b, &r, REAL_MAX, &h))
+            continue;
+        bvh_surface(s, &r, &h, &p, &nn, &perr);
+        side = v3_dot(nn, r.d) < 0 ? nn : v3_neg(nn);
+        for (k = 0; k < (h.prim < s->ntris ? 2 : 1); k++) {
+            vec3 sd = k ? v3_neg(side) : side;
+            r2.d = cos_dir(&g, sd);
+            r2.o = v3_offset_origin(p, perr, sd);
+            ++*nleft;
+            if (bvh_intersect(b, &r2, REAL_MAX, &h2) && h2.prim == h.prim)
+                bad++;
+        }
+    }
+    bvh_free(b);
+    return bad;
+}
+
+static void white_material(struct scene *s)
+{
+    struct scene_material m;
+    memset(&m, 0, sizeof m);
+    strcpy(m.name, "white");
+    m.kind = MAT_DIFFUSE;
+    m.color = v3(R(0.5), R(0.5), R(0.5));
+    scene_add_material(s, &m, NULL);
+}
+
+/* A 20-unit tilted triangle whose plane passes through the origin (its
+ * centroid), hit within 0.1 of the origin: the hit point's error scales
+ * with the vertices (~10), not with |p| (~0.1).  The bug re-hit the
+ * triangle with 40 % of the diffuse rays.  Zero of 10^6 allowed, also for
+ * the same triangle moved to 1e4 and scaled by 1e-3 and 1e3. */
+static void test_no_self_hits_triangle(void)
+{
+    static const struct {
+        real scale, shift;
+    } cases[] = {{1, 0}, {R(1e-3), 0}, {R(1e3), 0}, {1, R(1e4)}, {R(1e-3), R(1.0)}};
+    int c;
+    for (c = 0; c < (int)(sizeof cases / sizeof cases[0]); c++) {
+        struct scene s;
+        real k = cases[c].scale, t = cases[c].shift;
+        vec3 sh = v3(t, t, t), a = v3(R(12.3), R(-2.1), R(4.7)), b = v3(R(-3.3), R(9.2), R(-6.1));
+        vec3 q = v3_neg(v3_add(a, b)), n = v3_norm(v3_cross(v3_sub(b, a), v3_sub(q, a)));
+        long nleft, bad;
+        scene_init(&s);
+        white_material(&s);
+        scene_add_vert(&s, v3_add(sh, v3_scale(a, k)), NULL);
+        scene_add_vert(&s, v3_add(sh, v3_scale(b, k)), NULL);
+        scene_add_vert(&s, v3_add(sh, v3_scale(q, k)), NULL);
+        scene_add_tri(&s, 0, 1, 2, 0, NULL);
+        bad = self_hits(&s, c == 0 ? 500000 : 50000, v3_madd(sh, n, 5 * k), 4 * k, sh, R(0.1) * k,
+                        &nleft);
+        TEST_ASSERT(bad == 0 && nleft > 0, "triangle x%g at %g: %ld of %ld leaving rays re-hit it",
+                    (double)k, (double)t, bad, nleft);
+        scene_free(&s);
+    }
+}
+
+/* Spheres of radius 1e-3 .. 1e6, at the origin and off it, and a ground
+ * sphere of radius 1e4 whose top is y = 0 hit near its top (where the
+ * float build showed a dark band and the double build speckles). */
+static void test_no_self_hits_sphere(void)
+{
+    static const real rad[] = {R(1e-3), R(1.0), R(1e3), R(1e6)};
+    int i;
+    long nleft, bad;
+    for (i = 0; i < 4; i++) {
+        struct scene s;
+        vec3 c = v3_scale(v3(R(0.3), R(-0.2), R(0.5)), rad[i]);
+        scene_init(&s);
+        white_material(&s);
+        scene_add_sphere(&s, c, rad[i], 0, NULL);
+        bad = self_hits(&s, 50000, c, 3 * rad[i], c, rad[i], &nleft);
+        TEST_ASSERT(bad == 0 && nleft > 0, "sphere r=%g: %ld of %ld leaving rays re-hit it",
+                    (double)rad[i], bad, nleft);
+        scene_free(&s);
+    }
+    {
+        struct scene s;
+        scene_init(&s);
+        white_material(&s);
+        scene_add_sphere(&s, v3(0, -10000, 0), 10000, 0, NULL);
+        bad = self_hits(&s, 200000, v3(0, 2, 0), 1, v3(0, 0, 0), 8, &nleft);
+        TEST_ASSERT(bad == 0 && nleft > 0, "ground sphere r=1e4: %ld of %ld leaving rays re-hit it",
+                    bad, nleft);
+        scene_free(&s);
+    }
+}
+
 int main(void)
 {
     test_half_pixel();
+    test_no_self_hits_triangle();
+    test_no_self_hits_sphere();
     return TEST_REPORT("bias");
 }

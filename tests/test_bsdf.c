@@ -182,18 +182,19 @@ static void test_lights(void)
     scene_add_point(&s, v3(0, 0, 5), v3(1, 1, 1), &e); /* power 4 pi */
     TEST_ASSERT(light_build(&s, &ls, &e) == 0 && ls.n == 3, "three lights");
     for (i = 0; i < N; i++) {
-        real u[5];
+        real u[4];
+        double ul = rng_uniform_d(&r);
         struct ray ray;
         vec3 f;
         int k;
-        for (k = 0; k < 5; k++)
+        for (k = 0; k < 4; k++)
             u[k] = rng_uniform(&r);
-        picks[light_pick(&ls, (double)u[0])]++;
-        if (light_emit(&s, &ls, u, &ray, &f))
+        picks[light_pick(&ls, ul)]++;
+        if (light_emit(&s, &ls, ul, u, &ray, &f))
             flux += (double)f.x;
         {
             struct light_sample p;
-            light_sample_point(&s, &ls, 0, u[1], u[2], &p);
+            light_sample_point(&s, &ls, 0, u[0], u[1], &p);
             area_x += (double)p.p.x;
         }
     }

@@ -180,8 +180,9 @@ static void check_against_brute(const struct scene *s, const char *what, int nra
             printf("  %s ray %d: occluded %d, expected %d\n", what, i, occ, want);
         if (a) {
             vec3 p, n, q = v3_madd(r.o, r.d, h1.t);
+            real perr;
             hits++;
-            bvh_surface(s, &r, &h1, &p, &n);
+            bvh_surface(s, &r, &h1, &p, &n, &perr);
             /* Float edge functions on a 1e-4 sliver carry ~1e-3 relative
              * error in t and (u, v) (cancellation, not a bug): loose there. */
             real tol = (h1.prim < s->ntris && scene_tri_area(s, h1.prim) < R(1e-3) * tri_len2(s, h1.prim))
@@ -371,20 +372,21 @@ static void check_offsets(struct scene *s, vec3 eye_c, real eye_r, const char *w
         struct ray r, r2;
         struct bvh_hit h, h2;
         vec3 p, nn, side;
+        real perr;
         r.o = v3_madd(eye_c, udir(&g), eye_r);
         r.d = v3_norm(v3_sub(point_on(s, prim, &g), r.o));
         if (!bvh_intersect(b, &r, REAL_MAX, &h))
             continue;
         hits++;
-        bvh_surface(s, &r, &h, &p, &nn);
+        bvh_surface(s, &r, &h, &p, &nn, &perr);
         side = v3_dot(nn, r.d) < 0 ? nn : v3_neg(nn);
         r2.d = hemi(&g, side, 0);
-        r2.o = v3_offset_origin(p, side);
+        r2.o = v3_offset_origin(p, perr, side);
         if (bvh_intersect(b, &r2, REAL_MAX, &h2) && h2.prim == h.prim)
             rehit++;
         side = v3_neg(side); /* through the surface */
         r2.d = hemi(&g, side, R(0.02));
-        r2.o = v3_offset_origin(p, side);
+        r2.o = v3_offset_origin(p, perr, side);
         if (h.prim >= s->ntris) {
             real rad = s->spheres[h.prim - s->ntris].radius;
             real chord = 2 * rad * v3_dot(r2.d, side);
