@@ -19,6 +19,7 @@
 
 #include "bvh.h"
 #include "parse.h"
+#include "photon.h"
 #include "render.h"
 #include "rng.h"
 #include "test.h"
@@ -252,10 +253,115 @@ static void test_no_self_hits_sphere(void)
     }
 }
 
+/* ---- the MIS weight cannot overflow ------------------------------------ */
+
+static void test_mis_no_overflow(void)
+{
+    real big = REAL_MAX / 4;
+    /* pdfs whose squares overflow: the bug returned Inf/Inf = NaN */
+    TEST_NEAR(pt_mis_power(big, big / 2), 0.8, 1e-6, "mis(4x, 2x) near REAL_MAX");
+    TEST_NEAR(pt_mis_power(big / 2, big), 0.2, 1e-6, "mis(2x, 4x) near REAL_MAX");
+    TEST_NEAR(pt_mis_power(big, 1), 1, 0, "mis(huge, 1)");
+    TEST_NEAR(pt_mis_power(1, big), 0, 1e-30, "mis(1, huge)");
+    TEST_NEAR(pt_mis_power(big, big), 0.5, 0, "mis(huge, huge)");
+    TEST_NEAR(pt_mis_power(R(3.0), R(4.0)), 9.0 / 25.0, 1e-6, "mis(3, 4)");
+    TEST_NEAR(pt_mis_power(0, 1), 0, 0, "mis(0, 1)");
+    TEST_NEAR(pt_mis_power(1, 0), 1, 0, "mis(1, 0)");
+    TEST_ASSERT(r_isfinite(pt_mis_power((real)INFINITY, 1)) && r_isfinite(pt_mis_power(1, (real)NAN)),
+                "finite for inf/NaN pdfs");
+}
+
+/* ---- lights are picked with a full-precision uniform ------------------- */
+
+struct stored_flux {
+    double tiny, all;
+};
+
+static void sum_stored(void *ctx, const struct photon *p)
+{
+    struct stored_flux *f = ctx;
+    double phi = (double)v3_avg(p->flux);
+    f->all += phi;
+    if (p->pos.x > 900)
+        f->tiny += phi;
+}
+
+/* Add a downward-facing right triangle at height 1 with legs a (x) and b (z). */
+static void add_down_tri(struct scene *s, real x, real z, real a, real b)
+{
+    int i = s->nverts;
+    scene_add_vert(s, v3(x, 1, z), NULL);
+    scene_add_vert(s, v3(x + a, 1, z), NULL);
+    scene_add_vert(s, v3(x, 1, z + b), NULL);
+    scene_add_tri(s, i, i + 1, i + 2, 1, NULL);
+}
+
+/* An emitter of 2^17 faces in 2^16 pairs: a big face (area 511/512) then a
+ * tiny one (area 1/512) moved 1000 units away.  Each pair's probability is
+ * 2^-16 (up to the rounding of the power cdf), so a tiny face's interval,
+ * 2^-25 wide, holds one multiple of 2^-24 or none: a 24-bit uniform picks
+ * it with probability 2^-24 or 0, never 2^-25, while the tiny faces carry
+ * exactly 1/512 of the power.  Photons from the tiny faces land on the
+ * floor at x > 900; their share of the stored flux must be 1/512 (2^18
+ * photons: ~512 of them, so sigma ~ 4.4 %; 25 % is 5.6 sigma).  With the
+ * 24-bit pick the share came out 1.97 x 1/512. */
+static void test_light_pick_precision(void)
+{
+    struct scene s;
+    struct scene_material m;
+    struct bvh *b = NULL;
+    struct light_set ls;
+    struct pathexpr store;
+    struct photon_opts po;
+    struct stored_flux f = {0, 0};
+    struct err e;
+    uint64_t rays = 0;
+    long q;
+    int i;
+    scene_init(&s);
+    white_material(&s);
+    memset(&m, 0, sizeof m);
+    strcpy(m.name, "light");
+    m.kind = MAT_DIFFUSE;
+    m.emission = v3(1, 1, 1);
+    scene_add_material(&s, &m, NULL);
+    for (i = 0; i < 65536; i++) {
+        real x = (real)(2 * (i % 256)), z = (real)(2 * (i / 256));
+        add_down_tri(&s, x, z, 1, R(511.0) / 256);
+        add_down_tri(&s, 1000 + x, z, 1, R(1.0) / 256);
+    }
+    i = s.nverts;
+    scene_add_vert(&s, v3(-100, 0, -100), NULL);
+    scene_add_vert(&s, v3(2000, 0, -100), NULL);
+    scene_add_vert(&s, v3(2000, 0, 1000), NULL);
+    scene_add_vert(&s, v3(-100, 0, 1000), NULL);
+    scene_add_tri(&s, i, i + 2, i + 1, 0, NULL);
+    scene_add_tri(&s, i, i + 3, i + 2, 0, NULL);
+    po.deposit_max = po.emit_max = 1L << 30;
+    po.max_depth = 4;
+    po.rr_depth = 3;
+    if (bvh_build(&s, &b, &e) || light_build(&s, &ls, &e) || pathexpr_compile("LD", &store, &e)) {
+        TEST_ASSERT(0, "setup: %s", e.msg);
+        scene_free(&s);
+        return;
+    }
+    TEST_ASSERT(ls.n == 131072, "%d lights", ls.n);
+    for (q = 0; q < (1L << 18); q++)
+        photon_trace_one(&s, b, &ls, &store, &po, 3, 0, q, sum_stored, &f, &rays);
+    TEST_ASSERT(f.all > 0 && fabs(f.tiny / f.all * 512 - 1) < 0.25,
+                "flux share of the tiny faces %.3g x 1/512 (want 1)", f.all > 0 ? f.tiny / f.all * 512 : 0);
+    pathexpr_free(&store);
+    light_free(&ls);
+    bvh_free(b);
+    scene_free(&s);
+}
+
 int main(void)
 {
     test_half_pixel();
     test_no_self_hits_triangle();
     test_no_self_hits_sphere();
+    test_mis_no_overflow();
+    test_light_pick_precision();
     return TEST_REPORT("bias");
 }
