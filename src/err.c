@@ -13,24 +13,46 @@ void err_clear(struct err *e)
     e->msg[0] = '\0';
 }
 
+size_t err_escape(char *out, size_t n, const char *s)
+{
+    static const char hex[] = "0123456789abcdef";
+    const unsigned char *u = (const unsigned char *)s;
+    size_t k = 0;
+    if (n == 0)
+        return 0;
+    for (; *u; u++) {
+        char esc[8];
+        size_t m = 1;
+        esc[0] = (char)*u;
+        if (u[0] == 0xEF && u[1] == 0xBB && u[2] == 0xBF) {
+            memcpy(esc, "\\ufeff", 6); /* invisible in a terminal, so named */
+            m = 6;
+            u += 2;
+        } else if (*u < 0x20 || *u == 0x7f) {
+            esc[0] = '\\', esc[1] = 'x', esc[2] = hex[*u >> 4], esc[3] = hex[*u & 15];
+            m = 4;
+        }
+        if (k + m >= n)
+            break; /* never split an escape */
+        memcpy(out + k, esc, m);
+        k += m;
+    }
+    out[k] = '\0';
+    return k;
+}
+
 int err_set(struct err *e, const char *file, int line, const char *fmt, ...)
 {
+    char raw[ERR_MSG_MAX];
     va_list ap;
     if (!e)
         return -1;
-    if (file) {
-        size_t n = strlen(file);
-        if (n >= sizeof e->file)
-            n = sizeof e->file - 1;
-        memcpy(e->file, file, n);
-        e->file[n] = '\0';
-    } else {
-        e->file[0] = '\0';
-    }
+    err_escape(e->file, sizeof e->file, file ? file : "");
     e->line = line;
     va_start(ap, fmt);
-    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+    vsnprintf(raw, sizeof raw, fmt, ap);
     va_end(ap);
+    err_escape(e->msg, sizeof e->msg, raw);
     return -1;
 }
 

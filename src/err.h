@@ -26,12 +26,22 @@ struct err {
 void err_clear(struct err *e);
 
 /* Fill `e` (if non-NULL) with a location and a printf-style message;
- * returns -1 so callers can write `return err_set(e, ...)`. */
+ * returns -1 so callers can write `return err_set(e, ...)`.  The file name
+ * and the message pass through err_escape(), so user text quoted in a
+ * message (a token, a path, an expression) can never put a raw control
+ * byte on the user's terminal. */
 int err_set(struct err *e, const char *file, int line, const char *fmt, ...)
 #if defined(__GNUC__) || defined(__clang__)
     __attribute__((format(printf, 4, 5)))
 #endif
     ;
+
+/* Copy NUL-terminated `s` into out[0..n) (always terminated, cut before
+ * an escape that would not fit), writing each control byte (< 0x20, 0x7f)
+ * as \xNN and the UTF-8 byte-order mark EF BB BF as \ufeff.  Other bytes,
+ * UTF-8 included, pass unchanged.  Returns the length written.  The one
+ * escaper of the program: err_set uses it for every message. */
+size_t err_escape(char *out, size_t n, const char *s);
 
 /* Keep e->msg but move the error to (file, line); returns -1.  For errors
  * of location-free functions (the scene appenders: out of memory). */

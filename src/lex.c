@@ -16,6 +16,45 @@
 
 static int lex_space(int c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
+/* UTF-16 without a byte-order mark: ASCII text has a NUL in every other
+ * byte.  Looks at the first 64 byte pairs; 1 if one parity is all NUL and
+ * the other has none. */
+static int lex_nul_pattern(const unsigned char *u, size_t len)
+{
+    size_t k, pairs = len / 2 < 64 ? len / 2 : 64, z[2] = {0, 0};
+    for (k = 0; k < 2 * pairs; k++)
+        z[k & 1] += u[k] == 0;
+    return pairs >= 2 && ((z[0] == pairs && z[1] == 0) || (z[1] == pairs && z[0] == 0));
+}
+
+int lex_check_text(const char *text, size_t len, const char *file, struct err *e)
+{
+    const unsigned char *u = (const unsigned char *)text;
+    const char *nul = (const char *)memchr(text, '\0', len);
+    size_t k;
+    int line = 1;
+    if (len >= 2 && ((u[0] == 0xFF && u[1] == 0xFE) || (u[0] == 0xFE && u[1] == 0xFF)))
+        return err_set(e, file, 1, "file is UTF-16 (byte-order mark %02X %02X); save it as UTF-8",
+                       u[0], u[1]);
+    if (nul && lex_nul_pattern(u, len))
+        return err_set(e, file, 1,
+                       "file looks like UTF-16 (NUL bytes between ASCII characters); save it as "
+                       "UTF-8");
+    for (k = 0; k < len; k++) {
+        if (u[k] == '\n')
+            line++;
+        else if (u[k] == 0)
+            return err_set(e, file, line, "nul byte in file");
+        /* A CR that is followed by more text on the same "line" ends a line
+         * on classic Mac OS; reading it as a space would glue lines.  CR LF,
+         * CR CR LF and a final CR stay harmless. */
+        else if (u[k] == '\r' && k + 1 < len && u[k + 1] != '\n' && u[k + 1] != '\r')
+            return err_set(e, file, line,
+                           "line ends in a lone CR (classic Mac OS line endings); use LF or CRLF");
+    }
+    return 0;
+}
+
 void lex_init(struct lex *lx, const char *text, const char *file)
 {
     const unsigned char *u = (const unsigned char *)text;
@@ -169,24 +208,32 @@ int lex_int(const struct lex *lx, int i, long *out, struct err *e)
 
 /* --------------------------------------------------------------- faces */
 
-/* Split "i", "i/t", "i//n", "i/t/n" into idx[0..2] (has[k] set when present). */
-static int face_split(const char *t, long idx[3], int has[3])
+/* One face token split: values idx[k], present has[k], and each part's
+ * text as written (at[k], len[k]) for messages -- so `f 1 2 -99999999999`
+ * is quoted as the user wrote it, not as a clamped or resolved value. */
+struct face_parts {
+    long idx[3];
+    int has[3], len[3];
+    const char *at[3];
+};
+
+/* Split "i", "i/t", "i//n", "i/t/n" into fp (integer parts, optional sign). */
+static int face_split(const char *t, struct face_parts *fp)
 {
     const char *p = t;
     int part, nslash = 0;
-    for (part = 0; part < 3; part++) {
-        has[part] = 0;
-        idx[part] = 0;
-    }
+    memset(fp, 0, sizeof *fp);
     for (part = 0; part < 3; part++) {
         if (isdigit((unsigned char)p[0]) ||
             ((p[0] == '-' || p[0] == '+') && isdigit((unsigned char)p[1]))) {
             char *end;
             errno = 0;
-            idx[part] = strtol(p, &end, 10);
+            fp->idx[part] = strtol(p, &end, 10);
             if (errno == ERANGE) /* keep the sign; surely out of range */
-                idx[part] = idx[part] < 0 ? -0x7fffffffL : 0x7fffffffL;
-            has[part] = 1;
+                fp->idx[part] = fp->idx[part] < 0 ? -0x7fffffffL : 0x7fffffffL;
+            fp->has[part] = 1;
+            fp->at[part] = p;
+            fp->len[part] = (int)(end - p);
             p = end;
         }
         if (*p != '/')
@@ -194,7 +241,8 @@ static int face_split(const char *t, long idx[3], int has[3])
         nslash++;
         p++;
     }
-    if (*p != '\0' || !has[0] || nslash > 2 || (nslash == 1 && !has[1]) || (nslash == 2 && !has[2]))
+    if (*p != '\0' || !fp->has[0] || nslash > 2 || (nslash == 1 && !fp->has[1]) ||
+        (nslash == 2 && !fp->has[2]))
         return -1;
     return 0;
 }
@@ -214,32 +262,34 @@ static int face_index(const struct lex *lx, int k, int nv, int nvt, int nvn, int
                       struct err *e)
 {
     const char *t = lx->tok[k];
-    long idx[3], r;
-    int has[3];
-    if (face_split(t, idx, has))
+    struct face_parts f;
+    long r;
+    if (face_split(t, &f))
         return err_set(e, lx->file, lx->lineno, "face index expected, got '%s'", t);
-    if (idx[0] == 0 || (has[1] && idx[1] == 0) || (has[2] && idx[2] == 0))
+    if (f.idx[0] == 0 || (f.has[1] && f.idx[1] == 0) || (f.has[2] && f.idx[2] == 0))
         return err_set(e, lx->file, lx->lineno, "face index 0 is invalid (indices start at 1) in '%s'", t);
-    if (has[1] && nvt >= 0 && face_resolve(idx[1], nvt) < 0)
+    if (f.has[1] && nvt >= 0 && face_resolve(f.idx[1], nvt) < 0)
         return err_set(e, lx->file, lx->lineno,
-                       "texture index %ld out of range (have %d texture coordinates)", idx[1], nvt);
-    if (has[2] && nvn >= 0 && face_resolve(idx[2], nvn) < 0)
-        return err_set(e, lx->file, lx->lineno, "normal index %ld out of range (have %d normals)",
-                       idx[2], nvn);
-    r = face_resolve(idx[0], nv);
+                       "texture index %.*s out of range (have %d texture coordinates)", f.len[1],
+                       f.at[1], nvt);
+    if (f.has[2] && nvn >= 0 && face_resolve(f.idx[2], nvn) < 0)
+        return err_set(e, lx->file, lx->lineno, "normal index %.*s out of range (have %d normals)",
+                       f.len[2], f.at[2], nvn);
+    r = face_resolve(f.idx[0], nv);
     if (r < 0)
-        return err_set(e, lx->file, lx->lineno, "face index %ld out of range (have %d vertices)",
-                       idx[0], nv);
+        return err_set(e, lx->file, lx->lineno, "face index %.*s out of range (have %d vertices)",
+                       f.len[0], f.at[0], nv);
     *out = (int)r;
     return 0;
 }
 
-/* Append triangle (a,b,c) unless its normal cannot be formed: a zero (or
- * underflowing) cross product means zero area [scene.h invariant]. */
+/* Append triangle (a,b,c) unless its normal cannot be formed: an exactly
+ * zero cross product means zero area [scene.h invariant].  (Not |n|^2 == 0:
+ * that underflows for a triangle 1e-11 wide, which is a real triangle.) */
 static int face_add(struct scene *s, int a, int b, int c, int mat, struct err *e)
 {
     vec3 n = v3_cross(v3_sub(s->verts[b], s->verts[a]), v3_sub(s->verts[c], s->verts[a]));
-    if (v3_dot(n, n) == 0)
+    if (v3_is_zero(n))
         return 0;
     return scene_add_tri(s, a, b, c, mat, e) < 0 ? -1 : 0;
 }

@@ -51,6 +51,12 @@ struct lex {
 int lex_number(const char *t, double *out);
 int lex_integer(const char *t, int *negative, uint64_t *magnitude);
 
+/* Check the bytes of a whole file (len bytes, NULs included) before
+ * lexing: UTF-16 (a byte-order mark FF FE / FE FF, or NULs in every other
+ * byte) is named as such, any other NUL byte is an error at its line, and
+ * so is a lone CR used as a line break.  0 or -1 (e filled, at `file`). */
+int lex_check_text(const char *text, size_t len, const char *file, struct err *e);
+
 void lex_init(struct lex *lx, const char *text, const char *file);
 /* Next line with at least one token: 1; end of text: 0; -1 if the line is
  * longer than LEX_LINE_MAX (e filled). */

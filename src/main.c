@@ -252,6 +252,21 @@ static int parse_size(struct cli *c, const char *v)
     return 0;
 }
 
+/* Compile a path expression of option `opt` now, so its error names the
+ * option and comes before any scene is read. */
+static int check_expr(const char *opt, const char *src)
+{
+    struct pathexpr p;
+    struct err e;
+    err_clear(&e);
+    if (pathexpr_compile(src, &p, &e) == 0) {
+        pathexpr_free(&p);
+        return 0;
+    }
+    fprintf(stderr, "mcpm: %s: %s\n", opt, e.msg);
+    return 2;
+}
+
 /* Returns -1 to continue, or an exit status. */
 static int parse_args(struct cli *c, int argc, char **argv)
 {
@@ -316,6 +331,11 @@ static int parse_args(struct cli *c, int argc, char **argv)
             return bad_usage("unknown option '%s'", a);
         }
     }
+    if (c->ro.pt_paths && check_expr("--pt-paths", c->ro.pt_paths))
+        return 2;
+    for (i = 0; i < c->ro.naov; i++)
+        if (check_expr("--aov", c->ro.aov_expr[i]))
+            return 2;
     if (!c->scene)
         return bad_usage("%s", "no scene file given");
     if (!c->iterations && c->time_limit <= 0)
@@ -327,7 +347,8 @@ static void print_err(const struct err *e)
 {
     char buf[ERR_MSG_MAX + ERR_FILE_MAX + 32];
     err_format(e, buf, sizeof buf);
-    fprintf(stderr, "%s\n", buf);
+    /* A message tied to no file is mcpm's own: say who speaks. */
+    fprintf(stderr, "%s%s\n", e->file[0] ? "" : "mcpm: ", buf);
 }
 
 /* Write the image and the AOVs; returns 0 or prints and returns -1. */

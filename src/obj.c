@@ -23,20 +23,15 @@
 
 int obj_read_text(const char *path, char **text, const char *efile, int eline, struct err *e)
 {
-    char *buf, *nul;
+    char *buf;
     size_t len;
     *text = NULL;
     /* bounded: devices, FIFOs and files over the limit are refused unread */
     if (io_read_file(path, IO_READ_MAX, &buf, &len, e))
         return efile ? err_at(e, efile, eline) : -1;
-    nul = (char *)memchr(buf, '\0', len);
-    if (nul) {
-        int line = 1;
-        const char *q;
-        for (q = buf; q < nul; q++)
-            line += *q == '\n';
+    if (lex_check_text(buf, len, path, e)) { /* NULs: UTF-16, or binary */
         free(buf);
-        return err_set(e, path, line, "nul byte in file");
+        return -1;
     }
     *text = buf;
     return 0;
@@ -247,7 +242,7 @@ static int mtl_load(const char *path, const char *efile, int eline, struct scene
         return err_set(e, efile, eline, "out of memory");
     }
     lex_init(lx, text, path);
-    r = mtl_parse(lx, s, e);
+    r = lex_check_text(text, strlen(text), path, e) ? -1 : mtl_parse(lx, s, e);
     free(lx);
     free(text);
     return r;
@@ -383,6 +378,8 @@ int obj_load_text(const char *text, const char *name, struct scene *s, struct er
     st.s = s;
     st.base = s->nverts;
     st.mat = -1;
+    if (lex_check_text(text, strlen(text), name, e))
+        return -1;
     st.lx = (struct lex *)malloc(sizeof *st.lx);
     if (!st.lx)
         return err_set(e, name, 0, "out of memory");

@@ -397,7 +397,8 @@ static int parse_text(struct parse_ctx *c, const char *text, const char *name)
         return err_set(c->e, name, 0, "out of memory");
     c->depth++;
     lex_init(f.lx, text, slot);
-    while ((r = lex_next(f.lx, c->e)) == 1)
+    r = lex_check_text(text, strlen(text), name, c->e) ? -1 : 1;
+    while (r == 1 && (r = lex_next(f.lx, c->e)) == 1)
         if (run_line(&f))
             break;
     c->depth--;

@@ -78,20 +78,20 @@ struct pe_parser {
     const char *user;  /* the caller's text, quoted in messages */
     const char *src;   /* text being read: the caller's or a name's definition */
     int pos, name_limit;
+    int name_at;       /* inside a definition: where the outermost name is in `user` */
     struct pe_node *nodes;
     int nnodes, cap;
     struct err *e;
 };
 
 /* Every message reads "path expression 'SRC': WHAT at column N"; the quoted
- * source is shortened and control bytes replaced so the line stays sane. */
+ * source is shortened here, and its control bytes escaped by err_set. */
 static int pe_fail(struct err *e, const char *user, int col, const char *fmt, ...)
 {
     char what[256], q[48];
-    size_t i, n = strlen(user);
+    size_t n = strlen(user), i = n < 40 ? n : 40;
     va_list ap;
-    for (i = 0; i < n && i < 40; i++)
-        q[i] = (user[i] >= 32 && user[i] < 127) ? user[i] : '?';
+    memcpy(q, user, i);
     q[i] = '\0';
     va_start(ap, fmt);
     vsnprintf(what, sizeof what, fmt, ap);
@@ -100,6 +100,14 @@ static int pe_fail(struct err *e, const char *user, int col, const char *fmt, ..
         return err_set(e, NULL, 0, "path expression '%s%s': %s at column %d", q,
                        n > 40 ? "..." : "", what, col);
     return err_set(e, NULL, 0, "path expression '%s%s': %s", q, n > 40 ? "..." : "", what);
+}
+
+/* The 1-based column in the user's text of position `at` in p->src: inside
+ * a named set's definition that is the name the user wrote, since the user
+ * never saw the definition's own columns. */
+static int pe_col(const struct pe_parser *p, int at)
+{
+    return (p->src == p->user ? at : p->name_at) + 1;
 }
 
 static int is_word(char c)
@@ -121,8 +129,8 @@ static int bad_char(struct pe_parser *p, int at)
 {
     unsigned char c = (unsigned char)p->src[at];
     if (c >= 32 && c < 127)
-        return pe_fail(p->e, p->user, at + 1, "unexpected character '%c'", c);
-    return pe_fail(p->e, p->user, at + 1, "unexpected byte 0x%02x", (unsigned)c);
+        return pe_fail(p->e, p->user, pe_col(p, at), "unexpected character '%c'", c);
+    return pe_fail(p->e, p->user, pe_col(p, at), "unexpected byte 0x%02x", (unsigned)c);
 }
 
 /* Read the token at p->pos without consuming it. */
@@ -158,7 +166,8 @@ static int lex(struct pe_parser *p, struct pe_tok *t)
         }
         if (n == 1)
             return bad_char(p, i);
-        return pe_fail(p->e, p->user, i + 1, "unknown name '%.*s'", n > 40 ? 40 : n, s + i);
+        return pe_fail(p->e, p->user, pe_col(p, i), "unknown name '%.*s'", n > 40 ? 40 : n,
+                       s + i);
     }
     if ((op = strchr(ops, s[i])) == NULL)
         return bad_char(p, i);
@@ -169,9 +178,9 @@ static int lex(struct pe_parser *p, struct pe_tok *t)
 static int unexpected(struct pe_parser *p, const struct pe_tok *t, const char *at_end)
 {
     if (t->type == T_END)
-        return pe_fail(p->e, p->user, t->at + 1, "%s",
+        return pe_fail(p->e, p->user, pe_col(p, t->at), "%s",
                        at_end ? at_end : "unexpected end of expression");
-    return pe_fail(p->e, p->user, t->at + 1, "unexpected '%c'", p->src[t->at]);
+    return pe_fail(p->e, p->user, pe_col(p, t->at), "unexpected '%c'", p->src[t->at]);
 }
 
 static int node_new(struct pe_parser *p, int type, int sym, int a, int b)
@@ -198,16 +207,19 @@ static int parse_alt(struct pe_parser *p, int depth);
 
 static int too_deep(struct pe_parser *p, const struct pe_tok *t)
 {
-    return pe_fail(p->e, p->user, t->at + 1, "nesting deeper than %d levels",
+    return pe_fail(p->e, p->user, pe_col(p, t->at), "nesting deeper than %d levels",
                    PATHEXPR_MAX_DEPTH);
 }
 
-/* A name expands to its definition, parsed as if parenthesised. */
-static int parse_name(struct pe_parser *p, int idx, int depth)
+/* A name expands to its definition, parsed as if parenthesised; `at` is
+ * where the name stands in p->src. */
+static int parse_name(struct pe_parser *p, int idx, int at, int depth)
 {
     const char *src = p->src;
     int pos = p->pos, limit = p->name_limit, n;
     struct pe_tok t;
+    if (p->src == p->user)
+        p->name_at = at;
     p->src = pe_names[idx][1];
     p->pos = 0;
     p->name_limit = idx;
@@ -231,7 +243,7 @@ static int parse_atom(struct pe_parser *p, int depth)
     switch (t.type) {
     case T_SYM: return node_new(p, N_SYM, t.val, -1, -1);
     case T_ANY: return node_new(p, N_ANY, 0, -1, -1);
-    case T_NAME: return parse_name(p, t.val, depth + 1);
+    case T_NAME: return parse_name(p, t.val, t.at, depth + 1);
     case T_LP:
         if (depth + 1 > PATHEXPR_MAX_DEPTH)
             return too_deep(p, &t);

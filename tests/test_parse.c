@@ -665,6 +665,97 @@ static void test_mutations(void)
     printf("# mutations: %d of %d accepted\n", ok, MUTATIONS);
 }
 
+/* ---- issue 8 item 5: scene messages tell the truth ---- */
+
+/* Write `n` raw bytes (NULs included) to tmpdir/name. */
+static void write_bytes(const char *name, const char *b, size_t n, char *path, size_t cap)
+{
+    FILE *f;
+    snprintf(path, cap, "%s/%s", tmpdir, name);
+    f = fopen(path, "wb");
+    TEST_ASSERT(f != NULL, "cannot write %s", path);
+    if (f) {
+        fwrite(b, 1, n, f);
+        fclose(f);
+    }
+}
+
+static const struct {
+    const char *text, *want;
+} bad_text[] = {
+    {"\xff\xfe" "c", "t.scene:1: file is UTF-16 (byte-order mark FF FE); save it as UTF-8"},
+    {"\xfe\xff", "t.scene:1: file is UTF-16 (byte-order mark FE FF); save it as UTF-8"},
+    {"camera 0 0 5  0 0 0  0 1 0  40\rspere 1\r",
+     "t.scene:1: line ends in a lone CR (classic Mac OS line endings); use LF or CRLF"},
+    {CAM "v 0 0 0\r\nspere 1\rv 1 1 1\n",
+     "t.scene:3: line ends in a lone CR (classic Mac OS line endings); use LF or CRLF"},
+    {CAM "\xef\xbb\xbfspere 0 0 0 1\n", "t.scene:2: unknown directive '\\ufeffspere'"},
+    {"sph\x01" "ere 0 0 0 1\n", "t.scene:1: unknown directive 'sph\\x01ere'"},
+    {"v 0 0 1\x7f\n", "t.scene:1: number expected, got '1\\x7f'"},
+    {"v 0 0 1\x1b[2J\n", "t.scene:1: number expected, got '1\\x1b[2J'"},
+    {TRI3 MAT "f 1 2 -99999999999999999999\n",
+     "t.scene:6: face index -99999999999999999999 out of range (have 3 vertices)"},
+    {TRI3 MAT "f 1 2 +7\n", "t.scene:6: face index +7 out of range (have 3 vertices)"},
+    {TRI3 MAT "f 1 2 -9\n", "t.scene:6: face index -9 out of range (have 3 vertices)"},
+    {TRI3 MAT "f 1 2 0009/1\n", "t.scene:6: face index 0009 out of range (have 3 vertices)"},
+};
+
+/* Encodings, line endings and raw bytes are named; indices are quoted as
+ * written. */
+static void test_messages(void)
+{
+    static const char le[] = "v\0 \0" "0\0\n\0", be[] = "\0v\0 \0" "0\0\n";
+    static const char bom[] = "\xff\xfe" "v\0 \0" "0\0\n\0";
+    char buf[1024], path[600], want[1400];
+    struct scene s;
+    struct err e;
+    size_t i;
+    for (i = 0; i < sizeof bad_text / sizeof bad_text[0]; i++) {
+        parse_msg(bad_text[i].text, &s, buf, sizeof buf);
+        TEST_ASSERT(strcmp(buf, bad_text[i].want) == 0, "text row %d: got \"%s\", want \"%s\"",
+                    (int)i, buf, bad_text[i].want);
+        scene_free(&s);
+    }
+    /* a lone CR at the very end, and CR CR LF, still read as before */
+    parse_msg(CAM MAT TRI3 "f 1 2 3\r\r\nv 0 0 0\r", &s, buf, sizeof buf);
+    TEST_ASSERT(buf[0] == '\0', "CR CR LF / final CR: %s", buf);
+    scene_free(&s);
+    /* files: the NUL pattern of UTF-16 without a byte-order mark, both byte
+     * orders, and with one */
+    write_bytes("u16le.scene", le, sizeof le - 1, path, sizeof path);
+    TEST_ASSERT(parse_scene_file(path, &s, &e) != 0, "UTF-16LE accepted");
+    err_format(&e, buf, sizeof buf);
+    snprintf(want, sizeof want,
+             "%s:1: file looks like UTF-16 (NUL bytes between ASCII characters); save it as UTF-8",
+             path);
+    TEST_ASSERT(strcmp(buf, want) == 0, "got \"%s\", want \"%s\"", buf, want);
+    scene_free(&s);
+    write_bytes("u16be.scene", be, sizeof be - 1, path, sizeof path);
+    parse_scene_file(path, &s, &e);
+    err_format(&e, buf, sizeof buf);
+    snprintf(want, sizeof want,
+             "%s:1: file looks like UTF-16 (NUL bytes between ASCII characters); save it as UTF-8",
+             path);
+    TEST_ASSERT(strcmp(buf, want) == 0, "got \"%s\", want \"%s\"", buf, want);
+    scene_free(&s);
+    write_bytes("u16bom.obj", bom, sizeof bom - 1, path, sizeof path);
+    snprintf(want, sizeof want, "include %s\n", path);
+    parse_msg(want, &s, buf, sizeof buf);
+    snprintf(want, sizeof want, "%s:1: file is UTF-16 (byte-order mark FF FE); save it as UTF-8",
+             path);
+    TEST_ASSERT(strcmp(buf, want) == 0, "got \"%s\", want \"%s\"", buf, want);
+    scene_free(&s);
+    /* an obj with CR-only line endings */
+    write_file("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r", path, sizeof path);
+    snprintf(want, sizeof want, "include %s\n", path);
+    parse_msg(want, &s, buf, sizeof buf);
+    snprintf(want, sizeof want,
+             "%s:1: line ends in a lone CR (classic Mac OS line endings); use LF or CRLF", path);
+    TEST_ASSERT(strcmp(buf, want) == 0, "got \"%s\", want \"%s\"", buf, want);
+    scene_free(&s);
+}
+/* ---- end of issue 8 item 5 ---- */
+
 int main(void)
 {
     const char *t = getenv("MCPM_TMP");
@@ -682,5 +773,6 @@ int main(void)
     test_objdemo();
     test_shipped_scenes();
     test_mutations();
+    test_messages();
     return TEST_REPORT("parse");
 }

@@ -726,14 +726,14 @@ static void test_errors(void)
     check_error("caustc", "path expression 'caustc': unknown name 'caustc' at column 1");
     check_error("E(x", "path expression 'E(x': unexpected character 'x' at column 3");
     check_error("", "path expression '': empty expression");
-    check_error(" \t ", "path expression ' ? ': empty expression");
+    check_error(" \t ", "path expression ' \\x09 ': empty expression");
     check_error("E|", "path expression 'E|': unexpected end of expression at column 3");
     check_error("*E", "path expression '*E': unexpected '*' at column 1");
     check_error("()", "path expression '()': unexpected ')' at column 2");
     check_error("E !D", "path expression 'E !D': unexpected '!' at column 3");
     check_error("ES1", "path expression 'ES1': unknown name 'ES1' at column 1");
     check_error("E # L", "path expression 'E # L': unexpected character '#' at column 3");
-    check_error("E \001", "path expression 'E ?': unexpected byte 0x01 at column 3");
+    check_error("E \001", "path expression 'E \\x01': unexpected byte 0x01 at column 3");
     check_error(". * D . . . . . . . . . . . .",
                 "path expression '. * D . . . . . . . . . . . .': automaton exceeds 4096 states");
     TEST_ASSERT(pathexpr_compile(NULL, &p, &e) == -1, "NULL source");
