@@ -179,7 +179,7 @@ int img_write_png(const struct img *im, img_sink_fn sink, void *ctx)
     return png_encode(im->w, im->h, img_png_row, im, sink, ctx);
 }
 
-/* ---- files: extension dispatch, path.tmp + rename ---------------------- */
+/* ---- files: extension dispatch, through io.c's atomic outputs ---------- */
 
 enum img_kind { IMG_UNKNOWN = 0, IMG_PFM, IMG_PPM, IMG_PNG };
 
@@ -225,13 +225,18 @@ static int img_file_write(void *ctx, const void *data, size_t n)
     return 0;
 }
 
-/* Encode into an open file; returns 0 or an errno-style code (ENOMEM when
- * the encoder failed without a write error). */
-static int img_encode_file(const struct img *im, enum img_kind kind, FILE *f)
+int img_write_to(const struct img *im, struct io_out *o, struct err *e)
 {
+    enum img_kind kind = img_kind_of(o->path);
     struct img_file_sink s;
     int rc;
-    s.f = f;
+    if (kind == IMG_UNKNOWN || !img_valid(im)) {
+        io_out_abort(o);
+        return err_set(e, o->path, 0, kind == IMG_UNKNOWN
+                                          ? "unknown image extension (want .pfm, .ppm or .png)"
+                                          : "cannot write an empty image");
+    }
+    s.f = o->f;
     s.err = 0;
     if (kind == IMG_PFM)
         rc = img_write_pfm(im, img_file_write, &s);
@@ -239,59 +244,24 @@ static int img_encode_file(const struct img *im, enum img_kind kind, FILE *f)
         rc = img_write_ppm(im, img_file_write, &s);
     else
         rc = img_write_png(im, img_file_write, &s);
-    if (rc == 0)
-        return 0;
-    return s.err ? s.err : ENOMEM;
+    if (rc != 0) {
+        io_out_abort(o);
+        return err_set(e, o->path, 0, "cannot write: %s",
+                       s.err ? strerror(s.err) : "out of memory encoding the image");
+    }
+    return io_out_close(o, e);
 }
 
 int img_write_file(const struct img *im, const char *path, struct err *e)
 {
-    enum img_kind kind = img_kind_of(path);
-    const char *step = "write";
-    char *tmp;
-    FILE *f;
-    int code;
-    if (kind == IMG_UNKNOWN)
+    struct io_out o;
+    if (img_kind_of(path) == IMG_UNKNOWN)
         return err_set(e, path, 0, "unknown image extension (want .pfm, .ppm or .png)");
     if (!img_valid(im))
         return err_set(e, path, 0, "cannot write an empty image");
-    tmp = malloc(strlen(path) + 5);
-    if (!tmp)
-        return err_set(e, path, 0, "out of memory");
-    strcpy(tmp, path);
-    strcat(tmp, ".tmp");
-    errno = 0;
-    f = fopen(tmp, "wb");
-    if (!f) {
-        code = errno ? errno : EIO;
-        err_set(e, path, 0, "cannot create '%s': %s", tmp, strerror(code));
-        free(tmp);
+    if (io_out_open(&o, path, e) || img_write_to(im, &o, e))
         return -1;
-    }
-    code = img_encode_file(im, kind, f);
-    errno = 0;
-    if (code == 0 && fflush(f) != 0) {
-        step = "flush";
-        code = errno ? errno : EIO;
-    }
-    errno = 0;
-    if (fclose(f) != 0 && code == 0) {
-        step = "close";
-        code = errno ? errno : EIO;
-    }
-    errno = 0;
-    if (code == 0 && rename(tmp, path) != 0) {
-        step = "rename";
-        code = errno ? errno : EIO;
-    }
-    if (code != 0) {
-        remove(tmp);
-        err_set(e, path, 0, "cannot %s '%s': %s", step, tmp, strerror(code));
-        free(tmp);
-        return -1;
-    }
-    free(tmp);
-    return 0;
+    return io_out_commit(&o, e);
 }
 
 /* ---- PFM reader ---------------------------------------------------------- */
@@ -432,40 +402,26 @@ static void img_err_file(struct err *e, const char *path)
         snprintf(e->file, sizeof e->file, "%s", path);
 }
 
+/* The largest PFM file worth reading: the biggest image plus a header
+ * (capped to what size_t can count on a 32-bit host). */
+static size_t img_pfm_file_max(void)
+{
+    size_t px = (size_t)IMG_MAX_DIM * IMG_MAX_DIM;
+    if ((size_t)-1 / 2 / 12 / IMG_MAX_DIM < IMG_MAX_DIM)
+        return (size_t)-1 / 2;
+    return 12 * px + 4096;
+}
+
 int img_read_pfm(const char *path, struct img *im, struct err *e)
 {
-    FILE *f;
-    unsigned char *buf = NULL, *p;
-    size_t len = 0, cap = 0, got;
-    int rc, code;
+    char *buf;
+    size_t len;
+    int rc;
     im->w = im->h = 0;
     im->rgb = NULL;
-    errno = 0;
-    f = fopen(path, "rb");
-    if (!f)
-        return err_set(e, path, 0, "cannot open: %s", strerror(errno ? errno : EIO));
-    for (;;) {
-        if (len == cap) {
-            cap = cap ? cap * 2 : 65536;
-            p = cap > len ? realloc(buf, cap) : NULL;
-            if (!p) {
-                free(buf);
-                fclose(f);
-                return err_set(e, path, 0, "out of memory reading the file");
-            }
-            buf = p;
-        }
-        got = fread(buf + len, 1, cap - len, f);
-        len += got;
-        if (got == 0)
-            break;
-    }
-    code = ferror(f);
-    fclose(f);
-    if (code) {
-        free(buf);
-        return err_set(e, path, 0, "read error");
-    }
+    /* bounded: devices, FIFOs and impossible sizes are refused unread */
+    if (io_read_file(path, img_pfm_file_max(), &buf, &len, e))
+        return -1;
     rc = img_read_pfm_mem(buf, len, im, e);
     if (rc)
         img_err_file(e, path);

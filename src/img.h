@@ -3,7 +3,7 @@
  * What it does: `struct img` is a plain w x h array of linear RGB floats
  * (3 per pixel, rows top to bottom).  The encoders never touch files: they
  * hand their bytes to a caller-supplied sink, so a test can compare bytes in
- * memory and img_write_file() can add the "write path.tmp, rename on
+ * memory and img_write_file() can add io.c's "write a temporary, rename on
  * success" rule in one place [DESIGN.md, "Checked IO"; the sink idea is
  * stb_image_write's stbi_write_*_to_func].
  *
@@ -29,6 +29,7 @@
 #include <stddef.h>
 
 #include "err.h"
+#include "io.h"
 
 /* Largest width or height img_alloc and the PFM reader accept. */
 #define IMG_MAX_DIM 65536
@@ -55,14 +56,21 @@ int img_write_ppm(const struct img *im, img_sink_fn sink, void *ctx);
 int img_write_png(const struct img *im, img_sink_fn sink, void *ctx);
 
 /* Encode by the (case-insensitive) extension of path: .pfm, .ppm or .png;
- * anything else fails with "unknown image extension".  The bytes go to
- * "path.tmp" in the same directory, which is flushed and closed (each step
- * checked) and then renamed onto path.  On any failure the .tmp is removed
- * and -1 returned with e filled: `path` is never left half-written. */
+ * anything else fails with "unknown image extension".  The bytes go to an
+ * exclusively created temporary in the same directory (io_out_open: a
+ * directory, device, FIFO or over-long path is refused), which is flushed
+ * and closed (each step checked) and then renamed onto path.  On any
+ * failure the temporary is removed and -1 returned with e filled: `path`
+ * is never left half-written and no other file is touched. */
 int img_write_file(const struct img *im, const char *path, struct err *e);
+/* The same into an output already opened with io_out_open (by the
+ * extension of o->path), closed but not committed, so the caller can
+ * commit several outputs together; on failure o is aborted. */
+int img_write_to(const struct img *im, struct io_out *o, struct err *e);
 
 /* Read a PFM file (see above) into a freshly allocated *im (rows stored top
- * to bottom; grey expanded to three equal channels).  Malformed headers,
+ * to bottom; grey expanded to three equal channels); a device, FIFO or a
+ * file larger than the largest PFM (IMG_MAX_DIM squared) is refused unread.  Malformed headers,
  * bad sizes, zero/non-finite scales and truncated data fail with a message.
  * Bytes after the pixel data are ignored.  On failure *im is left empty. */
 int img_read_pfm(const char *path, struct img *im, struct err *e);

@@ -67,8 +67,7 @@ static const char usage_text[] =
 struct cli {
     struct render_opts ro;
     const char *scene, *out, *stats;
-    const char *aov_path[PT_MAX_AOV];
-    char aov_buf[PT_MAX_AOV][1024];
+    const char *aov_path[PT_MAX_AOV]; /* into argv: see parse_aov */
     int iterations, quiet, size_w, size_h;
     double time_limit, preview;
 };
@@ -81,23 +80,23 @@ static int bad_usage(const char *fmt, const char *arg)
     return 2;
 }
 
-static int parse_aov(struct cli *c, const char *arg)
+/* FILE=EXPR is split in place (argv strings are the program's to modify
+ * [C99 5.1.2.2.1]), so no fixed-size buffer can shorten a long FILE into
+ * another file's name. */
+static int parse_aov(struct cli *c, char *arg)
 {
-    const char *eq = strchr(arg, '=');
+    char *eq = strchr(arg, '=');
     int i = c->ro.naov;
-    size_t n;
     if (!eq || eq == arg || !eq[1])
         return bad_usage("--aov wants FILE=EXPR, got '%s'", arg);
     if (i >= PT_MAX_AOV)
         return bad_usage("too many --aov (at most 16): '%s'", arg);
-    n = (size_t)(eq - arg);
-    if (n >= sizeof c->aov_buf[i])
-        return bad_usage("--aov file name too long: '%s'", arg);
-    memcpy(c->aov_buf[i], arg, n);
-    c->aov_buf[i][n] = '\0';
-    if (!img_ext_known(c->aov_buf[i]))
+    *eq = '\0';
+    if (!img_ext_known(arg)) {
+        *eq = '=';
         return bad_usage("--aov: unknown image extension in '%s' (use .png .ppm .pfm)", arg);
-    c->aov_path[i] = c->aov_buf[i];
+    }
+    c->aov_path[i] = arg;
     c->ro.aov_expr[i] = eq + 1;
     c->ro.naov++;
     return 0;
@@ -322,7 +321,7 @@ static int parse_args(struct cli *c, int argc, char **argv)
         } else if (strcmp(a, "--pt-paths") == 0) {
             c->ro.pt_paths = v;
         } else if (strcmp(a, "--aov") == 0) {
-            if ((rc = parse_aov(c, v)) != 0)
+            if ((rc = parse_aov(c, argv[i])) != 0)
                 return rc;
         } else if (strcmp(a, "--size") == 0) {
             if ((rc = parse_size(c, v)) != 0)
@@ -351,22 +350,110 @@ static void print_err(const struct err *e)
     fprintf(stderr, "%s%s\n", e->file[0] ? "" : "mcpm: ", buf);
 }
 
-/* Write the image and the AOVs; returns 0 or prints and returns -1. */
-static int write_outputs(const struct cli *c, const struct render *r)
+/* The readers' warnings, one line per kind: `file:line: warning: message`,
+ * with how often that kind occurred.  Printed even with --quiet: they say
+ * the image is not exactly what the files describe. */
+static void print_warnings(const struct err_warnings *w)
 {
-    struct err e;
     int i;
-    err_clear(&e);
-    if (img_write_file(&r->image, c->out, &e)) {
-        print_err(&e);
-        return -1;
+    for (i = 0; i < w->n; i++) {
+        const struct err *a = &w->at[i];
+        if (a->file[0] && a->line > 0)
+            fprintf(stderr, "%s:%d: ", a->file, a->line);
+        else
+            fprintf(stderr, "%s: ", a->file[0] ? a->file : "mcpm");
+        fprintf(stderr, "warning: %s", a->msg);
+        if (w->count[i] > 1)
+            fprintf(stderr, " (%d times)", w->count[i]);
+        fputc('\n', stderr);
     }
-    for (i = 0; i < c->ro.naov; i++)
-        if (img_write_file(&r->aov_image[i], c->aov_path[i], &e)) {
-            print_err(&e);
-            return -1;
+    if (w->dropped)
+        fprintf(stderr, "mcpm: warning: %d more warnings of other kinds\n", w->dropped);
+}
+
+/* The outputs of a run in a fixed order: -o, each --aov, --stats. */
+struct outputs {
+    const char *opt[PT_MAX_AOV + 2], *path[PT_MAX_AOV + 2];
+    int n;
+};
+
+static void list_outputs(const struct cli *c, int with_stats, struct outputs *l)
+{
+    int i;
+    l->n = 0;
+    l->opt[l->n] = "-o";
+    l->path[l->n++] = c->out;
+    for (i = 0; i < c->ro.naov; i++) {
+        l->opt[l->n] = "--aov";
+        l->path[l->n++] = c->aov_path[i];
+    }
+    if (with_stats && c->stats) {
+        l->opt[l->n] = "--stats";
+        l->path[l->n++] = c->stats;
+    }
+}
+
+static void print_out_err(const char *opt, const char *path, const struct err *e)
+{
+    fprintf(stderr, "mcpm: %s '%s': %s\n", opt, path, e->msg);
+}
+
+/* Before the scene is read: two outputs naming one file are bad input
+ * (exit 2), and each output must be creatable (exit 1), so an unwritable
+ * path is reported now rather than after hours of rendering.  Returns -1
+ * to continue, or an exit status. */
+static int check_outputs(const struct cli *c)
+{
+    struct outputs l;
+    struct err e;
+    int i, j;
+    list_outputs(c, 1, &l);
+    for (i = 0; i < l.n; i++)
+        for (j = 0; j < i; j++)
+            if (io_same_file(l.path[j], l.path[i])) {
+                fprintf(stderr, "mcpm: %s '%s' and %s '%s' name the same file\n", l.opt[j],
+                        l.path[j], l.opt[i], l.path[i]);
+                return 2;
+            }
+    for (i = 0; i < l.n; i++) {
+        err_clear(&e);
+        if (io_check_writable(l.path[i], &e)) {
+            print_out_err(l.opt[i], l.path[i], &e);
+            return 1;
         }
-    return 0;
+    }
+    return -1;
+}
+
+/* Write the image, the AOVs and (stats_seconds >= 0) the stats, each to
+ * its temporary; only when all were written are they renamed, so a failed
+ * write leaves the previous files and no half set.  (The renames
+ * themselves are one by one: a rename failing after others succeeded is
+ * reported but not undone.)  Returns 0 or prints and returns -1. */
+static int write_outputs(const struct cli *c, const struct render *r, double stats_seconds)
+{
+    struct outputs l;
+    struct io_out o[PT_MAX_AOV + 2];
+    struct err e;
+    int i, k, bad = -1;
+    list_outputs(c, stats_seconds >= 0, &l);
+    err_clear(&e);
+    for (i = 0; i < l.n && bad < 0; i++) {
+        if (io_out_open(&o[i], l.path[i], &e))
+            bad = i;
+        else if (i <= c->ro.naov ? img_write_to(i ? &r->aov_image[i - 1] : &r->image, &o[i], &e)
+                                 : render_write_stats_to(r, &o[i], stats_seconds, &e))
+            bad = i;
+    }
+    for (k = 0; k < l.n && bad < 0; k++)
+        if (io_out_commit(&o[k], &e))
+            bad = k;
+    if (bad < 0)
+        return 0;
+    for (k = 0; k < i; k++)
+        io_out_abort(&o[k]);
+    print_out_err(l.opt[bad], l.path[bad], &e);
+    return -1;
 }
 
 static void progress(const struct cli *c, int it, double elapsed)
@@ -410,7 +497,7 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
             (c->time_limit > 0 && now - t0 >= c->time_limit))
             break;
         if (c->preview > 0 && now - last_preview >= c->preview) {
-            if (write_outputs(c, r))
+            if (write_outputs(c, r, -1))
                 return 1;
             last_preview = now;
         }
@@ -429,7 +516,7 @@ int main(int argc, char **argv)
     struct sigaction sa;
     double t0 = sched_seconds();
     int rc = parse_args(&c, argc, argv);
-    if (rc >= 0)
+    if (rc >= 0 || (rc = check_outputs(&c)) >= 0)
         return rc;
     err_clear(&e);
     scene_init(&s);
@@ -442,6 +529,7 @@ int main(int argc, char **argv)
         s.width = c.size_w;
         s.height = c.size_h;
     }
+    print_warnings(&s.warnings);
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
@@ -461,12 +549,8 @@ int main(int argc, char **argv)
     if (r.an.warning[0])
         fprintf(stderr, "mcpm: warning: %s\n", r.an.warning);
     rc = render_loop(&c, &r, t0);
-    if (rc == 0 && write_outputs(&c, &r))
+    if (rc == 0 && write_outputs(&c, &r, sched_seconds() - t0))
         rc = 1;
-    if (rc == 0 && c.stats && render_write_stats(&r, c.stats, sched_seconds() - t0, &e)) {
-        print_err(&e);
-        rc = 1;
-    }
     if (rc == 0 && main_interrupted)
         rc = 130;
     render_free(&r);

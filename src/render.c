@@ -6,7 +6,6 @@
  * summed in worker order after each pass, so totals are exact integers
  * independent of scheduling.
  */
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -394,14 +393,17 @@ static double rss_peak_bytes(void)
 int render_write_stats(const struct render *r, const char *path, double seconds_total,
                        struct err *e)
 {
+    struct io_out o;
+    if (io_out_open(&o, path, e) || render_write_stats_to(r, &o, seconds_total, e))
+        return -1;
+    return io_out_commit(&o, e);
+}
+
+int render_write_stats_to(const struct render *r, struct io_out *o, double seconds_total,
+                          struct err *e)
+{
     const struct render_stats *s = &r->st;
-    char tmp[ERR_FILE_MAX + 8];
-    FILE *f;
-    int bad;
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    f = fopen(tmp, "w");
-    if (!f)
-        return err_set(e, path, 0, "cannot write: %s", strerror(errno));
+    FILE *f = o->f;
     fprintf(f, "algo=%s\n", render_algo_name(r->opt.algo));
     fprintf(f, "passes=%s\n", r->an.passes);
     fprintf(f, "passes.why=%s\n", r->an.why);
@@ -437,14 +439,5 @@ int render_write_stats(const struct render *r, const char *path, double seconds_
     fprintf(f, "memory.peak_bytes=%lu\n", (unsigned long)s->memory_peak_bytes);
     fprintf(f, "memory.rss_peak_bytes=%.0f\n", rss_peak_bytes());
     fprintf(f, "real=%s\n", REAL_NAME);
-    bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
-        remove(tmp);
-        return err_set(e, path, 0, "write failed");
-    }
-    if (rename(tmp, path) != 0) {
-        remove(tmp);
-        return err_set(e, path, 0, "cannot rename: %s", strerror(errno));
-    }
-    return 0;
+    return io_out_close(o, e); /* checks ferror: any failed fprintf above */
 }

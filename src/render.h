@@ -24,6 +24,7 @@
 #define MCPM_RENDER_H
 
 #include "compose.h"
+#include "io.h"
 #include "kd.h"
 #include "photon.h"
 #include "ppm.h"
@@ -109,9 +110,14 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
 int render_iterate(struct render *r, struct err *e);
 void render_free(struct render *r);
 
-/* Write the stats as `key=value` lines to path (atomically). */
+/* Write the stats as `key=value` lines to path (atomically, io.h). */
 int render_write_stats(const struct render *r, const char *path, double seconds_total,
                        struct err *e);
+/* The same into an output opened with io_out_open, closed but not
+ * committed (so main can commit all outputs together); on failure o is
+ * aborted. */
+int render_write_stats_to(const struct render *r, struct io_out *o, double seconds_total,
+                          struct err *e);
 
 /* Name of an algorithm ("hybrid", "pt", "sppm"). */
 const char *render_algo_name(enum render_algo a);

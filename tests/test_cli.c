@@ -3,7 +3,9 @@
  * change a single bit of the image; --stats carries the paper's tables;
  * SIGINT finishes the iteration, writes a good image and exits 130.
  * Runs $MCPM_BIN (default build/mcpm) with scratch files in $MCPM_TMP. */
+#include <fcntl.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -320,7 +322,7 @@ static void test_option_messages(void)
         {"--size 10", "mcpm: --size '10': not WxH (WxH, integers in [1, 16384])"},
         {"--size ' 8x8'", "mcpm: --size ' 8x8': not WxH (WxH, integers in [1, 16384])"},
     };
-    char line[8192], st[1024], args[2048], buf[8192];
+    char line[8192], st[1024], args[8192], buf[8192];
     size_t i;
     int rc;
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -367,6 +369,24 @@ static void test_option_messages(void)
     rc = msg_run("--pt-paths caustic", line, sizeof line);
     TEST_ASSERT(rc == 2 && strncmp(line, "mcpm: --pt-paths applies to --algo pt only", 42) == 0,
                 "library messages carry 'mcpm:': %d \"%s\"", rc, line);
+    /* reader warnings reach the user, once per kind, even with --quiet */
+    {
+        char obj[1024], sc[1024];
+        snprintf(obj, sizeof obj, "%s/msg_w.obj", tmp);
+        snprintf(sc, sizeof sc, "%s/msg_w.scene", tmp);
+        write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl nosuch\nf 1 2 3\nusemtl gone\nf 1 3 2\n");
+        write_file(sc, "camera 0.2 0.2 3  0.2 0.2 0  0 1 0  40\ninclude msg_w.obj\n"
+                       "pointlight 0 0 2 1 1 1\n");
+        snprintf(args, sizeof args, "%s --quiet -o %s/msg_w.png --iterations 1 --size 8x8 %s 2>%s",
+                 bin, tmp, sc, st);
+        rc = system(args);
+        slurp(st, buf, sizeof buf);
+        snprintf(args, sizeof args,
+                 "%s:4: warning: material 'nosuch' is not defined (no mtllib defines it): using "
+                 "the default material (diffuse grey 0.8) (2 times)\n",
+                 obj);
+        TEST_ASSERT(rc == 0 && strcmp(buf, args) == 0, "warning printed once: %d \"%s\"", rc, buf);
+    }
     /* --help states the grammar */
     snprintf(args, sizeof args, "%s --help > %s", bin, st);
     TEST_ASSERT(system(args) == 0, "--help");
@@ -374,6 +394,308 @@ static void test_option_messages(void)
     TEST_ASSERT(strstr(buf, "Numbers are decimal") != NULL, "--help states the number grammar");
 }
 /* ---- end of issue 8 item 5 ---- */
+
+/* ---- issue 8 items 1-3: no file touched that the user did not name, fail
+ * before rendering, bounded reads ---- */
+
+/* Run $MCPM_BIN with the NULL-terminated arguments after `limit`, stderr
+ * into errf.  The child is killed after `limit` seconds, so a regression
+ * that renders (or blocks on a FIFO) fails the check instead of hanging the
+ * suite: -2 then, else the exit status. */
+static int fs_run(int limit, const char *errf, ...)
+{
+    const char *argv[40];
+    struct timespec ts = {0, 20000000L};
+    va_list ap;
+    pid_t pid;
+    int n = 1, status, k;
+    argv[0] = bin;
+    va_start(ap, errf);
+    while (n < 39 && (argv[n] = va_arg(ap, const char *)) != NULL)
+        n++;
+    va_end(ap);
+    argv[n] = NULL;
+    pid = fork();
+    if (pid == 0) {
+        if (!freopen(errf, "w", stderr))
+            _exit(98);
+        execv(bin, (char *const *)argv);
+        _exit(99);
+    }
+    for (k = 0; k < limit * 50; k++) {
+        if (waitpid(pid, &status, WNOHANG) == pid)
+            return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        nanosleep(&ts, NULL);
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    return -2;
+}
+
+static int fs_kind(const char *path, mode_t kind)
+{
+    struct stat st;
+    return lstat(path, &st) == 0 && (st.st_mode & S_IFMT) == kind;
+}
+
+/* Seconds a run may take before it counts as hung (generous: sanitizer and
+ * emulated builds are slow, and a regression costs this much per case). */
+#ifndef FS_LIMIT
+#define FS_LIMIT 60
+#endif
+
+/* The arguments of a render that would take ten minutes if it started. */
+#define FS_LONG "--quiet", "--size", "64x64", "--iterations", "100000000", "--time", "600"
+/* ... and of one that takes a moment, for the checks on what gets written. */
+#define FS_SHORT "--quiet", "--size", "8x8", "--iterations", "1"
+
+/* A 523-character --stats path whose first 519 characters name another
+ * file: the old 520-byte temporary-name buffer truncated the one into the
+ * other, overwrote that file and then deleted it. */
+static void test_fs_long_path(void)
+{
+    char victim[1024], longp[1024], out[1024], errf[1024], msg[8192], buf[64];
+    size_t L, rem, k, n = 255;
+    snprintf(victim, sizeof victim, "%s/fslong", tmp);
+    mkdir(victim, 0777);
+    L = strlen(victim);
+    if (L + 2 + n > 519) {
+        printf("# skipped the 523-character path test: MCPM_TMP is too long\n");
+        return;
+    }
+    rem = 519 - L - 1 - n; /* characters of padding folders, "/" included */
+    if (rem == 1) {
+        n--;
+        rem++;
+    }
+    while (rem > 0) {
+        k = rem - 1 > 200 ? 200 : rem - 1;
+        if (rem - (k + 1) == 1)
+            k--;
+        L = strlen(victim);
+        victim[L] = '/';
+        memset(victim + L + 1, 'd', k);
+        victim[L + 1 + k] = '\0';
+        mkdir(victim, 0777);
+        rem -= k + 1;
+    }
+    L = strlen(victim);
+    victim[L] = '/';
+    memset(victim + L + 1, 'v', n);
+    victim[L + 1 + n] = '\0';
+    snprintf(longp, sizeof longp, "%sabcd", victim);
+    snprintf(errf, sizeof errf, "%s/fs_err.txt", tmp);
+    write_file(victim, "precious\n");
+    TEST_ASSERT(strlen(victim) == 519 && strlen(longp) == 523, "path lengths %lu, %lu",
+                (unsigned long)strlen(victim), (unsigned long)strlen(longp));
+    snprintf(out, sizeof out, "%s/fs_long.pfm", tmp);
+    TEST_ASSERT(fs_run(FS_LIMIT, errf, FS_SHORT, "--stats", longp, "-o", out, "scenes/cornell.scene",
+                       (char *)NULL) == 1,
+                "an over-long --stats path fails");
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(strstr(msg, "--stats") && strstr(msg, "too long"),
+                "the error names --stats and says why (%.300s)", msg);
+    TEST_ASSERT(slurp(victim, buf, sizeof buf) > 0 && strcmp(buf, "precious\n") == 0,
+                "the file named by the 519-character prefix is untouched");
+    remove(victim);
+}
+
+/* out.pfm.tmp planted as a symlink to a victim: never followed. */
+static void test_fs_planted_tmp(void)
+{
+    char out[1024], link[1100], victim[1024], errf[1024], buf[64];
+    struct img im;
+    struct err e;
+    int rc;
+    snprintf(out, sizeof out, "%s/fs_out.pfm", tmp);
+    snprintf(link, sizeof link, "%s.tmp", out);
+    snprintf(victim, sizeof victim, "%s/fs_victim.txt", tmp);
+    snprintf(errf, sizeof errf, "%s/fs_err.txt", tmp);
+    write_file(victim, "precious\n");
+    remove(out);
+    remove(link);
+    TEST_ASSERT(symlink("fs_victim.txt", link) == 0, "planted %s", link);
+    rc = fs_run(FS_LIMIT, errf, "--quiet", "--size", "8x8", "--iterations", "1", "-o", out,
+                "scenes/cornell.scene", (char *)NULL);
+    TEST_ASSERT(rc == 0, "render beside a planted .tmp symlink (got %d)", rc);
+    TEST_ASSERT(slurp(victim, buf, sizeof buf) > 0 && strcmp(buf, "precious\n") == 0,
+                "the symlink's target is untouched");
+    TEST_ASSERT(img_read_pfm(out, &im, &e) == 0 && im.w == 8, "the image was written");
+    img_free(&im);
+    remove(link);
+}
+
+/* --stats onto a FIFO and onto a symlink to /dev/null: refused, the node
+ * left as it was.  The device is reached through a link in the scratch
+ * folder, so not even a regression can replace the real /dev/null. */
+static void test_fs_special_outputs(void)
+{
+    char p[1024], out[1024], errf[1024], msg[8192];
+    int rc;
+    snprintf(errf, sizeof errf, "%s/fs_err.txt", tmp);
+    snprintf(p, sizeof p, "%s/fs_fifo.txt", tmp);
+    remove(p);
+    TEST_ASSERT(mkfifo(p, 0644) == 0, "mkfifo");
+    snprintf(out, sizeof out, "%s/fs_special.pfm", tmp);
+    rc = fs_run(FS_LIMIT, errf, FS_SHORT, "-o", out, "--stats", p, "scenes/cornell.scene", (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 1 && strstr(msg, "--stats") && strstr(msg, "FIFO"),
+                "--stats FIFO refused (got %d: %.300s)", rc, msg);
+    TEST_ASSERT(fs_kind(p, S_IFIFO), "the FIFO is still a FIFO");
+    remove(p);
+    snprintf(p, sizeof p, "%s/fs_null", tmp);
+    remove(p);
+    TEST_ASSERT(symlink("/dev/null", p) == 0, "symlink to /dev/null");
+    rc = fs_run(FS_LIMIT, errf, FS_SHORT, "-o", out, "--stats", p, "scenes/cornell.scene", (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 1 && strstr(msg, "device"), "--stats onto /dev/null refused (got %d: %.300s)",
+                rc, msg);
+    TEST_ASSERT(fs_kind(p, S_IFLNK), "the link is still a link");
+    remove(p);
+}
+
+/* Outputs that cannot be written are found before the render starts (a
+ * ten-minute render killed after a minute fails these), and two outputs
+ * naming one file are an error. */
+static void test_fs_before_render(void)
+{
+    char d[1024], plain[1024], under[1100], a[1200], b[1200], errf[1024], msg[8192];
+    int rc;
+    snprintf(errf, sizeof errf, "%s/fs_err.txt", tmp);
+    snprintf(d, sizeof d, "%s/fs_dir.pfm", tmp);
+    mkdir(d, 0777);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", d, "scenes/cornell.scene", (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 1 && strstr(msg, "-o") && strstr(msg, "directory"),
+                "a directory as -o is refused at once (got %d: %.300s)", rc, msg);
+    TEST_ASSERT(fs_kind(d, S_IFDIR), "the directory is left alone");
+    snprintf(plain, sizeof plain, "%s/fs_plain", tmp);
+    write_file(plain, "x");
+    snprintf(under, sizeof under, "%s/x.pfm", plain);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", under, "scenes/cornell.scene", (char *)NULL);
+    TEST_ASSERT(rc == 1, "an unwritable -o fails before rendering (got %d)", rc);
+    snprintf(a, sizeof a, "%s=caustic", under);
+    snprintf(b, sizeof b, "%s/fs_ok.pfm", tmp);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", b, "--aov", a, "scenes/cornell.scene", (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 1 && strstr(msg, "--aov"), "an unwritable --aov fails before rendering (got %d: %.300s)",
+                rc, msg);
+    snprintf(a, sizeof a, "%s/fs_same.pfm", tmp);
+    snprintf(b, sizeof b, "%s/./fs_same.pfm", tmp);
+    remove(a);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", a, "--stats", a, "scenes/cornell.scene", (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 2 && strstr(msg, "same file"), "-o and --stats naming one file (got %d: %.300s)",
+                rc, msg);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", a, "--stats", b, "scenes/cornell.scene", (char *)NULL);
+    TEST_ASSERT(rc == 2, "... also spelt x and ./x (got %d)", rc);
+    snprintf(a, sizeof a, "%s/fs_same.pfm=caustic", tmp);
+    snprintf(b, sizeof b, "%s/./fs_same.pfm=ES*DL", tmp);
+    snprintf(d, sizeof d, "%s/fs_ok.pfm", tmp);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", d, "--aov", a, "--aov", b, "scenes/cornell.scene",
+                (char *)NULL);
+    TEST_ASSERT(rc == 2, "two --aov naming one file (got %d)", rc);
+    snprintf(a, sizeof a, "%s/fs_same.pfm", tmp);
+    TEST_ASSERT(!exists(a), "nothing written");
+}
+
+/* An output whose folder vanishes during the render: the image, the other
+ * AOVs and the stats are not written either (no half set), exit 1, and the
+ * message names the file.  The folder goes once the pass summary shows the
+ * render has begun; SIGINT then makes it finish and write. */
+static void test_fs_no_half_set(void)
+{
+    char d[1024], aov[1100], out[1024], st[1024], errf[1024], msg[8192];
+    pid_t pid;
+    int status = 0, code, k;
+    struct timespec ts = {0, 20000000L};
+    snprintf(d, sizeof d, "%s/fs_gone", tmp);
+    mkdir(d, 0777);
+    snprintf(aov, sizeof aov, "%s/a.pfm=caustic", d);
+    snprintf(out, sizeof out, "%s/fs_half.pfm", tmp);
+    snprintf(st, sizeof st, "%s/fs_half.txt", tmp);
+    snprintf(errf, sizeof errf, "%s/fs_half_err.txt", tmp);
+    remove(out);
+    remove(st);
+    remove(errf);
+    pid = fork();
+    if (pid == 0) {
+        if (!freopen(errf, "w", stderr))
+            _exit(98);
+        execl(bin, bin, "--size", "16x16", "--iterations", "100000000", "--time", "600", "-o", out,
+              "--stats", st, "--aov", aov, "scenes/cornell.scene", (char *)NULL);
+        _exit(99);
+    }
+    msg[0] = '\0';
+    for (k = 0; k < 3000 && !strstr(msg, "passes:"); k++) {
+        nanosleep(&ts, NULL);
+        slurp(errf, msg, sizeof msg);
+    }
+    TEST_ASSERT(rmdir(d) == 0, "AOV folder removed while rendering");
+    kill(pid, SIGINT);
+    waitpid(pid, &status, 0);
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(code == 1, "a failed AOV write exits 1 (got %d)", code);
+    TEST_ASSERT(strstr(msg, "a.pfm") != NULL, "the message names the AOV (%.300s)", msg);
+    TEST_ASSERT(!exists(out) && !exists(st), "no half set: neither the image nor the stats");
+}
+
+/* Scene, OBJ and MTL reads: /dev/zero, a FIFO, a 1 GiB + 1 sparse file --
+ * all refused at once with a message naming the file (a FIFO that blocked
+ * or a device read to 2 GiB would run into fs_run's time limit). */
+static void test_fs_reads(void)
+{
+    static const struct {
+        const char *scene_line, *where, *expect;
+    } cases[] = {
+        {"include fs_zero.obj", "fs_read.scene:2:", "fs_zero.obj': a character device"},
+        {"include fs_fifo.obj", "fs_read.scene:2:", "fs_fifo.obj': a FIFO"},
+        {"include fs_mtl.obj", "fs_mtl.obj:1:", "'/dev/zero': a character device"},
+        {"include fs_big.obj", "fs_read.scene:2:", "fs_big.obj' is too large: 1073741825 bytes"},
+    };
+    char p[1024], sc[1024], out[1024], errf[1024], msg[8192], text[256];
+    size_t i;
+    int rc, fd;
+    snprintf(errf, sizeof errf, "%s/fs_err.txt", tmp);
+    snprintf(p, sizeof p, "%s/fs_zero.obj", tmp);
+    remove(p);
+    TEST_ASSERT(symlink("/dev/zero", p) == 0, "symlink to /dev/zero");
+    snprintf(p, sizeof p, "%s/fs_fifo.obj", tmp);
+    remove(p);
+    TEST_ASSERT(mkfifo(p, 0644) == 0, "mkfifo");
+    snprintf(p, sizeof p, "%s/fs_mtl.obj", tmp);
+    write_file(p, "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    snprintf(p, sizeof p, "%s/fs_big.obj", tmp);
+    fd = open(p, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    TEST_ASSERT(fd >= 0 && ftruncate(fd, ((off_t)1 << 30) + 1) == 0, "sparse 1 GiB + 1 file");
+    if (fd >= 0)
+        close(fd);
+    snprintf(sc, sizeof sc, "%s/fs_read.scene", tmp);
+    snprintf(out, sizeof out, "%s/fs_never.pfm", tmp);
+    remove(out);
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        snprintf(text, sizeof text, "camera 0 0 5 0 0 0 0 1 0 45\n%s\n", cases[i].scene_line);
+        write_file(sc, text);
+        rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", out, sc, (char *)NULL);
+        slurp(errf, msg, sizeof msg);
+        TEST_ASSERT(rc == 2 && strstr(msg, cases[i].expect) && strstr(msg, cases[i].where),
+                    "'%s' refused at once (got %d: %.300s)", cases[i].scene_line, rc, msg);
+    }
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", out, "/dev/zero", (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 2 && strstr(msg, "'/dev/zero': a character device"),
+                "/dev/zero as the scene refused at once (got %d: %.300s)", rc, msg);
+    snprintf(p, sizeof p, "%s/fs_fifo.obj", tmp);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", out, p, (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 2 && strstr(msg, "a FIFO"), "a FIFO as the scene refused at once (got %d: %.300s)",
+                rc, msg);
+    remove(p);
+    snprintf(p, sizeof p, "%s/fs_big.obj", tmp);
+    remove(p);
+    TEST_ASSERT(!exists(out), "nothing written");
+}
 
 int main(void)
 {
@@ -390,6 +712,12 @@ int main(void)
     test_stats_and_aov();
     test_sigint();
     test_preview();
+    test_fs_long_path();
+    test_fs_planted_tmp();
+    test_fs_special_outputs();
+    test_fs_before_render();
+    test_fs_no_half_set();
+    test_fs_reads();
     test_option_messages();
     return TEST_REPORT("cli");
 }

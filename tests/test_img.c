@@ -598,7 +598,7 @@ static void test_files(void)
     rc = img_write_file(&im, path, &e);
     TEST_ASSERT(rc == -1 && e.msg[0] != '\0', "missing dir must fail with a message");
     TEST_ASSERT(!file_exists(path) && !file_exists(tmp), "missing dir: nothing created");
-    /* Target is a directory: the rename fails; the .tmp must be removed. */
+    /* Target is a directory: refused before any temporary exists. */
     sprintf(path, "%s/t_img_dir.ppm", tmpdir());
     sprintf(tmp, "%s.tmp", path);
     mkdir(path, 0755);
@@ -611,7 +611,7 @@ static void test_files(void)
     sprintf(tmp, "%s.tmp", path);
     err_clear(&e);
     rc = img_write_file(&im, path, &e);
-    TEST_ASSERT(rc == -1 && strstr(e.msg, "rename") != NULL, "rename onto a dir: '%s'", e.msg);
+    TEST_ASSERT(rc == -1 && strstr(e.msg, "directory") != NULL, "write onto a dir: '%s'", e.msg);
     TEST_ASSERT(!file_exists(tmp), "rename failure left %s", tmp);
     sprintf(tmp, "%s/inner", path);
     remove(tmp);
@@ -632,7 +632,7 @@ static void test_files(void)
                 "known extensions");
     /* Reading a missing file names it. */
     sprintf(path, "%s/no_such_file.pfm", tmpdir());
-    TEST_ASSERT(img_read_pfm(path, &back, &e) == -1 && strcmp(e.file, path) == 0,
+    TEST_ASSERT(img_read_pfm(path, &back, &e) == -1 && strstr(e.msg, path) != NULL,
                 "missing file error names the path");
     for (i = 0; i < 3; i++) {
         sprintf(path, "%s/%s", tmpdir(), names[i]);

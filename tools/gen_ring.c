@@ -7,11 +7,13 @@
  * mirror inner wall focuses light into the cardioid (coffee-cup) caustic
  * on the floor inside the ring.
  *
- * Usage: gen_ring [OUT.obj]   (default scenes/ring.obj; written to OUT.tmp
- * first and renamed, so a failed run never leaves half a file).
+ * Usage: gen_ring [OUT.obj]   (default scenes/ring.obj; written to a
+ * temporary beside it and renamed (io.h), so a failed run never leaves
+ * half a file).
  */
 #include <stdio.h>
 
+#include "io.h"
 #include "port.h"
 
 #define SEGMENTS 96
@@ -54,29 +56,18 @@ static int write_ring(FILE *f)
 int main(int argc, char **argv)
 {
     const char *out = argc > 1 ? argv[1] : "scenes/ring.obj";
-    char tmp[1024];
-    FILE *f;
-    int w, c;
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", out) >= (int)sizeof tmp) {
-        fprintf(stderr, "gen_ring: path too long\n");
-        return 2;
+    struct io_out o;
+    struct err e;
+    char msg[ERR_MSG_MAX + ERR_FILE_MAX + 8];
+    err_clear(&e);
+    if (io_out_open(&o, out, &e) == 0) {
+        if (write_ring(o.f) == 0 && io_out_commit(&o, &e) == 0)
+            return 0;
+        if (!e.msg[0])
+            err_set(&e, out, 0, "cannot write: write error");
+        io_out_abort(&o);
     }
-    f = fopen(tmp, "w");
-    if (!f) {
-        perror(tmp);
-        return 1;
-    }
-    w = write_ring(f);
-    c = fclose(f);
-    if (w != 0 || c != 0) {
-        perror(tmp);
-        remove(tmp);
-        return 1;
-    }
-    if (rename(tmp, out) != 0) {
-        perror(out);
-        remove(tmp);
-        return 1;
-    }
-    return 0;
+    err_format(&e, msg, sizeof msg);
+    fprintf(stderr, "gen_ring: %s\n", msg);
+    return 1;
 }
