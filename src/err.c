@@ -79,3 +79,29 @@ void err_format(const struct err *e, char *buf, size_t n)
     else
         snprintf(buf, n, "%s", e->msg);
 }
+
+void err_warn(struct err_warnings *w, const char *kind, const char *file, int line,
+              const char *fmt, ...)
+{
+    char raw[ERR_MSG_MAX];
+    va_list ap;
+    int i;
+    if (!w)
+        return;
+    for (i = 0; i < w->n; i++)
+        if (strncmp(w->kind[i], kind, ERR_KIND_MAX - 1) == 0) {
+            w->count[i]++;
+            return;
+        }
+    if (w->n == ERR_WARN_MAX) {
+        w->dropped++;
+        return;
+    }
+    va_start(ap, fmt);
+    vsnprintf(raw, sizeof raw, fmt, ap);
+    va_end(ap);
+    snprintf(w->kind[w->n], ERR_KIND_MAX, "%s", kind);
+    w->count[w->n] = 1;
+    err_set(&w->at[w->n], file, line, "%s", raw);
+    w->n++;
+}

@@ -22,6 +22,32 @@ struct err {
     char msg[ERR_MSG_MAX];
 };
 
+/* Warnings: located messages about input that was accepted, but not all of
+ * it as written (an MTL statement skipped, a material replaced by the
+ * default).  The library collects them (it never prints) with at most one
+ * record per kind -- `kind` is a short key such as "Kd xyz" -- counting
+ * the repeats; the CLI prints them.  Kinds beyond ERR_WARN_MAX are only
+ * counted in `dropped`.  Zero-initialised memory is an empty list. */
+#define ERR_WARN_MAX 16
+#define ERR_KIND_MAX 32
+
+struct err_warnings {
+    int n;       /* records in use, <= ERR_WARN_MAX */
+    int dropped; /* warnings of kinds that found no free record */
+    char kind[ERR_WARN_MAX][ERR_KIND_MAX];
+    int count[ERR_WARN_MAX]; /* occurrences of that kind, >= 1 */
+    struct err at[ERR_WARN_MAX]; /* the first occurrence: file, line, message */
+};
+
+/* Record a warning of `kind` at (file, line); a kind already recorded only
+ * has its count raised (the first message is kept).  NULL-safe. */
+void err_warn(struct err_warnings *w, const char *kind, const char *file, int line,
+              const char *fmt, ...)
+#if defined(__GNUC__) || defined(__clang__)
+    __attribute__((format(printf, 5, 6)))
+#endif
+    ;
+
 /* Clear an error record. */
 void err_clear(struct err *e);
 

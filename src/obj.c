@@ -146,24 +146,116 @@ static int mtl_one(const struct lex *lx, real *x, struct err *e)
     return lex_real(lx, 1, x, e);
 }
 
-/* Statements read for their meaning elsewhere or deliberately ignored. */
+/* Statements read for their meaning elsewhere or deliberately ignored
+ * (no visible effect mcpm could give them). */
 static int mtl_ignored(const char *k)
 {
-    static const char *const names[] = {"Ka", "Ns", "sharpness", "bump", "disp", "decal", "refl",
-                                        "Pr", "Pm", "Ps", "Pc", "Pcr", "aniso", "anisor", "norm"};
+    static const char *const names[] = {"Ka", "Ns", "sharpness", "Pr", "Pm", "Ps",
+                                        "Pc", "Pcr", "aniso", "anisor", "norm"};
     size_t i;
-    if (strncmp(k, "map_", 4) == 0)
-        return 1;
     for (i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(k, names[i]) == 0)
             return 1;
     return 0;
 }
 
-/* One statement inside a newmtl block. */
-static int mtl_statement(const struct lex *lx, struct mtl_def *d, struct err *e)
+/* Texture statements of the MTL specification (and the map_* extensions):
+ * mcpm renders plain colours, so they change what the user sees. */
+static int mtl_texture(const char *k)
+{
+    return strncmp(k, "map_", 4) == 0 || strcmp(k, "bump") == 0 || strcmp(k, "disp") == 0 ||
+           strcmp(k, "decal") == 0 || strcmp(k, "refl") == 0;
+}
+
+#define MTL_WARN(w, lx, kind, ...) (err_warn(w, kind, (lx)->file, (lx)->lineno, __VA_ARGS__), 1)
+
+/* `K xyz X [Y Z]` / `K spectral FILE [FACTOR]` (K = Kd Ks Ke Tf): checked,
+ * then skipped with a warning.  1 skipped, 0 not this form, -1 malformed. */
+static int mtl_colour_form(const struct lex *lx, struct err_warnings *w, struct err *e)
+{
+    const char *k = lx->tok[0], *form = lx->ntok > 1 ? lx->tok[1] : "";
+    char kind[ERR_KIND_MAX];
+    real x[3];
+    int n = lx->ntok - 2, xyz = strcmp(form, "xyz") == 0;
+    if (strcmp(k, "Kd") && strcmp(k, "Ks") && strcmp(k, "Ke") && strcmp(k, "Tf"))
+        return 0;
+    if (!xyz && strcmp(form, "spectral") != 0)
+        return 0;
+    snprintf(kind, sizeof kind, "%s %s", k, form);
+    if (xyz) {
+        if (n != 1 && n != 3)
+            return err_set(e, lx->file, lx->lineno, "'%s' takes 1 or 3 numbers, got %d", kind, n);
+        if (lex_reals(lx, 2, n, x, e))
+            return -1;
+        return MTL_WARN(w, lx, kind, "'%s' (a CIE XYZ colour) is not supported: statement skipped",
+                        kind);
+    }
+    if (n != 1 && n != 2)
+        return err_set(e, lx->file, lx->lineno, "'%s' takes a file name and an optional factor",
+                       kind);
+    if (n == 2 && lex_real(lx, 3, x, e))
+        return -1;
+    return MTL_WARN(w, lx, kind, "'%s' (a spectral curve) is not supported: statement skipped",
+                    kind);
+}
+
+/* Valid MTL that mcpm does not model: checked where it has numbers, then
+ * skipped with one warning per kind (a Blender or 3ds Max export must
+ * load).  1 skipped, 0 not such a statement, -1 malformed. */
+static int mtl_unmodelled(const struct lex *lx, struct err_warnings *w, struct err *e)
 {
     const char *k = lx->tok[0];
+    real x;
+    int r = mtl_colour_form(lx, w, e);
+    if (r)
+        return r;
+    if (strcmp(k, "d") == 0 && lx->ntok > 1 && strcmp(lx->tok[1], "-halo") == 0) {
+        if (lx->ntok != 3)
+            return err_set(e, lx->file, lx->lineno, "'d -halo' takes 1 number, got %d",
+                           lx->ntok - 2);
+        if (lex_real(lx, 2, &x, e))
+            return -1;
+        return MTL_WARN(w, lx, "d -halo",
+                        "'d -halo' (view-dependent dissolve) is not supported: statement skipped");
+    }
+    if (strcmp(k, "Km") == 0)
+        return MTL_WARN(w, lx, "Km", "'Km' is not supported: statement skipped");
+    if (mtl_texture(k))
+        return MTL_WARN(w, lx, k, "texture maps are not supported: '%s' skipped (plain colours used)",
+                        k);
+    return 0;
+}
+
+/* illum: 0..10 [MTL spec]; 3, 4, 6, 7 select mirror or glass, 0..2 are
+ * what the diffuse/mirror mapping models; the rest is approximated. */
+static int mtl_illum(const struct lex *lx, struct mtl_def *d, struct err_warnings *w,
+                     struct err *e)
+{
+    char kind[ERR_KIND_MAX];
+    if (lx->ntok != 2)
+        return err_set(e, lx->file, lx->lineno, "'illum' takes 1 number, got %d", lx->ntok - 1);
+    if (lex_int(lx, 1, &d->illum, e))
+        return -1;
+    if (d->illum < 0 || d->illum > 10)
+        return err_set(e, lx->file, lx->lineno, "illum must be in 0..10 (got %s)", lx->tok[1]);
+    if (d->illum == 5 || d->illum >= 8) {
+        snprintf(kind, sizeof kind, "illum %ld", d->illum);
+        err_warn(w, kind, lx->file, lx->lineno,
+                 "illum %ld is not modelled: the material is mapped from Kd, Ks and d as "
+                 "documented",
+                 d->illum);
+    }
+    return 0;
+}
+
+/* One statement inside a newmtl block. */
+static int mtl_statement(const struct lex *lx, struct mtl_def *d, struct err_warnings *w,
+                         struct err *e)
+{
+    const char *k = lx->tok[0];
+    int r = mtl_unmodelled(lx, w, e);
+    if (r)
+        return r < 0 ? -1 : 0;
     if (strcmp(k, "Kd") == 0)
         return mtl_color(lx, &d->kd, e);
     if (strcmp(k, "Ks") == 0)
@@ -188,15 +280,8 @@ static int mtl_statement(const struct lex *lx, struct mtl_def *d, struct err *e)
         return mtl_one(lx, &d->d, e);
     if (strcmp(k, "Tr") == 0)
         return mtl_one(lx, &d->tr, e);
-    if (strcmp(k, "illum") == 0) {
-        if (lx->ntok != 2)
-            return err_set(e, lx->file, lx->lineno, "'illum' takes 1 number, got %d", lx->ntok - 1);
-        if (lex_int(lx, 1, &d->illum, e))
-            return -1;
-        if (d->illum < 0 || d->illum > 10)
-            return err_set(e, lx->file, lx->lineno, "illum must be in 0..10 (got %s)", lx->tok[1]);
-        return 0;
-    }
+    if (strcmp(k, "illum") == 0)
+        return mtl_illum(lx, d, w, e);
     if (mtl_ignored(k))
         return 0;
     return err_set(e, lx->file, lx->lineno, "unknown mtl statement '%s'", k);
@@ -221,7 +306,7 @@ static int mtl_parse(struct lex *lx, struct scene *s, struct err *e)
             mtl_reset(&d, lx->tok[1], lx->lineno);
         } else if (!d.name[0]) {
             return err_set(e, lx->file, lx->lineno, "'%s' before 'newmtl'", lx->tok[0]);
-        } else if (mtl_statement(lx, &d, e)) {
+        } else if (mtl_statement(lx, &d, &s->warnings, e)) {
             return -1;
         }
     }
@@ -303,8 +388,16 @@ static int obj_usemtl(struct obj_state *st, struct err *e)
     if (lx->ntok != 2)
         return err_set(e, lx->file, lx->lineno, "'usemtl' takes 1 name, got %d", lx->ntok - 1);
     st->mat = scene_find_material(st->s, lx->tok[1]);
-    if (st->mat < 0)
-        return err_set(e, lx->file, lx->lineno, "unknown material '%s'", lx->tok[1]);
+    if (st->mat >= 0)
+        return 0;
+    /* As other OBJ readers do: a name no mtllib defined (or no mtllib at
+     * all, the commonest case in the wild) renders in the default grey. */
+    err_warn(&st->s->warnings, "usemtl", lx->file, lx->lineno,
+             "material '%s' is not defined (no mtllib defines it): using the default material "
+             "(diffuse grey 0.8)",
+             lx->tok[1]);
+    if ((st->mat = obj_default_mat(st, e)) < 0)
+        return err_at(e, lx->file, lx->lineno);
     return 0;
 }
 

@@ -256,7 +256,6 @@ static void test_file_errors(void)
 static const struct {
     const char *obj, *mtl, *where, *want;
 } bad_obj[] = {
-    {"usemtl nosuch\n", NULL, "obj", "1: unknown material 'nosuch'"},
     {"v 0 0 0\nf 1 2 3\n", NULL, "obj", "2: face index 2 out of range (have 1 vertices)"},
     {"v 0 0 0\nvt 0 0\nf 1/2 1/1 1/1\n", NULL, "obj",
      "3: texture index 2 out of range (have 1 texture coordinates)"},
@@ -754,6 +753,100 @@ static void test_messages(void)
     TEST_ASSERT(strcmp(buf, want) == 0, "got \"%s\", want \"%s\"", buf, want);
     scene_free(&s);
 }
+
+/* The warning of `kind` in s, or NULL. */
+static const struct err *warning(const struct scene *s, const char *kind, int *count)
+{
+    int i;
+    for (i = 0; i < s->warnings.n; i++)
+        if (strcmp(s->warnings.kind[i], kind) == 0) {
+            *count = s->warnings.count[i];
+            return &s->warnings.at[i];
+        }
+    *count = 0;
+    return NULL;
+}
+
+/* Valid MTL statements mcpm does not model are skipped with one warning
+ * per kind (not an error); an undefined usemtl name gets the default grey
+ * material with one warning. */
+static void test_mtl_warnings(void)
+{
+    static const struct {
+        const char *kind;
+        int line, count;
+        const char *msg;
+    } want[] = {
+        {"Kd xyz", 3, 2, "'Kd xyz' (a CIE XYZ colour) is not supported: statement skipped"},
+        {"Kd spectral", 4, 1,
+         "'Kd spectral' (a spectral curve) is not supported: statement skipped"},
+        {"Ks xyz", 5, 1, "'Ks xyz' (a CIE XYZ colour) is not supported: statement skipped"},
+        {"Tf spectral", 6, 1,
+         "'Tf spectral' (a spectral curve) is not supported: statement skipped"},
+        {"d -halo", 7, 1, "'d -halo' (view-dependent dissolve) is not supported: statement skipped"},
+        {"Km", 8, 1, "'Km' is not supported: statement skipped"},
+        {"map_Kd", 9, 2, "texture maps are not supported: 'map_Kd' skipped (plain colours used)"},
+        {"bump", 11, 1, "texture maps are not supported: 'bump' skipped (plain colours used)"},
+        {"illum 5", 12, 1,
+         "illum 5 is not modelled: the material is mapped from Kd, Ks and d as documented"},
+    };
+    char po[600], pm[600], text[1400], buf[1024];
+    struct scene s;
+    const struct err *w;
+    size_t i;
+    int n;
+    write_file("warn.mtl",
+               "newmtl a\nKd 0.5 0.5 0.5\nKd xyz 0.2 0.3 0.4\nKd spectral grey.rfl 1\n"
+               "Ks xyz 0.1\nTf spectral t.rfl\nd -halo 0.5\nKm 0.3\nmap_Kd -s 1 1 1 -bm 2 t.png\n"
+               "map_Kd t.png\nbump -bm 0.2 b.png\nillum 5\n"
+               "newmtl b\nKd xyz 1 1 1\n",
+               pm, sizeof pm);
+    write_file("warn.obj",
+               "mtllib warn.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n"
+               "usemtl nosuch\nf 1 3 2\nusemtl other\nf 2 1 3\n",
+               po, sizeof po);
+    snprintf(text, sizeof text, CAM "include %s\n", po);
+    parse_msg(text, &s, buf, sizeof buf);
+    TEST_ASSERT(buf[0] == '\0', "Blender-style MTL loads: %s", buf);
+    for (i = 0; i < sizeof want / sizeof want[0]; i++) {
+        w = warning(&s, want[i].kind, &n);
+        TEST_ASSERT(w != NULL, "no warning of kind '%s'", want[i].kind);
+        if (!w)
+            continue;
+        TEST_ASSERT(strcmp(w->file, pm) == 0 && w->line == want[i].line && n == want[i].count,
+                    "'%s' at %s:%d x%d, want line %d x%d", want[i].kind, w->file, w->line, n,
+                    want[i].line, want[i].count);
+        TEST_ASSERT(strcmp(w->msg, want[i].msg) == 0, "'%s': \"%s\"", want[i].kind, w->msg);
+    }
+    w = warning(&s, "usemtl", &n);
+    TEST_ASSERT(w && strcmp(w->file, po) == 0 && w->line == 7 && n == 2 &&
+                    strcmp(w->msg, "material 'nosuch' is not defined (no mtllib defines it): "
+                                   "using the default material (diffuse grey 0.8)") == 0,
+                "undefined material warning: %s:%d x%d \"%s\"", w ? w->file : "-", w ? w->line : 0,
+                n, w ? w->msg : "-");
+    TEST_ASSERT(s.warnings.n == 10 && s.warnings.dropped == 0, "%d warnings, %d dropped",
+                s.warnings.n, s.warnings.dropped);
+    /* the skipped colour keeps the value before it; the missing materials
+     * are the default grey */
+    if (s.nmats > 0 && s.ntris == 3) {
+        TEST_ASSERT(vec_is(mat(&s, "a")->color, 0.5, 0.5, 0.5) && mat(&s, "a")->kind == MAT_DIFFUSE,
+                    "Kd before the skipped 'Kd xyz' kept");
+        TEST_ASSERT(s.tris[1].mat == scene_find_material(&s, "default") &&
+                        s.tris[2].mat == s.tris[1].mat &&
+                        vec_is(mat(&s, "default")->color, 0.8, 0.8, 0.8),
+                    "undefined materials -> default grey");
+    }
+    TEST_ASSERT(scene_ok(&s), "invariants");
+    scene_free(&s);
+    /* still errors: a statement that is not MTL at all, bad numbers */
+    write_file("warn2.mtl", "newmtl a\nKd xyz\n", pm, sizeof pm);
+    write_file("warn2.obj", "mtllib warn2.mtl\n", po, sizeof po);
+    snprintf(text, sizeof text, "include %s\n", po);
+    parse_msg(text, &s, buf, sizeof buf);
+    snprintf(text, sizeof text, "%s:2: 'Kd xyz' takes 1 or 3 numbers, got 0", pm);
+    TEST_ASSERT(strcmp(buf, text) == 0, "got \"%s\", want \"%s\"", buf, text);
+    scene_free(&s);
+}
 /* ---- end of issue 8 item 5 ---- */
 
 int main(void)
@@ -774,5 +867,6 @@ int main(void)
     test_shipped_scenes();
     test_mutations();
     test_messages();
+    test_mtl_warnings();
     return TEST_REPORT("parse");
 }
