@@ -78,6 +78,7 @@ struct scene {
     struct scene_camera camera;
     int has_camera;
     int width, height; /* image size in pixels */
+    struct err_warnings warnings; /* what the readers accepted with a caveat */
 };
 
 /* An empty scene (all arrays NULL, default 256x256 image, no camera). */
@@ -92,7 +93,6 @@ int scene_add_sphere(struct scene *s, vec3 c, real r, int mat, struct err *e);
 int scene_add_material(struct scene *s, const struct scene_material *m, struct err *e);
 int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e);
 
-    struct err_warnings warnings; /* what the readers accepted with a caveat */
 /* Index of the material named `name`, or -1. */
 int scene_find_material(const struct scene *s, const char *name);
 

@@ -108,7 +108,9 @@ static void test_convergence(void)
     TEST_NEAR(got[0], expect, 0.03 * expect, "progressive estimate -> rho E / pi");
     TEST_ASSERT(st.px[0].R2 < 0.2 * r2_first, "radius shrinks (R2 %g from %g)", st.px[0].R2,
                 r2_first);
-    TEST_NEAR(st.emitted, (double)n * iters, 0, "N_e counts every emitted photon");
+    /* N_e is set by this test (pm.emitted), so it is not checked here: the
+     * photon pass's count meets the solid angle of a floor in
+     * tests/test_estimators.c (test_emitted_count). */
     sched_destroy(pool);
     kd_free(&kd);
     free(pm.ph);

@@ -311,7 +311,12 @@ static void test_glass_point(void)
     TEST_ASSERT(compose_mean(&pt) == 0.0, "PT sees nothing of a point light inside glass (%g)",
                 compose_mean(&pt));
     TEST_ASSERT(compose_mean(&hy) > 0.01, "hybrid renders the caustic (%g)", compose_mean(&hy));
-    TEST_NEAR(compose_mean(&sp) / compose_mean(&hy), 1.0, 0.1, "sppm and hybrid agree");
+    /* Every photon path here starts L S+, so hybrid and SPPM store the same
+     * photons: identical images by construction.  That checks that the two
+     * filters agree, not that either is right; the photon estimate itself
+     * meets a closed form (a point light at the centre of a glass sphere)
+     * in tests/test_estimators.c. */
+    TEST_ASSERT(identical(&sp, &hy), "sppm and hybrid store the same photons: identical images");
     o = opts(RENDER_PT, 1);
     render_init(&r, &s, &o, &e);
     TEST_ASSERT(r.an.warning[0] != '\0', "PT warns about the point light in glass");
