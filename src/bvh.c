@@ -410,7 +410,7 @@ void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hi
         /* p0 + (u e1 + v e2): the small terms first, one rounding of the
          * large coordinate last [Pharr et al. 2016, §3.9.3]. */
         *p = v3_add(p0, v3_add(v3_scale(e1, h->u), v3_scale(e2, h->v)));
-        *n = v3_norm(v3_cross(e1, e2));
+        *n = v3_norm_big(v3_cross(e1, e2));
         /* Whatever (u, v) came out, p0 + u E1 + v E2 with the exact edges
          * lies on the triangle's plane; p differs from it by the rounding
          * of the edges (|E| <= |p0| + |p_k|), the two products and the two

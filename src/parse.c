@@ -117,6 +117,9 @@ static int d_camera(struct parse_file *f)
         return FAIL(f, "camera already defined");
     if (!(v[9] > 0 && v[9] < 180))
         return FAIL(f, "fov must be in (0, 180) (got %s)", TOK(f, 10));
+    if (scene_check_coord(v3(v[0], v[1], v[2]), f->c->e) ||
+        scene_check_coord(v3(v[3], v[4], v[5]), f->c->e))
+        return err_at(f->c->e, f->lx->file, f->lx->lineno);
     dir = v3_sub(v3(v[3], v[4], v[5]), v3(v[0], v[1], v[2]));
     up = v3(v[6], v[7], v[8]);
     if (v3_dot(dir, dir) == 0)
@@ -426,7 +429,7 @@ int parse_scene_string(const char *text, const char *name, struct scene *s, stru
         return err_set(e, name, 0, "no camera");
     if (scene_nprims(s) == 0)
         return err_set(e, name, 0, "scene has no geometry");
-    return 0;
+    return scene_check_extent(s, e) ? err_at(e, name, 0) : 0;
 }
 
 int parse_scene_file(const char *path, struct scene *s, struct err *e)

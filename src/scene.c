@@ -41,9 +41,33 @@ static int grow(void **arr, int n, int *cap, size_t sz, struct err *e)
 
 #define GROW(s, arr, n, cap, e) grow((void **)&(s)->arr, (s)->n, &(s)->cap, sizeof *(s)->arr, e)
 
+int scene_check_coord(vec3 p, struct err *e)
+{
+    if (!((double)v3_max_abs(p) <= SCENE_COORD_MAX))
+        return err_set(e, NULL, 0,
+                       "coordinate %g beyond the geometry limit %g (the intersection tests "
+                       "would overflow): scale the scene down",
+                       (double)v3_max_abs(p), SCENE_COORD_MAX);
+    return 0;
+}
+
+int scene_check_extent(const struct scene *s, struct err *e)
+{
+    vec3 lo, hi;
+    double ext;
+    scene_bounds(s, &lo, &hi);
+    ext = (double)v3_max_comp(v3_sub(hi, lo));
+    if (!(ext >= SCENE_EXTENT_MIN))
+        return err_set(e, NULL, 0,
+                       "scene is only %g units wide (at least %g: products of three "
+                       "coordinates would underflow): scale the scene up",
+                       ext, SCENE_EXTENT_MIN);
+    return 0;
+}
+
 int scene_add_vert(struct scene *s, vec3 p, struct err *e)
 {
-    if (GROW(s, verts, nverts, cap_verts, e))
+    if (scene_check_coord(p, e) || GROW(s, verts, nverts, cap_verts, e))
         return -1;
     s->verts[s->nverts] = p;
     return s->nverts++;
@@ -62,6 +86,17 @@ int scene_add_tri(struct scene *s, int a, int b, int c, int mat, struct err *e)
 
 int scene_add_sphere(struct scene *s, vec3 c, real r, int mat, struct err *e)
 {
+    if (scene_check_coord(c, e) || scene_check_coord(v3(r, 0, 0), e))
+        return -1;
+    /* A sphere only a few ulps of its own position wide cannot be hit,
+     * shaded or left accurately in this precision [scene.h]. */
+    if (!(r >= SCENE_SPHERE_MIN_REL * v3_max_abs(c)))
+        return err_set(e, NULL, 0,
+                       "sphere of radius %g at distance %g from the origin is too small for %s "
+                       "precision (radius must be >= %g here): move the scene nearer the origin "
+                       "or build with make REAL=double",
+                       (double)r, (double)v3_max_abs(c), REAL_NAME,
+                       (double)(SCENE_SPHERE_MIN_REL * v3_max_abs(c)));
     if (GROW(s, spheres, nspheres, cap_spheres, e))
         return -1;
     s->spheres[s->nspheres].center = c;
@@ -80,7 +115,7 @@ int scene_add_material(struct scene *s, const struct scene_material *m, struct e
 
 int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e)
 {
-    if (GROW(s, points, npoints, cap_points, e))
+    if (scene_check_coord(pos, e) || GROW(s, points, npoints, cap_points, e))
         return -1;
     s->points[s->npoints].pos = pos;
     s->points[s->npoints].intensity = intensity;
@@ -125,7 +160,11 @@ real scene_tri_area(const struct scene *s, int tri)
     const int *v = s->tris[tri].v;
     vec3 e1 = v3_sub(s->verts[v[1]], s->verts[v[0]]);
     vec3 e2 = v3_sub(s->verts[v[2]], s->verts[v[0]]);
-    return R(0.5) * v3_len(v3_cross(e1, e2));
+    /* in double: |e1 x e2|^2 of a triangle 1e10 wide overflows a float */
+    double cx = (double)e1.y * (double)e2.z - (double)e1.z * (double)e2.y;
+    double cy = (double)e1.z * (double)e2.x - (double)e1.x * (double)e2.z;
+    double cz = (double)e1.x * (double)e2.y - (double)e1.y * (double)e2.x;
+    return (real)(0.5 * sqrt(cx * cx + cy * cy + cz * cz));
 }
 
 vec3 scene_tri_normal(const struct scene *s, int tri)
@@ -133,7 +172,7 @@ vec3 scene_tri_normal(const struct scene *s, int tri)
     const int *v = s->tris[tri].v;
     vec3 e1 = v3_sub(s->verts[v[1]], s->verts[v[0]]);
     vec3 e2 = v3_sub(s->verts[v[2]], s->verts[v[0]]);
-    return v3_norm(v3_cross(e1, e2));
+    return v3_norm_big(v3_cross(e1, e2));
 }
 
 void scene_scale(struct scene *s, real k)

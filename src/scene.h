@@ -22,6 +22,22 @@
 
 #define SCENE_MAX_RES 16384
 #define SCENE_NAME_MAX 64
+/* Geometry limit: every vertex, sphere centre and radius, camera position
+ * and point light within |x| <= 1e12.  The watertight triangle test forms
+ * products of three coordinate differences (up to (2e12)^3 = 8e36 < FLT_MAX);
+ * beyond it they overflow and triangles silently vanish. */
+#define SCENE_COORD_MAX 1e12
+/* ... and the whole scene's bounding box at least 1e-9 wide: below about
+ * 1e-12 those products underflow (measured: a scene scaled to 1e-14
+ * renders 30 % dark). */
+#define SCENE_EXTENT_MIN 1e-9
+/* Smallest sphere radius relative to max|centre_i|: 2^10 ulps of the
+ * centre (float: r >= 2^-13 |c|, e.g. radius 0.12 at distance 1000;
+ * double: r >= 2^-42 |c|).  Measured on a white furnace (albedo 0.5, exact
+ * answer 2) centred at (1,1,1), float, same seed: error +0.36 % at 2^10
+ * ulps (r = 1e-4), +1.2 % at 2^8, +3.9 % at 2^6, +19 % at 2^3 (r = 1e-6):
+ * the hit points and ray origins are quantised to an ulp of the centre. */
+#define SCENE_SPHERE_MIN_REL ((real)1024 * REAL_EPSILON)
 
 /* Material kinds.  In Heckbert's path notation a vertex on MAT_DIFFUSE is
  * `D` (any non-delta BSDF), on MAT_MIRROR or MAT_GLASS it is `S` (delta
@@ -87,6 +103,12 @@ void scene_free(struct scene *s);
 
 /* Appenders: grow the arrays; return the new index, or -1 on out-of-memory
  * (with `e` filled). */
+/* 0 if p is within SCENE_COORD_MAX, else -1 with a message in e. */
+int scene_check_coord(vec3 p, struct err *e);
+/* 0 if the scene's bounding box is at least SCENE_EXTENT_MIN wide. */
+int scene_check_extent(const struct scene *s, struct err *e);
+/* The add functions refuse coordinates beyond SCENE_COORD_MAX and spheres
+ * smaller than SCENE_SPHERE_MIN_REL of their position (-1, e filled). */
 int scene_add_vert(struct scene *s, vec3 p, struct err *e);
 int scene_add_tri(struct scene *s, int a, int b, int c, int mat, struct err *e);
 int scene_add_sphere(struct scene *s, vec3 c, real r, int mat, struct err *e);

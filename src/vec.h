@@ -51,6 +51,13 @@ MCPM_INLINE vec3 v3_norm(vec3 a)
     real l = v3_len(a);
     return l > 0 ? v3_scale(a, 1 / l) : a;
 }
+/* v3_norm for vectors whose squared length may overflow or underflow
+ * (cross products of long or short edges): scaled by 1/max|a_i| first. */
+MCPM_INLINE vec3 v3_norm_big(vec3 a)
+{
+    real m = r_fmax(r_fabs(a.x), r_fmax(r_fabs(a.y), r_fabs(a.z)));
+    return m > 0 ? v3_norm(v3_scale(a, 1 / m)) : a;
+}
 MCPM_INLINE vec3 v3_min(vec3 a, vec3 b)
 {
     return v3(a.x < b.x ? a.x : b.x, a.y < b.y ? a.y : b.y, a.z < b.z ? a.z : b.z);

@@ -253,6 +253,127 @@ static void test_no_self_hits_sphere(void)
     }
 }
 
+/* ---- translated and scaled scenes render alike ------------------------ */
+
+/* The tilted scene of test_no_self_hits_triangle (plus a sphere and a
+ * tilted area light), scaled by k and moved by t, seen through a 1-degree
+ * camera aimed at the origin of the triangle, where hit points are within
+ * 0.1 k of it. */
+static void tilted_text(char *buf, size_t n, double k, double t)
+{
+    snprintf(buf, n,
+             "size 16 16\ncamera %.9g %.9g %.9g  %.9g %.9g %.9g  0 1 0  1\n"
+             "material w diffuse 0.8 0.8 0.8\nmaterial l emissive 4 4 4\n"
+             "material g diffuse 0.5 0.6 0.7\n"
+             "use w\nv %.9g %.9g %.9g\nv %.9g %.9g %.9g\nv %.9g %.9g %.9g\nf 1 2 3\n"
+             "use g\nsphere %.9g %.9g %.9g %.9g\n"
+             "use l\nv %.9g %.9g %.9g\nv %.9g %.9g %.9g\nv %.9g %.9g %.9g\nv %.9g %.9g %.9g\n"
+             "f 4 5 6 7\n",
+             t + 2 * k, t + 6 * k, t + 8 * k, t, t, t, t + 12.3 * k, t - 2.1 * k, t + 4.7 * k,
+             t - 3.3 * k, t + 9.2 * k, t - 6.1 * k, t - 9 * k, t - 7.1 * k, t + 1.4 * k, t + k,
+             t + 1.2 * k, t - 0.5 * k, 0.8 * k, t - 2 * k, t + 6 * k, t - 3 * k, t + 2 * k,
+             t + 6.5 * k, t - 3 * k, t + 2 * k, t + 6 * k, t + k, t - 2 * k, t + 5.5 * k, t + k);
+}
+
+/* Radiance does not depend on where a scene sits or on its unit: the same
+ * seed gives the same mean within 1 % (measured: equal to 4 digits from
+ * 1e-6 to 1e9).  The bug rendered the scene at the origin 19 % dark, at
+ * 1e-3 scale 36 % dark and at 1e9 black (a float |e1 x e2|^2 overflowed). */
+static void test_translate_scale(void)
+{
+    static const double ks[][2] = {{1e-6, 0}, {1e-3, 0}, {1, 0},      {1e3, 0},
+                                   {1e9, 0},  {10, 1e4}, {1e-3, 0.05}};
+    char buf[2048];
+    double ref = 0, m;
+    struct render_opts o;
+    int i;
+    render_opts_default(&o);
+    o.algo = RENDER_PT;
+    o.spp = 4;
+    tilted_text(buf, sizeof buf, 1, 30); /* moved off the origin: the old offsets were fine */
+    TEST_ASSERT(render_mean(buf, &o, 4, 0, 0, 0, 0, &ref, NULL) == 0 && ref > 0, "reference");
+    for (i = 0; i < (int)(sizeof ks / sizeof ks[0]); i++) {
+        tilted_text(buf, sizeof buf, ks[i][0], ks[i][1]);
+        m = 0;
+        TEST_ASSERT(render_mean(buf, &o, 4, 0, 0, 0, 0, &m, NULL) == 0 && fabs(m / ref - 1) < 0.01,
+                    "scale %g at %g: mean %.5g, reference %.5g", ks[i][0], ks[i][1], m, ref);
+    }
+}
+
+/* A ground sphere of radius 1e4 (top at y = 0) under a small spherical
+ * light looks like the plane it approximates: row means within 5 % where
+ * the ground is lit (the sphere drops 5e-3 below the plane 10 units out).
+ * The bug darkened the rows near the horizon by 28 % (float) and speckled
+ * the whole ground 20-30 % dark (double). */
+static void test_ground_sphere(void)
+{
+    static const char *head = "size 32 32\ncamera 0 1 -4  0 0 0  0 1 0  60\n"
+                              "material w diffuse 0.8 0.8 0.8\nmaterial l emissive 50 50 50\n"
+                              "use l\nsphere 0 2 0 0.2\nuse w\n";
+    char a[1024], b[1024];
+    double ra, rb;
+    struct render_opts o;
+    int y, bad = 0, rows = 0;
+    render_opts_default(&o);
+    o.algo = RENDER_PT;
+    o.spp = 4;
+    snprintf(a, sizeof a, "%sv -100 0 -100\nv 100 0 -100\nv 100 0 100\nv -100 0 100\nf 1 4 3 2\n", head);
+    snprintf(b, sizeof b, "%ssphere 0 -10000 0 10000\n", head);
+    for (y = 0; y < 32; y++) {
+        if (render_mean(a, &o, 16, 0, y, 32, y + 1, &ra, NULL) ||
+            render_mean(b, &o, 16, 0, y, 32, y + 1, &rb, NULL)) {
+            bad++;
+            break;
+        }
+        if (ra < 0.01)
+            continue;
+        rows++;
+        if (fabs(rb / ra - 1) > 0.05 && bad++ < 3)
+            printf("  row %d: sphere %.4g, plane %.4g\n", y, rb, ra);
+    }
+    TEST_ASSERT(bad == 0 && rows >= 15, "ground sphere vs plane: %d of %d lit rows differ", bad, rows);
+}
+
+/* Numbers the format accepts but float cannot render are refused with a
+ * message, never rendered wrong: a sphere a few ulps of its position wide
+ * (radius 1e-6 at (1,1,1) rendered a white furnace at 2.47 instead of 2),
+ * coordinates beyond 1e12, a scene narrower than 1e-9. */
+static void test_refused(void)
+{
+    static const struct {
+        const char *text, *msg;
+    } cases[] = {
+        {"camera 1 1 1  1 1 2  0 1 0  60\nmaterial w diffuse 0.5 0.5 0.5 emit 1 1 1 twosided\nuse w\n"
+         "sphere 1 1 1 0.000001\n",
+         "too small for"},
+        {"camera 0 0 -5  0 0 0  0 1 0  60\nmaterial w diffuse 0.5 0.5 0.5\nuse w\n"
+         "v 0 0 0\nv 2e12 0 0\nv 0 1 0\nf 1 2 3\n",
+         "geometry limit"},
+        {"camera 0 0 -5  0 0 0  0 1 0  60\nmaterial w diffuse 0.5 0.5 0.5\nuse w\n"
+         "v 0 0 0\nv 1e-10 0 0\nv 0 1e-10 0\nf 1 2 3\n",
+         "units wide"}};
+    int i;
+    for (i = 0; i < 3; i++) {
+        struct scene s;
+        struct err e;
+        int rc = parse_scene_string(cases[i].text, "r.scene", &s, &e);
+        scene_free(&s);
+        if (i == 0 && sizeof(real) > sizeof(float)) {
+            /* double resolves it: the white furnace must give Le/(1-a) = 2 */
+            struct render_opts o;
+            double m = 0;
+            char buf[512];
+            render_opts_default(&o);
+            snprintf(buf, sizeof buf, "size 8 8\n%s", cases[i].text);
+            TEST_ASSERT(rc == 0 && render_mean(buf, &o, 8, 0, 0, 0, 0, &m, NULL) == 0 &&
+                            fabs(m - 2) < 0.02,
+                        "double: furnace of radius 1e-6 at (1,1,1): %.4g, want 2", m);
+            continue;
+        }
+        TEST_ASSERT(rc != 0 && strstr(e.msg, cases[i].msg), "case %d: rc %d, '%s'", i, rc, e.msg);
+    }
+}
+
 /* ---- the MIS weight cannot overflow ------------------------------------ */
 
 static void test_mis_no_overflow(void)
@@ -361,6 +482,9 @@ int main(void)
     test_half_pixel();
     test_no_self_hits_triangle();
     test_no_self_hits_sphere();
+    test_translate_scale();
+    test_ground_sphere();
+    test_refused();
     test_mis_no_overflow();
     test_light_pick_precision();
     return TEST_REPORT("bias");

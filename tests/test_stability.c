@@ -32,7 +32,7 @@ static const struct {
      "size 12 12\ncamera 0 1 -3  0 0.5 0  0 1 0  50\n"
      "material d diffuse 0.7 0.7 0.7\nmaterial g glass 1.5\nmaterial l emissive 1e8 1e8 1e8\n"
      "use d\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\nf 1 4 3 2\n"
-     "use g\nsphere 0 0.5 0 0.4\nuse l\nsphere 0 2 0 0.0001\n"},
+     "use g\nsphere 0 0.3 0 0.25\nuse l\nsphere 0 0.75 0 0.0001\n"},
     {"slivers and grazing view",
      "size 12 12\ncamera -3 0.0001 0  3 0 0  0 1 0  30\n"
      "material d diffuse 0.5 0.5 0.5\nmaterial m mirror 0.9 0.9 0.9\nmaterial l emissive 2 2 2\n"
@@ -44,7 +44,7 @@ static const struct {
      "size 12 12\ncamera 0 0 -3  0 0 0  0 1 0  40\n"
      "material d diffuse 0.5 0.5 0.5\nmaterial g glass 1.5\nmaterial l emissive 1 1 1 twosided\n"
      "use l\nsphere 0 0 0 100000\nuse g\nsphere 0 0 0 0.00001\nsphere 0.3 0 0 0.5\n"
-     "use d\nsphere -0.5 0 0 0.00002\n"},
+     "use d\nsphere -0.5 0 0 0.001\n"},
     {"ior 1 and ior 10",
      "size 12 12\ncamera 0 1 -4  0 0.5 0  0 1 0  45\n"
      "material d diffuse 0.7 0.7 0.7\nmaterial a glass 1\nmaterial b glass 10\n"
