@@ -119,9 +119,83 @@ static void test_convergence(void)
     scene_free(&s);
 }
 
+/* The counting rule of M (Eq. 1, 2) [docs/paper-to-code.md]: a photon
+ * within R on the hitpoint's side of the surface counts in M whether or not
+ * f_r is zero for its direction (one arriving from below the hitpoint's
+ * tangent plane on a curved surface adds 0 to Phi but is part of the photon
+ * density the radius reduction is derived from); a photon that arrived on
+ * the other side (flipped normals disagree) does not count at all. */
+static void test_counting_rule(void)
+{
+    struct scene s;
+    struct scene_material m;
+    struct err e;
+    struct camera cam;
+    struct scene_camera sc;
+    struct pt_hitpoint hp;
+    struct photon_map pm;
+    struct kd kd;
+    struct ppm_state st;
+    struct ppm_counters cnt[1];
+    struct sched *pool;
+    double dist[2] = {1, 1}, want;
+    vec3 pos[6];
+    int i;
+    scene_init(&s);
+    memset(&m, 0, sizeof m);
+    m.kind = MAT_DIFFUSE;
+    m.color = v3(R(0.5), R(0.5), R(0.5));
+    scene_add_material(&s, &m, &e);
+    sc.eye = v3(0, 0, 1);
+    sc.look = v3(0, 0, 0);
+    sc.up = v3(0, 1, 0);
+    sc.fov_deg = 40;
+    camera_init(&cam, &sc, 1, 1);
+    hp.p = v3(0, 0, 0);
+    hp.n = v3(0, 0, 1);
+    hp.wo = v3(0, 0, 1);
+    hp.weight = v3(1, 1, 1);
+    hp.mat = 0;
+    hp.valid = 1;
+    photon_map_init(&pm);
+    pm.ph = calloc(6, sizeof *pm.ph);
+    pm.cap = pm.n = 6;
+    pm.emitted = 100;
+    for (i = 0; i < 6; i++) {
+        struct photon *p = &pm.ph[i];
+        p->pos = pos[i] = v3(R(0.01) * (real)i, 0, 0);
+        p->n = v3(0, 0, 1);
+        p->flux = v3(1, 1, 1);
+        /* 0-2 from above; 3-4 on the front, but from below the tangent
+         * plane (f_r = 0); 5 arrived on the back */
+        p->wi = i < 3 ? v3_norm(v3(R(0.3), 0, 1)) : v3_norm(v3(1, 0, R(-0.2)));
+        if (i == 5)
+            p->n = v3(0, 0, -1);
+    }
+    kd_init(&kd);
+    memset(cnt, 0, sizeof cnt);
+    TEST_ASSERT(sched_create(&pool, 1, &e) == 0, "pool");
+    ppm_init(&st, 1, 1, 0.7, 1.0 / (double)camera_footprint(&cam, 1), 10, &e);
+    kd_build(&kd, pos, 6, &e);
+    st.px[0].R2 = 1;
+    ppm_gather(&st, &s, &cam, &hp, dist, &pm, &kd, 16, cnt, pool);
+    TEST_ASSERT(cnt[0].photons_found == 5, "M = %llu, want 5 (f_r = 0 counts, the back does not)",
+                (unsigned long long)cnt[0].photons_found);
+    /* Eq. 1: N = alpha M = 3.5; Eq. 5: tau = 3 (0.5/pi) (3.5/5) */
+    want = 3 * 0.5 / MCPM_PI * 3.5 / 5;
+    TEST_NEAR(st.px[0].N, 3.5, 1e-9, "N after one gather");
+    TEST_NEAR(st.px[0].tau[0], want, 1e-6 * want, "tau from the three photons with f_r > 0");
+    sched_destroy(pool);
+    kd_free(&kd);
+    free(pm.ph);
+    ppm_free(&st);
+    scene_free(&s);
+}
+
 int main(void)
 {
     test_equations();
     test_convergence();
+    test_counting_rule();
     return TEST_REPORT("ppm");
 }
