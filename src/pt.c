@@ -230,7 +230,14 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
                 need_hit = 0;
             }
             if (need_dist) {
-                pp->hit_dist[2 * pix] += (double)chain_dist;
+                /* The footprint grows with the length of the specular
+                 * chain (right for flat mirrors), but a chain trapped by
+                 * total internal reflection can be far longer than the
+                 * scene: never use more than the straight distance from
+                 * the camera, so R0 stays within k footprints at the
+                 * scene's far end (tests/test_bias.c). */
+                real straight = v3_len(v3_sub(p, pp->cam->eye));
+                pp->hit_dist[2 * pix] += (double)(chain_dist < straight ? chain_dist : straight);
                 pp->hit_dist[2 * pix + 1] += 1;
                 need_dist = 0;
             }

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "bvh.h"
+#include "camera.h"
 #include "parse.h"
 #include "photon.h"
 #include "render.h"
@@ -374,6 +375,57 @@ static void test_refused(void)
     }
 }
 
+/* ---- degenerate inputs --------------------------------------------------- */
+
+/* A camera exactly on the top face of a glass slab, looking into it at a
+ * grazing angle: the eye rays start on the surface, enter the glass and are
+ * trapped by total internal reflection, so the specular chain before the
+ * first diffuse vertex is many times longer than the distance from the
+ * camera to that vertex.  The initial radius (k pixel footprints at the
+ * eye-path length) then came out tens of times too big (capped only at a
+ * quarter of the scene diagonal) and the caustic there was 16x too dark.
+ * Whatever the specular chain does, R0 may not exceed k footprints at the
+ * largest distance anything in the scene can be from the camera. */
+static const char *camera_on_glass_text =
+    "size 16 16\ncamera 0 0.2 0  0 0.15 1  0 1 0  40\n"
+    "material g glass 1.5\nmaterial w diffuse 0.7 0.7 0.7\nmaterial l emissive 3 3 3\n"
+    "use g\n"
+    "v -5 0 -5\nv 5 0 -5\nv 5 0.2 -5\nv -5 0.2 -5\nv -5 0 5\nv 5 0 5\nv 5 0.2 5\nv -5 0.2 5\n"
+    "f 1 4 3 2\nf 5 6 7 8\nf 1 5 8 4\nf 2 3 7 6\nf 4 8 7 3\nf 1 2 6 5\n"
+    "use w\nv -8 -1 -8\nv 8 -1 -8\nv 8 -1 8\nv -8 -1 8\nf 9 10 11 12\n"
+    "use l\nv -2 4 -2\nv 2 4 -2\nv 2 4 2\nv -2 4 2\nf 13 16 15 14\n";
+
+static void test_radius_bounded(void)
+{
+    struct scene s;
+    struct render r;
+    struct render_opts o;
+    struct err e;
+    vec3 lo, hi;
+    double far, rmax, worst = 0;
+    int i;
+    if (load_text(&s, camera_on_glass_text))
+        return;
+    render_opts_default(&o);
+    o.photons_deposit = 2000;
+    o.photons_emit = 20000;
+    if (render_init(&r, &s, &o, &e) || render_iterate(&r, &e)) {
+        TEST_ASSERT(0, "render: %s", e.msg);
+    } else {
+        scene_bounds(&s, &lo, &hi);
+        /* the farthest corner of the scene's box from the camera */
+        far = (double)v3_len(v3_max(v3_sub(hi, s.camera.eye), v3_sub(s.camera.eye, lo)));
+        rmax = o.radius_scale * (double)camera_footprint(&r.cam, (real)far);
+        for (i = 0; i < r.w * r.h; i++)
+            if (r.ppm.px[i].R2 > worst)
+                worst = r.ppm.px[i].R2;
+        TEST_ASSERT(worst > 0 && sqrt(worst) <= rmax * (1 + 1e-6),
+                    "camera on glass: largest R0 %.4g, bound %.4g", sqrt(worst), rmax);
+    }
+    render_free(&r);
+    scene_free(&s);
+}
+
 /* ---- the MIS weight cannot overflow ------------------------------------ */
 
 static void test_mis_no_overflow(void)
@@ -485,6 +537,7 @@ int main(void)
     test_translate_scale();
     test_ground_sphere();
     test_refused();
+    test_radius_bounded();
     test_mis_no_overflow();
     test_light_pick_precision();
     return TEST_REPORT("bias");
