@@ -175,21 +175,72 @@ static int alloc_buffers(struct render *r, struct err *e)
     r->pt_cnt = zalloc((size_t)nt, sizeof *r->pt_cnt, &total);
     r->ppm_cnt = zalloc((size_t)nt, sizeof *r->ppm_cnt, &total);
     if (!r->sum || !r->pt_cnt || !r->ppm_cnt)
-        return err_set(e, NULL, 0, "out of memory");
-    for (i = 0; i < r->opt.naov; i++)
-        if (!(r->aov_sum[i] = zalloc(np * 3, sizeof(double), &total)) ||
-            img_alloc(&r->aov_image[i], r->w, r->h, e))
-            return err_set(e, NULL, 0, "out of memory");
+        return err_oom(e, NULL, 0, "the render buffers", total);
+    for (i = 0; i < r->opt.naov; i++) {
+        if (!(r->aov_sum[i] = zalloc(np * 3, sizeof(double), &total)))
+            return err_oom(e, NULL, 0, "the render buffers", total);
+        if (img_alloc(&r->aov_image[i], r->w, r->h, e))
+            return -1;
+    }
     if (photons) {
         r->hit = zalloc(np, sizeof *r->hit, &total);
         r->hit_dist = zalloc(np * 2, sizeof(double), &total);
         if (!r->hit || !r->hit_dist)
-            return err_set(e, NULL, 0, "out of memory");
+            return err_oom(e, NULL, 0, "the render buffers", total);
     }
     if (img_alloc(&r->image, r->w, r->h, e))
         return -1;
     r->st.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov);
     return 0;
+}
+
+/* Does emissive triangle `tri` coincide with other geometry?  From points
+ * of the triangle, a ray comes back onto each face from just off it (the
+ * error-bounded offset): if the closest hit is another primitive at the
+ * emitter's distance or nearer, a camera or BSDF ray may see that surface
+ * -- ties between two triangles in one plane are decided by rounding --
+ * while next-event estimation and photon emission always use the light,
+ * so the algorithms disagree (a light quad in the ceiling's plane made
+ * PT's caustic part 47 % below the photons'). */
+static int emitter_coincident(const struct scene *s, const struct bvh *b, int tri)
+{
+    const int *v = s->tris[tri].v;
+    vec3 p0 = s->verts[v[0]], p1 = s->verts[v[1]], p2 = s->verts[v[2]];
+    vec3 c = v3_scale(v3_add(v3_add(p0, p1), p2), R(1.0) / 3), n = scene_tri_normal(s, tri);
+    real perr = V3_GAMMA(6) * (v3_max_abs(p0) + v3_max_abs(p1) + v3_max_abs(p2));
+    int k, side;
+    for (k = 0; k < 4; k++) {
+        /* the centroid and the points halfway from it to each vertex */
+        vec3 p = k == 0 ? c : v3_scale(v3_add(c, k == 1 ? p0 : k == 2 ? p1 : p2), R(0.5));
+        for (side = 0; side < 2; side++) {
+            struct ray ray;
+            struct bvh_hit h;
+            vec3 ns = side ? v3_neg(n) : n;
+            ray.o = v3_offset_origin(p, perr, ns);
+            ray.d = v3_neg(ns);
+            if (bvh_intersect(b, &ray, 2 * v3_len(v3_sub(ray.o, p)), &h) && h.prim != tri)
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* Count the emitters that coincide with other geometry; warn about them. */
+static void check_emitters(struct render *r)
+{
+    int i, n = 0;
+    for (i = 0; i < r->lights.n; i++)
+        if (r->lights.lights[i].kind == LIGHT_TRI &&
+            emitter_coincident(r->scene, r->bvh, r->lights.lights[i].index))
+            n++;
+    r->an.coincident_emitters = n;
+    if (n && !r->an.warning[0])
+        snprintf(r->an.warning, sizeof r->an.warning,
+                 "%d emitting triangle(s) coincide with other geometry (e.g. a light in the "
+                 "plane of a ceiling): camera and BSDF rays may see the other surface while "
+                 "next-event estimation and photons use the light, so the algorithms will "
+                 "disagree; move the light off the surface",
+                 n);
 }
 
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
@@ -210,6 +261,7 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     if (bvh_build(s, &r->bvh, e) || light_build(s, &r->lights, e) ||
         sched_create(&r->pool, o->threads, e) || setup_filters(r, e) || alloc_buffers(r, e))
         return -1;
+    check_emitters(r);
     scene_bounds(s, &lo, &hi);
     if (r->an.run_photons &&
         ppm_init(&r->ppm, r->w, r->h, o->alpha, o->radius_scale,
@@ -407,6 +459,7 @@ int render_write_stats_to(const struct render *r, struct io_out *o, double secon
     fprintf(f, "algo=%s\n", render_algo_name(r->opt.algo));
     fprintf(f, "passes=%s\n", r->an.passes);
     fprintf(f, "passes.why=%s\n", r->an.why);
+    fprintf(f, "warning.coincident_emitters=%d\n", r->an.coincident_emitters);
     fprintf(f, "width=%d\nheight=%d\nspp=%d\nseed=%llu\nthreads=%d\n", r->w, r->h, r->opt.spp,
             (unsigned long long)r->opt.seed, r->pool ? sched_nthreads(r->pool) : r->opt.threads);
     fprintf(f, "iterations=%d\n", s->iterations);

@@ -54,6 +54,7 @@ void render_opts_default(struct render_opts *o);
 struct render_analysis {
     int has_specular, has_diffuse, has_area_lights, has_point_lights;
     int points_behind_specular; /* point lights enclosed by glass spheres */
+    int coincident_emitters;    /* emitting triangles coincident with other geometry */
     int run_photons;            /* the photon pass runs */
     char passes[128];           /* e.g. "pt+photons+gather" */
     char why[512];              /* one line, for the console and --stats */

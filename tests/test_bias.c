@@ -426,6 +426,53 @@ static void test_radius_bounded(void)
     scene_free(&s);
 }
 
+/* An emitter in the plane of a ceiling: camera rays see the ceiling or the
+ * light as rounding decides, while NEE and photons always use the light
+ * (PT's caustic part came out 47 % below the photons').  mcpm cannot tell
+ * which surface the user meant, so it says so: a warning and
+ * warning.coincident_emitters in the stats, whichever is declared first.
+ * The same light 1e-3 below the ceiling is not reported. */
+static int coincident_emitters(const char *light_first, const char *light_after)
+{
+    char buf[1024];
+    struct scene s;
+    struct render r;
+    struct render_opts o;
+    struct err e;
+    int n = -1;
+    snprintf(buf, sizeof buf,
+             "size 4 4\ncamera 0 1 -3  0 1 0  0 1 0  60\n"
+             "material w diffuse 0.7 0.7 0.7\nmaterial l emissive 5 5 5\n%s"
+             "use w\nv -2 2 -2\nv 2 2 -2\nv 2 2 2\nv -2 2 2\nf -4 -3 -2 -1\n"
+             "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\nf -4 -1 -2 -3\n%s",
+             light_first, light_after);
+    if (load_text(&s, buf))
+        return -1;
+    render_opts_default(&o);
+    o.algo = RENDER_PT;
+    if (render_init(&r, &s, &o, &e) == 0)
+        n = r.an.coincident_emitters;
+    render_free(&r);
+    scene_free(&s);
+    return n;
+}
+
+static void test_coplanar_emitter(void)
+{
+    static const char *quad = "use l\nv -0.5 %s -0.5\nv -0.5 %s 0.5\nv 0.5 %s 0.5\nv 0.5 %s -0.5\n"
+                              "f -4 -3 -2 -1\n";
+    char at[256], below[256];
+    int n;
+    snprintf(at, sizeof at, quad, "2", "2", "2", "2");
+    snprintf(below, sizeof below, quad, "1.999", "1.999", "1.999", "1.999");
+    n = coincident_emitters("", at);
+    TEST_ASSERT(n == 2, "light in the ceiling's plane, declared after it: %d reported (want 2)", n);
+    n = coincident_emitters(at, "");
+    TEST_ASSERT(n == 2, "light in the ceiling's plane, declared first: %d reported (want 2)", n);
+    n = coincident_emitters("", below);
+    TEST_ASSERT(n == 0, "light 1e-3 below the ceiling: %d reported", n);
+}
+
 /* ---- the MIS weight cannot overflow ------------------------------------ */
 
 static void test_mis_no_overflow(void)
@@ -538,6 +585,7 @@ int main(void)
     test_ground_sphere();
     test_refused();
     test_radius_bounded();
+    test_coplanar_emitter();
     test_mis_no_overflow();
     test_light_pick_precision();
     return TEST_REPORT("bias");
