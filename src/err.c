@@ -11,6 +11,16 @@ void err_clear(struct err *e)
     e->file[0] = '\0';
     e->line = 0;
     e->msg[0] = '\0';
+    e->oom = 0;
+}
+
+int err_oom(struct err *e, const char *file, int line, const char *what, size_t bytes)
+{
+    err_set(e, file, line, "out of memory allocating %llu bytes (%.1f MiB) for %s",
+            (unsigned long long)bytes, (double)bytes / 1048576.0, what);
+    if (e)
+        e->oom = bytes ? bytes : 1;
+    return -1;
 }
 
 size_t err_escape(char *out, size_t n, const char *s)
@@ -49,6 +59,7 @@ int err_set(struct err *e, const char *file, int line, const char *fmt, ...)
         return -1;
     err_escape(e->file, sizeof e->file, file ? file : "");
     e->line = line;
+    e->oom = 0;
     va_start(ap, fmt);
     vsnprintf(raw, sizeof raw, fmt, ap);
     va_end(ap);

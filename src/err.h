@@ -20,6 +20,7 @@ struct err {
     char file[ERR_FILE_MAX]; /* "" when the error is not tied to a file */
     int line;                /* 1-based; 0 when unknown */
     char msg[ERR_MSG_MAX];
+    size_t oom; /* > 0: out of memory, an allocation of this many bytes failed */
 };
 
 /* Warnings: located messages about input that was accepted, but not all of
@@ -50,6 +51,11 @@ void err_warn(struct err_warnings *w, const char *kind, const char *file, int li
 
 /* Clear an error record. */
 void err_clear(struct err *e);
+
+/* Out of memory: "out of memory allocating N bytes (M MiB) for WHAT" at
+ * (file, line), and e->oom = bytes (at least 1), so the CLI can exit 1 (a
+ * runtime failure) rather than 2 (bad input).  Returns -1. */
+int err_oom(struct err *e, const char *file, int line, const char *what, size_t bytes);
 
 /* Fill `e` (if non-NULL) with a location and a printf-style message;
  * returns -1 so callers can write `return err_set(e, ...)`.  The file name

@@ -35,8 +35,11 @@ int img_alloc(struct img *im, int w, int h, struct err *e)
         return err_set(e, NULL, 0, "image %dx%d too large for this machine", w, h);
     n *= (size_t)h;
     im->rgb = calloc(n * 3, sizeof(float));
-    if (!im->rgb)
-        return err_set(e, NULL, 0, "out of memory for a %dx%d image", w, h);
+    if (!im->rgb) {
+        char what[64];
+        snprintf(what, sizeof what, "a %dx%d image", w, h);
+        return err_oom(e, NULL, 0, what, n * 3 * sizeof(float));
+    }
     im->w = w;
     im->h = h;
     return 0;

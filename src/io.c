@@ -61,6 +61,13 @@ static char *io_tmp_name(const char *path, long pid, int k)
     return t;
 }
 
+static int io_oom(struct err *e, const char *path, size_t bytes)
+{
+    char what[ERR_MSG_MAX / 2];
+    snprintf(what, sizeof what, "reading '%s'", path);
+    return err_oom(e, NULL, 0, what, bytes);
+}
+
 static int io_out_fail(struct io_out *o, struct err *e, const char *what, int code)
 {
     io_out_abort(o);
@@ -163,8 +170,7 @@ static int io_read_fd(int fd, const char *path, size_t cap, size_t limit, char *
     ssize_t got;
     for (;;) {
         if (!buf)
-            return err_set(e, NULL, 0, "out of memory reading '%s' (%llu bytes)", path,
-                           (unsigned long long)cap + 1);
+            return io_oom(e, path, cap + 1);
         if (n == cap) { /* full: one byte aside says whether more follows */
             got = read(fd, &extra, 1);
             if (got == 0)
@@ -388,8 +394,7 @@ int io_read_file(const char *path, size_t limit, char **data, size_t *len, struc
         if (!nb) {
             free(buf);
             fclose(f);
-            return err_set(e, NULL, 0, "out of memory reading '%s' (%llu bytes)", path,
-                           (unsigned long long)cap + 1);
+            return io_oom(e, path, cap + 1);
         }
         buf = nb;
         buf[n++] = (char)c;

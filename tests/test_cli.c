@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -63,7 +64,7 @@ static void test_bad_input(void)
     static const struct {
         const char *args, *expect;
     } cases[] = {
-        {"--algo foo S", "unknown algorithm 'foo'"},
+        {"--algo foo S", "--algo 'foo': unknown algorithm"},
         {"--spp 0 S", "--spp '0': out of range"},
         {"--iterations 1.5 S", "--iterations '1.5': not a decimal integer"},
         {"--size 20000x10 S", "integers in [1, 16384]"},
@@ -73,7 +74,7 @@ static void test_bad_input(void)
         {"--threads", "--threads: missing value"},
         {"", "no scene file given"},
         {"--algo pt --pt-paths 'E(D' S", "missing ')'"},
-        {"--aov novalue S", "--aov wants FILE=EXPR"},
+        {"--aov novalue S", "--aov 'novalue': not FILE=EXPR"},
         {"--alpha 1 S", "--alpha '1': out of range"},
         {"--algo hybrid --pt-paths caustic S", "--pt-paths applies to --algo pt only"},
         {"B", "bad.scene:3: unknown directive 'spere'"},
@@ -321,6 +322,14 @@ static void test_option_messages(void)
         {"--size 0x10", "mcpm: --size '0x10': out of range (WxH, integers in [1, 16384])"},
         {"--size 10", "mcpm: --size '10': not WxH (WxH, integers in [1, 16384])"},
         {"--size ' 8x8'", "mcpm: --size ' 8x8': not WxH (WxH, integers in [1, 16384])"},
+        {"--size", "mcpm: --size: missing value (WxH, integers in [1, 16384])"},
+        {"--algo foo", "mcpm: --algo 'foo': unknown algorithm (hybrid, pt or sppm)"},
+        {"-o x.jpg", "mcpm: -o 'x.jpg': unknown image extension (a file ending in .png, .ppm or "
+                     ".pfm)"},
+        {"-o", "mcpm: -o: missing value (a file ending in .png, .ppm or .pfm)"},
+        {"--aov x.jpg=caustic", "mcpm: --aov 'x.jpg=caustic': unknown image extension (FILE=EXPR, "
+                                "FILE ending in .png, .ppm or .pfm)"},
+        {"--aov", "mcpm: --aov: missing value (FILE=EXPR, FILE ending in .png, .ppm or .pfm)"},
     };
     char line[8192], st[1024], args[8192], buf[8192];
     size_t i;
@@ -697,6 +706,47 @@ static void test_fs_reads(void)
     TEST_ASSERT(!exists(out), "nothing written");
 }
 
+/* Out of memory is a runtime failure (exit 1), not bad input (2), and says
+ * how much it asked for: a 16384x16384 render under a 1 GiB address-space
+ * limit cannot get its pixel sums.  Skipped under AddressSanitizer, whose
+ * shadow memory cannot live under such a limit. */
+static void test_fs_out_of_memory(void)
+{
+#if defined(__SANITIZE_ADDRESS__)
+#define FS_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FS_ASAN 1
+#endif
+#endif
+#ifdef FS_ASAN
+    printf("# skipped the out-of-memory test under AddressSanitizer\n");
+#else
+    char out[1024], errf[1024], msg[8192];
+    struct rlimit rl;
+    pid_t pid;
+    int status = 0, code;
+    snprintf(out, sizeof out, "%s/fs_oom.pfm", tmp);
+    snprintf(errf, sizeof errf, "%s/fs_oom.txt", tmp);
+    pid = fork();
+    if (pid == 0) {
+        rl.rlim_cur = rl.rlim_max = (rlim_t)1 << 30;
+        if (setrlimit(RLIMIT_AS, &rl) != 0 || !freopen(errf, "w", stderr))
+            _exit(98);
+        execl(bin, bin, "--quiet", "--size", "16384x16384", "-o", out, "scenes/cornell.scene",
+              (char *)NULL);
+        _exit(99);
+    }
+    waitpid(pid, &status, 0);
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(code == 1, "out of memory exits 1 (got %d: %.300s)", code, msg);
+    TEST_ASSERT(strstr(msg, "out of memory") && strstr(msg, " bytes"),
+                "... and says how much it tried to allocate (%.300s)", msg);
+    TEST_ASSERT(!exists(out), "... and writes nothing");
+#endif
+}
+
 int main(void)
 {
     bin = getenv("MCPM_BIN") ? getenv("MCPM_BIN") : "build/mcpm";
@@ -718,6 +768,7 @@ int main(void)
     test_fs_before_render();
     test_fs_no_half_set();
     test_fs_reads();
+    test_fs_out_of_memory();
     test_option_messages();
     return TEST_REPORT("cli");
 }
