@@ -80,6 +80,35 @@ static int bad_usage(const char *fmt, const char *arg)
     return 2;
 }
 
+/* What the options that take a word (not a number) want, for their
+ * messages; numeric options state their ranges in num_opts below. */
+#define OPT_AOV_WANTS "FILE=EXPR, FILE ending in .png, .ppm or .pfm"
+
+static const char *opt_wants(const char *opt)
+{
+    static const char *const t[][2] = {{"-o", "a file ending in .png, .ppm or .pfm"},
+                                       {"--stats", "a file name"},
+                                       {"--algo", "hybrid, pt or sppm"},
+                                       {"--pt-paths", "a path expression"},
+                                       {"--aov", OPT_AOV_WANTS}};
+    size_t i;
+    for (i = 0; i < sizeof t / sizeof t[0]; i++)
+        if (strcmp(opt, t[i][0]) == 0)
+            return t[i][1];
+    return NULL;
+}
+
+/* Every option-value message has this one shape:
+ *   mcpm: OPTION 'VALUE': PROBLEM (WHAT IS ALLOWED)        */
+static int bad_value(const char *opt, const char *val, const char *problem, const char *allowed)
+{
+    if (val)
+        fprintf(stderr, "mcpm: %s '%s': %s (%s)\n%s", opt, val, problem, allowed, usage_text);
+    else
+        fprintf(stderr, "mcpm: %s: %s (%s)\n%s", opt, problem, allowed, usage_text);
+    return 2;
+}
+
 /* FILE=EXPR is split in place (argv strings are the program's to modify
  * [C99 5.1.2.2.1]), so no fixed-size buffer can shorten a long FILE into
  * another file's name. */
@@ -88,13 +117,13 @@ static int parse_aov(struct cli *c, char *arg)
     char *eq = strchr(arg, '=');
     int i = c->ro.naov;
     if (!eq || eq == arg || !eq[1])
-        return bad_usage("--aov wants FILE=EXPR, got '%s'", arg);
+        return bad_value("--aov", arg, "not FILE=EXPR", OPT_AOV_WANTS);
     if (i >= PT_MAX_AOV)
-        return bad_usage("too many --aov (at most 16): '%s'", arg);
+        return bad_value("--aov", arg, "one too many", "at most 16 --aov");
     *eq = '\0';
     if (!img_ext_known(arg)) {
         *eq = '=';
-        return bad_usage("--aov: unknown image extension in '%s' (use .png .ppm .pfm)", arg);
+        return bad_value("--aov", arg, "unknown image extension", OPT_AOV_WANTS);
     }
     c->aov_path[i] = arg;
     c->ro.aov_expr[i] = eq + 1;
@@ -161,17 +190,6 @@ static void num_range(const struct num_opt *o, char *buf, size_t n)
              o->open_hi ? ')' : ']');
 }
 
-/* Every option-value message has this one shape:
- *   mcpm: OPTION 'VALUE': PROBLEM (WHAT IS ALLOWED)        */
-static int bad_value(const char *opt, const char *val, const char *problem, const char *allowed)
-{
-    if (val)
-        fprintf(stderr, "mcpm: %s '%s': %s (%s)\n%s", opt, val, problem, allowed, usage_text);
-    else
-        fprintf(stderr, "mcpm: %s: %s (%s)\n%s", opt, problem, allowed, usage_text);
-    return 2;
-}
-
 /* Read `val` for option o: 0, LEX_ESYNTAX or LEX_ERANGE. */
 static int num_read(const struct num_opt *o, const char *val, uint64_t *iv, double *dv)
 {
@@ -231,11 +249,13 @@ static int parse_number_opt(struct cli *c, const char *opt, const char *val)
 static int parse_size(struct cli *c, const char *v)
 {
     char w[32], allowed[64];
-    const char *x = strchr(v, 'x');
+    const char *x = v ? strchr(v, 'x') : NULL;
     uint64_t mw = 0, mh = 0;
     int nw = 0, nh = 0, rw, rh;
     size_t n = x ? (size_t)(x - v) : 0;
     snprintf(allowed, sizeof allowed, "WxH, integers in [1, %d]", SCENE_MAX_RES);
+    if (!v)
+        return bad_value("--size", NULL, "missing value", allowed);
     if (!x || n >= sizeof w)
         return bad_value("--size", v, "not WxH", allowed);
     memcpy(w, v, n);
@@ -300,12 +320,15 @@ static int parse_args(struct cli *c, int argc, char **argv)
         }
         if (rc != 1)
             return rc;
+        if (!v && strcmp(a, "--size") == 0)
+            return parse_size(c, NULL);
         if (!v)
-            return bad_usage("unknown option or missing value: '%s'", a);
+            return opt_wants(a) ? bad_value(a, NULL, "missing value", opt_wants(a))
+                                : bad_usage("unknown option '%s'", a);
         i++;
         if (strcmp(a, "-o") == 0) {
             if (!img_ext_known(v))
-                return bad_usage("-o: unknown image extension in '%s' (use .png .ppm .pfm)", v);
+                return bad_value("-o", v, "unknown image extension", opt_wants("-o"));
             c->out = v;
         } else if (strcmp(a, "--stats") == 0) {
             c->stats = v;
@@ -317,7 +340,7 @@ static int parse_args(struct cli *c, int argc, char **argv)
             else if (strcmp(v, "sppm") == 0)
                 c->ro.algo = RENDER_SPPM;
             else
-                return bad_usage("--algo: unknown algorithm '%s' (hybrid, pt, sppm)", v);
+                return bad_value("--algo", v, "unknown algorithm", opt_wants("--algo"));
         } else if (strcmp(a, "--pt-paths") == 0) {
             c->ro.pt_paths = v;
         } else if (strcmp(a, "--aov") == 0) {
@@ -523,7 +546,7 @@ int main(int argc, char **argv)
     if (parse_scene_file(c.scene, &s, &e)) {
         print_err(&e);
         scene_free(&s);
-        return e.oom ? 1 : 2; /* out of memory is not bad input */
+        return 2;
     }
     if (c.size_w) {
         s.width = c.size_w;
@@ -539,7 +562,7 @@ int main(int argc, char **argv)
         print_err(&e);
         render_free(&r);
         scene_free(&s);
-        return e.oom ? 1 : 2;
+        return 2;
     }
     if (!c.quiet) {
         fprintf(stderr, "mcpm: %s, %dx%d, %d thread(s); passes: %s (%s)\n",
