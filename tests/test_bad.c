@@ -12,9 +12,11 @@
  * and is run as `$MCPM_BIN --quiet --iterations 1 --size 8x8 -o OUT OPTIONS
  * tests/bad/NAME.scene` through sh (so OPTIONS may use $MCPM_TMP).  The
  * exit status must be EXIT, stderr must contain SUBSTRING, and no file
- * whose name starts with OUT's (the image, its temporary) may appear in
- * $MCPM_TMP.  Other files in tests/bad/ (.obj, .mtl) are helpers the
- * scenes include.  Run from the repository root (`make test` does).
+ * whose name starts with "bad_out" (the image, its temporary) may appear
+ * in $MCPM_TMP -- so name any further outputs in OPTIONS that way too
+ * (`--stats $MCPM_TMP/bad_out.txt`).  Other files in tests/bad/ (.obj,
+ * .mtl) are helpers the scenes include.  Run from the repository root
+ * (`make test` does).
  */
 #include <dirent.h>
 #include <stdio.h>

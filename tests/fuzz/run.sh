@@ -9,10 +9,13 @@
 #   BUILD/fuzz-artifacts/  crashes, timeouts, leaks (libFuzzer)
 #   BUILD/fuzz-afl/        AFL++'s state (AFL++)
 # Usage: MAKE=make sh tests/fuzz/run.sh BUILD SECONDS
+# FUZZ_ENGINE=afl (e.g. `make fuzz FUZZ_ENGINE=afl`) picks AFL++ even when
+# libFuzzer is there.
 set -e
 B=${1:-build}
 SECS=${2:-10}
 MAKE=${MAKE:-make}
+ENGINE=${FUZZ_ENGINE:-auto}
 corpus=$B/fuzz-corpus
 mkdir -p "$corpus" "$B/fuzz-artifacts"
 
@@ -43,7 +46,7 @@ cp tests/fuzz/seeds/* "$corpus/"
 probe=$B/fuzz-probe.c
 echo 'int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n);
 int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n) { return d && n; }' > "$probe"
-if clang -fsanitize=fuzzer,address,undefined "$probe" -o "$B/fuzz-probe" 2>/dev/null; then
+if [ "$ENGINE" != afl ] && clang -fsanitize=fuzzer,address,undefined "$probe" -o "$B/fuzz-probe" 2>/dev/null; then
     echo "fuzz: libFuzzer + ASan + UBSan, $SECS s, corpus $corpus"
     "$MAKE" -s CC=clang SAN=1 BUILD="$B/libfuzzer" CFLAGS=-fsanitize=fuzzer-no-link \
         "$B/libfuzzer/libmcpm.a"
@@ -58,11 +61,13 @@ if clang -fsanitize=fuzzer,address,undefined "$probe" -o "$B/fuzz-probe" 2>/dev/
 elif command -v afl-clang-fast >/dev/null 2>&1 && command -v afl-fuzz >/dev/null 2>&1; then
     echo "fuzz: AFL++ (afl-clang-fast, ASan + UBSan), $SECS s, corpus $corpus"
     AFL_USE_ASAN=1 AFL_USE_UBSAN=1 "$MAKE" -s CC=afl-clang-fast BUILD="$B/afl" "$B/afl/fuzz_scene"
-    AFL_SKIP_CPUFREQ=1 AFL_NO_UI=1 afl-fuzz -V "$SECS" -t 10000 -m none -x tests/fuzz/scene.dict \
-        -i "$corpus" \
+    # A container's core_pattern and CPU governor are not ours to change;
+    # AFL++ still sees crashes through the exit status.
+    AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_AUTORESUME=1 AFL_NO_UI=1 \
+        afl-fuzz -V "$SECS" -t 10000 -m none -x tests/fuzz/scene.dict -i "$corpus" \
         -o "$B/fuzz-afl" -- "$B/afl/fuzz_scene" @@
 else
-    echo "make fuzz needs clang with libFuzzer (Debian: clang and libclang-rt-dev)" >&2
+    echo "make fuzz needs clang with libFuzzer (Debian: clang and libclang-rt-14-dev)" >&2
     echo "or AFL++ (Debian: afl++); see docs/verification.md" >&2
     exit 1
 fi
