@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -462,7 +463,7 @@ static int fs_kind(const char *path, mode_t kind)
  * other, overwrote that file and then deleted it. */
 static void test_fs_long_path(void)
 {
-    char victim[1024], longp[1024], out[1024], errf[1024], msg[8192], buf[64];
+    char victim[1024], longp[1100], out[1024], errf[1024], msg[8192], buf[64];
     size_t L, rem, k, n = 255;
     snprintf(victim, sizeof victim, "%s/fslong", tmp);
     mkdir(victim, 0777);
@@ -705,6 +706,47 @@ static void test_fs_reads(void)
     TEST_ASSERT(!exists(out), "nothing written");
 }
 
+/* Out of memory is a runtime failure (exit 1), not bad input (2), and says
+ * how much it asked for: a 16384x16384 render under a 1 GiB address-space
+ * limit cannot get its pixel sums.  Skipped under AddressSanitizer, whose
+ * shadow memory cannot live under such a limit. */
+static void test_fs_out_of_memory(void)
+{
+#if defined(__SANITIZE_ADDRESS__)
+#define FS_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FS_ASAN 1
+#endif
+#endif
+#ifdef FS_ASAN
+    printf("# skipped the out-of-memory test under AddressSanitizer\n");
+#else
+    char out[1024], errf[1024], msg[8192];
+    struct rlimit rl;
+    pid_t pid;
+    int status = 0, code;
+    snprintf(out, sizeof out, "%s/fs_oom.pfm", tmp);
+    snprintf(errf, sizeof errf, "%s/fs_oom.txt", tmp);
+    pid = fork();
+    if (pid == 0) {
+        rl.rlim_cur = rl.rlim_max = (rlim_t)1 << 30;
+        if (setrlimit(RLIMIT_AS, &rl) != 0 || !freopen(errf, "w", stderr))
+            _exit(98);
+        execl(bin, bin, "--quiet", "--size", "16384x16384", "-o", out, "scenes/cornell.scene",
+              (char *)NULL);
+        _exit(99);
+    }
+    waitpid(pid, &status, 0);
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(code == 1, "out of memory exits 1 (got %d: %.300s)", code, msg);
+    TEST_ASSERT(strstr(msg, "out of memory") && strstr(msg, " bytes"),
+                "... and says how much it tried to allocate (%.300s)", msg);
+    TEST_ASSERT(!exists(out), "... and writes nothing");
+#endif
+}
+
 int main(void)
 {
     bin = getenv("MCPM_BIN") ? getenv("MCPM_BIN") : "build/mcpm";
@@ -726,6 +768,7 @@ int main(void)
     test_fs_before_render();
     test_fs_no_half_set();
     test_fs_reads();
+    test_fs_out_of_memory();
     test_option_messages();
     return TEST_REPORT("cli");
 }
