@@ -286,6 +286,42 @@ static int check_expr(const char *opt, const char *src)
     return 2;
 }
 
+/* An option that takes a word (-o, --stats, --algo, --pt-paths, --aov,
+ * --size); v is its value, NULL when argv ended.  0 or an exit status. */
+static int parse_word_opt(struct cli *c, const char *a, char *v)
+{
+    if (!v && strcmp(a, "--size") == 0)
+        return parse_size(c, NULL);
+    if (!v)
+        return opt_wants(a) ? bad_value(a, NULL, "missing value", opt_wants(a))
+                            : bad_usage("unknown option '%s'", a);
+    if (strcmp(a, "-o") == 0) {
+        if (!img_ext_known(v))
+            return bad_value("-o", v, "unknown image extension", opt_wants("-o"));
+        c->out = v;
+    } else if (strcmp(a, "--stats") == 0) {
+        c->stats = v;
+    } else if (strcmp(a, "--algo") == 0) {
+        if (strcmp(v, "hybrid") == 0)
+            c->ro.algo = RENDER_HYBRID;
+        else if (strcmp(v, "pt") == 0)
+            c->ro.algo = RENDER_PT;
+        else if (strcmp(v, "sppm") == 0)
+            c->ro.algo = RENDER_SPPM;
+        else
+            return bad_value("--algo", v, "unknown algorithm", opt_wants("--algo"));
+    } else if (strcmp(a, "--pt-paths") == 0) {
+        c->ro.pt_paths = v;
+    } else if (strcmp(a, "--aov") == 0) {
+        return parse_aov(c, v);
+    } else if (strcmp(a, "--size") == 0) {
+        return parse_size(c, v);
+    } else {
+        return bad_usage("unknown option '%s'", a);
+    }
+    return 0;
+}
+
 /* Returns -1 to continue, or an exit status. */
 static int parse_args(struct cli *c, int argc, char **argv)
 {
@@ -320,38 +356,9 @@ static int parse_args(struct cli *c, int argc, char **argv)
         }
         if (rc != 1)
             return rc;
-        if (!v && strcmp(a, "--size") == 0)
-            return parse_size(c, NULL);
-        if (!v)
-            return opt_wants(a) ? bad_value(a, NULL, "missing value", opt_wants(a))
-                                : bad_usage("unknown option '%s'", a);
+        if ((rc = parse_word_opt(c, a, i + 1 < argc ? argv[i + 1] : NULL)) != 0)
+            return rc;
         i++;
-        if (strcmp(a, "-o") == 0) {
-            if (!img_ext_known(v))
-                return bad_value("-o", v, "unknown image extension", opt_wants("-o"));
-            c->out = v;
-        } else if (strcmp(a, "--stats") == 0) {
-            c->stats = v;
-        } else if (strcmp(a, "--algo") == 0) {
-            if (strcmp(v, "hybrid") == 0)
-                c->ro.algo = RENDER_HYBRID;
-            else if (strcmp(v, "pt") == 0)
-                c->ro.algo = RENDER_PT;
-            else if (strcmp(v, "sppm") == 0)
-                c->ro.algo = RENDER_SPPM;
-            else
-                return bad_value("--algo", v, "unknown algorithm", opt_wants("--algo"));
-        } else if (strcmp(a, "--pt-paths") == 0) {
-            c->ro.pt_paths = v;
-        } else if (strcmp(a, "--aov") == 0) {
-            if ((rc = parse_aov(c, argv[i])) != 0)
-                return rc;
-        } else if (strcmp(a, "--size") == 0) {
-            if ((rc = parse_size(c, v)) != 0)
-                return rc;
-        } else {
-            return bad_usage("unknown option '%s'", a);
-        }
     }
     if (c->ro.pt_paths && check_expr("--pt-paths", c->ro.pt_paths))
         return 2;
@@ -546,7 +553,7 @@ int main(int argc, char **argv)
     if (parse_scene_file(c.scene, &s, &e)) {
         print_err(&e);
         scene_free(&s);
-        return e.oom ? 1 : 2; /* out of memory is not bad input */
+        return 2;
     }
     if (c.size_w) {
         s.width = c.size_w;
@@ -562,7 +569,7 @@ int main(int argc, char **argv)
         print_err(&e);
         render_free(&r);
         scene_free(&s);
-        return e.oom ? 1 : 2;
+        return 2;
     }
     if (!c.quiet) {
         fprintf(stderr, "mcpm: %s, %dx%d, %d thread(s); passes: %s (%s)\n",
