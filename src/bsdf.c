@@ -5,7 +5,7 @@
  * with probability F (the Fresnel reflectance) and refraction with 1 - F, so
  * the weight of either choice is just the tint (and the eta^2 radiance
  * factor for refraction): the choice's probability divides out exactly
- * [ALGORITHM.md, "Pitfalls"].
+ * [docs/algorithm.md, "Pitfalls"].
  */
 #include "bsdf.h"
 

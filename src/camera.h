@@ -2,8 +2,8 @@
  *
  * What it does: turns a pixel position into a primary ray (the `E` vertex
  * of every eye path), gives the width of one pixel's footprint at a
- * distance (the initial SPPM radius is built from it, ALGORITHM.md
- * "Progressive photon statistics"), and draws stratified sub-pixel
+ * distance (the initial SPPM radius is built from it [docs/algorithm.md,
+ * "Progressive photon statistics"]), and draws stratified sub-pixel
  * positions: sample n of a pixel is point n of a scrambled (0,2)-sequence
  * (van der Corput x Sobol's second dimension, random XOR scrambling per
  * pixel [Kollig & Keller 2002, "Efficient Multidimensional Sampling"]), so

@@ -3,7 +3,7 @@
  *
  * What it does: collects every emitter of the scene into one table, picks a
  * light with probability proportional to its power (for NEE and for
- * photons alike, ALGORITHM.md "Photon pass"), samples a point on it
+ * photons alike [docs/algorithm.md, "Photon pass"]), samples a point on it
  * (uniform over the area: area pdf 1/A), and emits photons (cosine-
  * distributed from a uniform point for area lights, uniform over the
  * sphere for point lights).  It also answers, for MIS, with what area pdf a

@@ -6,7 +6,8 @@
  * module compiles a regular expression over those four symbols to a complete,
  * minimal, canonically numbered DFA, so the path tracer and the photon pass
  * can classify a path vertex by vertex with one table look-up each
- * [paper §3.1, Eq. 3 and the subspaces S1..S5; ALGORITHM.md "The split"].
+ * [paper §3.1, Eq. 3 and the subspaces S1..S5; docs/algorithm.md,
+ * "The split"].
  * It knows nothing of rays.  The notation is in docs/path-expressions.md.
  *
  * Grammar (spaces, tabs and newlines are ignored; lowest precedence first):

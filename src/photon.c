@@ -104,7 +104,7 @@ int photon_trace_one(const struct scene *s, const struct bvh *b, const struct li
         u0 = rng_uniform(&r);
         if (depth >= o->rr_depth) {
             /* Russian roulette on the flux ratio: survivors are divided by
-             * the survival probability [ALGORITHM.md "Pitfalls"]. */
+             * the survival probability [docs/algorithm.md, "Pitfalls"]. */
             real pq = v3_max_comp(bs.weight);
             if (pq < 1) {
                 if (u0 >= pq)

@@ -9,10 +9,10 @@
  * accepts the string (hybrid: L D? S+ D+ (S|D)*, the caustic photons;
  * SPPM: L (S|D)* D, every diffuse vertex) and the photon is *terminated*
  * as soon as the automaton says no continuation can match [paper §3.3;
- * ALGORITHM.md "Photon pass"].
+ * docs/algorithm.md, "Photon pass"].
  *
- * Budget [ALGORITHM.md "Determinism under a budget"]: photons are numbered
- * 0, 1, 2, ... within a pass; photon q uses rng_make(seed,
+ * Budget [docs/algorithm.md, "Determinism under a budget"]: photons are
+ * numbered 0, 1, 2, ... within a pass; photon q uses rng_make(seed,
  * RNG_STREAM_PHOTON, iteration, q) only.  They are traced in fixed-size
  * batches, a fixed number of batches per round, in parallel; after each
  * round the deposits are scanned in photon order and the pass stops at the

@@ -16,7 +16,7 @@
  * number of photons emitted in all passes so far.  A photon counts only if
  * it arrived on the hitpoint's side of the surface (its flipped normal
  * agrees with the hitpoint's), so light on the back of a thin wall never
- * leaks through [ALGORITHM.md "Pitfalls"].
+ * leaks through [docs/algorithm.md, "Pitfalls"].
  *
  * Initial radius (choice, docs/paper-to-code.md): at the first iteration in
  * which a pixel has a hitpoint, R_0 = k * w(d), with w(d) the pixel

@@ -7,8 +7,8 @@
  * emission found when a path hits a light, and the NEE sample at a diffuse
  * vertex -- completes one eye-first string `E ... L`; it is added to the
  * main image only if the `keep` automaton accepts that string, and to each
- * AOV whose automaton accepts it [paper §3.1-3.2; ALGORITHM.md "Who
- * evaluates what"].  With MIS [Veach & Guibas 1995, power heuristic] the
+ * AOV whose automaton accepts it [paper §3.1-3.2; docs/algorithm.md,
+ * "Who evaluates what"].  With MIS [Veach & Guibas 1995, power heuristic] the
  * NEE and BSDF halves at one vertex complete the same string, so they are
  * kept or dropped together and the kept subspace stays unbiased.  Filtering
  * never changes a sampling decision: two runs with complementary filters

@@ -3,7 +3,8 @@
  *
  * Oracles that share no code with src/pathexpr.c:
  *  - hand-written predicates for every named set (pred_*), read directly
- *    off the paper's expressions [paper §3.1, Eq. 3; ALGORITHM.md];
+ *    off the paper's expressions [paper §3.1, Eq. 3; docs/algorithm.md,
+ *    "The split"];
  *  - a memoised backtracking matcher over randomly generated ASTs (the
  *    generator prints them with the minimal parentheses the documented
  *    precedence needs, so the parser's precedence is under test too);
@@ -212,7 +213,8 @@ static void test_named_sets(void)
         pathexpr_free(&p[i]);
 }
 
-/* The split of paper §3.1 as ALGORITHM.md states it, string by string. */
+/* The split of paper §3.1 as [docs/algorithm.md, "The split"] states it,
+ * string by string. */
 static void test_split_enumeration(void)
 {
     struct pathexpr s1 = compile_ok("S1"), s2 = compile_ok("S2"), s3 = compile_ok("S3");
