@@ -5,7 +5,8 @@
  *
  * For each .scene (parse_scene_file) or .obj (obj_load) file: build the
  * BVH (median build time of up to 3 builds, memory), generate the three ray
- * sets of /work/shared/bench/rays/README.md -- primary (pinhole 512x512,
+ * sets of rays_bench, the Embree 3.13.5 harness outside the repository
+ * (docs/performance.md) -- primary (pinhole 512x512,
  * 8x8 tiles in scanline order, one jittered sample per pixel per frame),
  * incoherent (area-proportional surface point, cosine direction, origin
  * offset by eps along the normal), shadow (facing pairs of surface points)
@@ -183,7 +184,7 @@ static struct rb_stat rb_measure(struct rb_job *tmpl, int nth, int reps, double 
     return st;
 }
 
-/* ---- ray generation (README.md of /work/shared/bench/rays) ---- */
+/* ---- ray generation (the ray sets of rays_bench, docs/performance.md) ---- */
 
 /* Primary ray i: frame i / (W H); 8x8 tiles in scanline order.  The basis
  * is rays_bench's (right = fwd x up, so +x is on the image's left for the
