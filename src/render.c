@@ -49,7 +49,7 @@ static int uses_kind(const struct scene *s, int specular)
 
 void render_analyse(const struct scene *s, enum render_algo algo, struct render_analysis *an)
 {
-    int i, j, np = scene_nprims(s);
+    int i, np = scene_nprims(s);
     memset(an, 0, sizeof *an);
     an->has_specular = uses_kind(s, 1);
     an->has_diffuse = uses_kind(s, 0);
@@ -57,27 +57,9 @@ void render_analyse(const struct scene *s, enum render_algo algo, struct render_
     for (i = 0; i < np; i++)
         if (!v3_is_zero(s->mats[scene_prim_mat(s, i)].emission))
             an->has_area_lights = 1;
-    /* A point light inside a glass sphere reaches every surface through S
-     * only: NEE's shadow rays are blocked and BSDF sampling can never hit a
-     * delta light, so no path tracer converges there. */
-    for (i = 0; i < s->npoints; i++)
-        for (j = 0; j < s->nspheres; j++) {
-            const struct scene_sphere *sp = &s->spheres[j];
-            vec3 d = v3_sub(s->points[i].pos, sp->center);
-            if (bsdf_is_specular(&s->mats[sp->mat]) && v3_dot(d, d) < sp->radius * sp->radius) {
-                an->points_behind_specular++;
-                break;
-            }
-        }
     if (algo == RENDER_PT) {
         strcpy(an->passes, "pt");
         strcpy(an->why, "pure path tracing: every path by PT");
-        if (an->points_behind_specular)
-            snprintf(an->warning, sizeof an->warning,
-                     "%d point light(s) inside glass: their light reaches surfaces only through "
-                     "specular vertices, which pure PT cannot sample (it will not converge there; "
-                     "use --algo hybrid or sppm)",
-                     an->points_behind_specular);
     } else if (!an->has_area_lights && !an->has_point_lights) {
         strcpy(an->passes, "pt");
         strcpy(an->why, "no light in the scene: photon pass skipped");
@@ -243,6 +225,44 @@ static void check_emitters(struct render *r)
                  n);
 }
 
+/* Is point light `pos` enclosed by specular surfaces (a glass sphere, a
+ * closed glass or mirror mesh)?  Rays in 64 fixed directions (a spherical
+ * Fibonacci set) must all hit, and hit a specular surface first.  Its
+ * light then reaches diffuse surfaces only through S vertices: NEE's
+ * shadow rays are blocked and BSDF sampling never hits a delta light, so
+ * no path tracer converges there.  (A heuristic for a warning: a gap
+ * narrower than the rays' spacing goes unseen.) */
+static int point_enclosed(const struct scene *s, const struct bvh *b, vec3 pos)
+{
+    int k;
+    for (k = 0; k < 64; k++) {
+        struct ray ray;
+        struct bvh_hit h;
+        real z = 1 - (2 * (real)k + 1) / 64, q = r_sqrt(r_fmax(0, 1 - z * z));
+        real phi = R(2.39996322972865332) * (real)k; /* the golden angle */
+        ray.o = pos;
+        ray.d = v3(q * r_cos(phi), q * r_sin(phi), z);
+        if (!bvh_intersect(b, &ray, REAL_MAX, &h) ||
+            !bsdf_is_specular(&s->mats[scene_prim_mat(s, h.prim)]))
+            return 0;
+    }
+    return 1;
+}
+
+static void check_point_lights(struct render *r)
+{
+    int i, n = 0;
+    for (i = 0; i < r->scene->npoints; i++)
+        n += point_enclosed(r->scene, r->bvh, r->scene->points[i].pos);
+    r->an.points_behind_specular = n;
+    if (n && r->opt.algo == RENDER_PT && !r->an.warning[0])
+        snprintf(r->an.warning, sizeof r->an.warning,
+                 "%d point light(s) enclosed by specular surfaces (glass or mirror): their light "
+                 "reaches diffuse surfaces only through specular vertices, which pure PT cannot "
+                 "sample (it will not converge there; use --algo hybrid or sppm)",
+                 n);
+}
+
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
                 struct err *e)
 {
@@ -261,6 +281,7 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     if (bvh_build(s, &r->bvh, e) || light_build(s, &r->lights, e) ||
         sched_create(&r->pool, o->threads, e) || setup_filters(r, e) || alloc_buffers(r, e))
         return -1;
+    check_point_lights(r);
     check_emitters(r);
     scene_bounds(s, &lo, &hi);
     if (r->an.run_photons &&
@@ -311,8 +332,8 @@ static void phase_pt(struct render *r, int iteration)
     pp.rr_depth = r->opt.rr_depth;
     pp.tile = r->opt.tile;
     pp.sum = r->sum;
-    pp.hit = r->hit;
-    pp.hit_dist = r->hit_dist;
+    pp.hit = r->an.run_photons ? r->hit : NULL;
+    pp.hit_dist = r->an.run_photons ? r->hit_dist : NULL;
     pp.counters = r->pt_cnt;
     pt_run(&pp, r->pool);
     sum_pt_counters(r);
@@ -381,6 +402,34 @@ static void track_memory(struct render *r)
         r->st.memory_peak_bytes = m;
 }
 
+/* A photon pass that has stored nothing after RENDER_PHOTONS_GIVE_UP
+ * emitted photons (a mirror no light reaches, light trapped in a mirror
+ * box with a black emitter) is stopped, and its paths go to PT: the keep
+ * filter becomes `all`.  Where the photons truly cannot contribute, PT's
+ * share of those paths is zero too, so the image is bit for bit the one
+ * the photon pass would have given, at PT's cost; if they were merely
+ * rare, PT now estimates them, so the sum stays consistent. */
+#define RENDER_PHOTONS_GIVE_UP 500000.0
+
+static int stop_photons(struct render *r, struct err *e)
+{
+    int i;
+    r->an.run_photons = 0;
+    r->an.photons_stopped_after = r->st.iterations;
+    pathexpr_free(&r->keep);
+    pathexpr_free(&r->ends_direct);
+    pathexpr_free(&r->ends_indirect);
+    pathexpr_free(&r->store);
+    for (i = 0; i < r->opt.naov; i++)
+        pathexpr_free(&r->aov[i]);
+    strcpy(r->an.passes, "pt");
+    snprintf(r->an.why, sizeof r->an.why,
+             "photon pass stopped after %d iteration(s): none of %.0f emitted photons was stored, "
+             "so every path is PT's from then on",
+             r->st.iterations, r->st.photons_emitted);
+    return setup_filters(r, e);
+}
+
 int render_iterate(struct render *r, struct err *e)
 {
     int it = r->st.iterations;
@@ -397,6 +446,9 @@ int render_iterate(struct render *r, struct err *e)
     t3 = sched_seconds();
     r->st.seconds_gather += t3 - t2;
     r->st.iterations++;
+    if (r->an.run_photons && r->st.photons_deposited == 0 &&
+        r->st.photons_emitted >= RENDER_PHOTONS_GIVE_UP && stop_photons(r, e))
+        return -1;
     phase_compose(r);
     r->st.seconds_reconstruct += sched_seconds() - t3;
     track_memory(r);
@@ -460,6 +512,8 @@ int render_write_stats_to(const struct render *r, struct io_out *o, double secon
     fprintf(f, "passes=%s\n", r->an.passes);
     fprintf(f, "passes.why=%s\n", r->an.why);
     fprintf(f, "warning.coincident_emitters=%d\n", r->an.coincident_emitters);
+    fprintf(f, "warning.points_enclosed=%d\n", r->an.points_behind_specular);
+    fprintf(f, "photons.stopped_after=%d\n", r->an.photons_stopped_after);
     fprintf(f, "width=%d\nheight=%d\nspp=%d\nseed=%llu\nthreads=%d\n", r->w, r->h, r->opt.spp,
             (unsigned long long)r->opt.seed, r->pool ? sched_nthreads(r->pool) : r->opt.threads);
     fprintf(f, "iterations=%d\n", s->iterations);

@@ -1,5 +1,6 @@
 /* render.h -- the progressive driver: one short function per phase of an
- * iteration [paper §3 and §4; ALGORITHM.md "One iteration of the hybrid"].
+ * iteration [paper §3 and §4; docs/algorithm.md, "One iteration of the
+ * hybrid"].
  *
  *   render_iterate():
  *     phase_pt()       PT pass, filtered by the path classifier, records hitpoints
@@ -15,7 +16,9 @@
  *                  diffuse vertex) [Hachisuka & Jensen 2009]
  *
  * Before the first iteration the scene is analysed (render_analyse) so that
- * only the passes the scene calls for run; `passes` says which and why.
+ * only the passes the scene calls for run; `passes` says which and why.  A
+ * photon pass that has stored nothing after 500,000 emitted photons is
+ * stopped and its paths handed to PT (passes and why then say so).
  *
  * Owns: every buffer of the render (render_free).  Not thread-safe; it runs
  * its passes on its own sched pool.
@@ -53,9 +56,11 @@ void render_opts_default(struct render_opts *o);
 /* What the scene calls for. */
 struct render_analysis {
     int has_specular, has_diffuse, has_area_lights, has_point_lights;
-    int points_behind_specular; /* point lights enclosed by glass spheres */
+    int points_behind_specular; /* point lights enclosed by specular surfaces */
     int coincident_emitters;    /* emitting triangles coincident with other geometry */
     int run_photons;            /* the photon pass runs */
+    int photons_stopped_after;  /* 0, or the iterations after which it was stopped
+                                   because it had stored nothing (render_iterate) */
     char passes[128];           /* e.g. "pt+photons+gather" */
     char why[512];              /* one line, for the console and --stats */
     char warning[512];          /* "" or a warning the CLI prints */
