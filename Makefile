@@ -9,6 +9,7 @@
 #   make run             render scenes/cornell.scene to cornell.png
 #   make bench           ray throughput and accuracy-vs-time benchmarks
 #   make onefile         build/mcpm-onefile.c, the whole program in one file
+#   make mutants         the tests must fail for every patch in tests/mutants/
 #   make fuzz SECONDS=N  fuzz the scene/OBJ/MTL readers (not part of test)
 #
 # Changing any of CC, THREADS, REAL, SAN or OPT rebuilds everything (the
@@ -58,7 +59,7 @@ TOOL_BIN = $(TOOL_SRC:tools/%.c=$(BUILD)/%)
 
 STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cksum | cut -d' ' -f1)
 
-.PHONY: all test run bench onefile clean fuzz
+.PHONY: all test run bench onefile clean fuzz mutants
 # Keep the objects of tests and tools (pattern-chain intermediates), so a
 # second `make` has nothing to do.
 .SECONDARY:
@@ -114,6 +115,11 @@ run: $(BUILD)/mcpm
 
 bench: all
 	SECONDS=$(SECONDS) RUNS=$(RUNS) SIZE=$(SIZE) sh tools/bench.sh $(BUILD) $(OBJ)
+
+# Each deliberate estimator error of tests/mutants/ must fail the tests
+# (tools/mutants.sh, docs/verification.md); minutes on two cores.
+mutants:
+	sh tools/mutants.sh $(BUILD)
 
 onefile:
 	@mkdir -p $(BUILD)

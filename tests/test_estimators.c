@@ -380,6 +380,43 @@ static void test_bias_schedule(void)
     scene_free(&s);
 }
 
+/* ---- the two halves of MIS: a large sphere light close to a floor ----- */
+
+/* Path tracing alone (no photons): the floor under a sphere light of
+ * radius 1 whose centre is 1.5 above it gets E = Le pi (r/d)^2 cos
+ * exactly.  Seen from so close, NEE (uniform points on the sphere, half of
+ * them on its far side) and cosine-sampled BSDF rays have pdfs of the same
+ * order, so the weights of the two halves must sum to 1 where both apply:
+ * balance weights in one half and power weights in the other do not.
+ * Measured over 8 seeds: std 0.2 % of the region mean, mean within 0.1 %
+ * of the closed form; balance weights in the NEE half read +9 %. */
+static double big_sphere_L(double x, double z)
+{
+    return 0.5 / MCPM_PI * sphere_irradiance(x, z, 1.5, 2.0, 1.0);
+}
+
+static void test_mis_halves(void)
+{
+    static const int reg[4] = {0, 0, 16, 16};
+    static const char *text =
+        "size 16 16\ncamera 0 0.4 0  0 0 0  1 0 0  90\n"
+        "material floor diffuse 0.5 0.5 0.5\nmaterial lamp emissive 2 2 2\n"
+        "use floor\nv -3 0 -3\nv -3 0 3\nv 3 0 3\nv 3 0 -3\nf 1 2 3 4\n"
+        "use lamp\nsphere 0 1.5 0 1\n";
+    struct scene s;
+    struct img im;
+    struct render_opts o = opts(RENDER_PT, 0, 0);
+    if (quick || load_text(&s, text))
+        return;
+    o.spp = 64;
+    if (render_run(&s, &o, 16, &im, NULL) == 0) {
+        check_ratio("mis: pt floor under a big sphere light", rect_mean(&im, reg),
+                    rect_oracle(&s, reg, big_sphere_L), 0.02);
+        img_free(&im);
+    }
+    scene_free(&s);
+}
+
 /* ---- an independent estimate: Cornell's glass-sphere caustic ---------- */
 
 /* The hybrid's caustic AOV (photons) against PT's --pt-paths caustic (eye
@@ -445,6 +482,7 @@ int main(int argc, char **argv)
     test_mirror();
     test_glass_centre();
     test_emitted_count();
+    test_mis_halves();
     test_bias_schedule();
     test_cornell_caustic();
     return TEST_REPORT("estimators");
