@@ -221,8 +221,8 @@ static int mtl_unmodelled(const struct lex *lx, struct err_warnings *w, struct e
     if (strcmp(k, "Km") == 0)
         return MTL_WARN(w, lx, "Km", "'Km' is not supported: statement skipped");
     if (mtl_texture(k))
-        return MTL_WARN(w, lx, k, "texture maps are not supported: '%s' skipped (plain colours used)",
-                        k);
+        return MTL_WARN(w, lx, k,
+                        "texture maps are not supported: '%s' skipped (plain colours used)", k);
     return 0;
 }
 
