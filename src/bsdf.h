@@ -10,7 +10,7 @@
  * Transport modes.  For camera paths (BSDF_RADIANCE) a refraction from
  * the index eta_wo on wo's side into eta_wi on wi's side scales throughput
  * by (eta_wo/eta_wi)^2, because radiance is compressed into a smaller solid
- * angle inside the denser medium [Veach 1997 §5.2].  Photons carry flux (BSDF_IMPORTANCE) and get no such factor.
+ * angle inside the denser medium [Veach 1997, §5.2].  Photons carry flux (BSDF_IMPORTANCE) and get no such factor.
  * A path that enters and leaves glass gets both factors; they cancel.
  *
  * Conventions: `n` is the unit geometric front normal; every BSDF here is
@@ -53,8 +53,8 @@ vec3 bsdf_f(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
 real bsdf_pdf(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
 
 /* Unpolarised Fresnel reflectance of a smooth dielectric for an incident
- * cosine cos_i (> 0 from the side of index eta_i) [Born & Wolf; pbrt
- * FrDielectric]. Returns 1 under total internal reflection. */
+ * cosine cos_i (> 0 from the side of index eta_i) [Born & Wolf 1999, §1.5;
+ * Pharr et al. 2016, §8.2, FrDielectric]. Returns 1 under total internal reflection. */
 real bsdf_fresnel(real cos_i, real eta_i, real eta_t);
 
 #endif

@@ -7,7 +7,7 @@
  *    in a hash table (struct dfa_settab) whose index is the DFA state; the
  *    empty set is the dead state, so `next` comes out total.  The product
  *    construction interns state pairs in the same table.
- *  - Minimisation: Hopcroft's refinement [Hopcroft71] on blocks that are
+ *  - Minimisation: Hopcroft's refinement [Hopcroft 1971] on blocks that are
  *    ranges of one permutation array, then a breadth-first renumbering from
  *    the start state (canonical form), then `live` by backward sweeps.
  * Invariants: every DFA is capped at DFA_MAX_STATES states and every subset
@@ -155,7 +155,7 @@ static void dfa_inverse(const struct dfa *d, int *inv_off, int *inv, int *cur)
 }
 
 /* Refine {accepting, rejecting} until every block is closed under all
- * symbols; each split re-queues the smaller half [Hopcroft71].  Blocks are
+ * symbols; each split re-queues the smaller half [Hopcroft 1971].  Blocks are
  * ranges first[b]..past[b] of elem[]; the marked states of a block are
  * moved to its front, so a split is two index updates. */
 static void dfa_hopcroft(const struct dfa *d, int *w, int *blk, int *first, int *past, int *nb)
@@ -373,7 +373,7 @@ static int dfa_closure(const struct dfa_nfa *f, int *set, int n, int *stack, int
     return n;
 }
 
-/* Subset construction [Rabin-Scott59] from NFA state `start`; a DFA state
+/* Subset construction [Rabin & Scott 1959] from NFA state `start`; a DFA state
  * accepts when its set holds `final`.  Result in d (not yet minimised). */
 static int dfa_subset(struct dfa_nfa *f, int start, int final, struct dfa *d)
 {

@@ -4,13 +4,13 @@
  * What it does: the automaton machinery behind pathexpr (which owns the
  * grammar, the named sets and every error message).  A caller builds an
  * NFA state by state and edge by edge (the Thompson fragments themselves
- * are pathexpr's job, since they follow its AST [Thompson68]), then
- * determinises it by the subset construction [Rabin-Scott59].  Every
+ * are pathexpr's job, since they follow its AST [Thompson 1968]), then
+ * determinises it by the subset construction [Rabin & Scott 1959].  Every
  * struct dfa this module returns is then minimised by Hopcroft's partition
- * refinement [Hopcroft71] and renumbered breadth-first from its start
+ * refinement [Hopcroft 1971] and renumbered breadth-first from its start
  * state, symbols taken in index order, so equal languages give identical
- * arrays (the minimal DFA is unique up to renaming [Hopcroft-Ullman 79,
- * §3.4]) and language equality is an array comparison.  Symbols are the
+ * arrays (the minimal DFA is unique up to renaming [Hopcroft & Ullman
+ * 1979, §3.4]) and language equality is an array comparison.  Symbols are the
  * indices 0..DFA_NSYM-1; what they mean (E L D S) is the caller's business.
  *
  * Errors: functions return DFA_OK (0) or a negative enum dfa_status code
@@ -84,7 +84,7 @@ void dfa_nfa_free(struct dfa_nfa *f);
 int dfa_determinise(struct dfa_nfa *f, int start, int final, struct dfa *out);
 
 /* The minimal DFA of the pairs (x, y) read in step, accepting by `op` (an
- * enum dfa_op) [Rabin-Scott59].  Only x's and y's nstates, start, next and
+ * enum dfa_op) [Rabin & Scott 1959].  Only x's and y's nstates, start, next and
  * accept are read (live may be NULL).  DFA_OK or a status (never
  * DFA_ETOOBIG); on failure *out is zeroed. */
 int dfa_product(const struct dfa *x, const struct dfa *y, int op, struct dfa *out);
@@ -93,7 +93,7 @@ int dfa_product(const struct dfa *x, const struct dfa *y, int op, struct dfa *ou
  * or a status; on failure *out is zeroed. */
 int dfa_reverse(const struct dfa *d, struct dfa *out);
 
-/* Minimise d in place [Hopcroft71], renumber it canonically and fill
+/* Minimise d in place [Hopcroft 1971], renumber it canonically and fill
  * `live`.  d->next and d->accept must be malloc'd (they are replaced);
  * d->live is freed if set.  DFA_OK, or DFA_ENOMEM with d freed. */
 int dfa_minimise(struct dfa *d);

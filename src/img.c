@@ -133,7 +133,7 @@ static int img_write_netpbm(const struct img *im, int pfm, img_sink_fn sink, voi
     int x, y, n, rc = 0;
     if (!img_valid(im) || !sink)
         return -1;
-    /* PFM scale -1: little-endian, unit scale [pbrt-v4 WritePFM]. */
+    /* PFM scale -1: little-endian, unit scale [pbrt-v4, util/image.cpp, WritePFM]. */
     n = snprintf(head, sizeof head, pfm ? "PF\n%d %d\n-1\n" : "P6\n%d %d\n255\n", im->w,
                  im->h);
     if (sink(ctx, head, (size_t)n) || !(row = malloc(bytes)))

@@ -8,14 +8,14 @@
  * stb_image_write's stbi_write_*_to_func].
  *
  *   PFM  linear floats, scale -1 (little-endian) whatever the host, rows
- *        bottom to top [pbrt-v4 util/image.cpp, WritePFM].  The reader takes
+ *        bottom to top [pbrt-v4, util/image.cpp, WritePFM].  The reader takes
  *        colour "PF" and grey "Pf", either byte order (the sign of the scale:
  *        negative = little-endian, positive = big-endian) and multiplies the
  *        values by |scale| when it is not 1, as pbrt-v4's ReadPFM does.
  *   PPM  binary P6, 8-bit sRGB-encoded (img_srgb8), clamped.
  *   PNG  8-bit sRGB RGB with an sRGB chunk; per-row filter chosen by the
  *        minimum-sum-of-absolute-differences heuristic [PNG spec, 12.8], one
- *        fixed-Huffman deflate block with greedy LZ77 matching [RFC 1951
+ *        fixed-Huffman deflate block with greedy LZ77 matching [RFC 1951,
  *        3.2.6] inside a zlib stream [RFC 1950]; CRC-32 and Adler-32 are
  *        computed here (the encoder is src/png.c).  No zlib, no libpng.
  *

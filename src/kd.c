@@ -8,7 +8,7 @@
  * sizes the fixed query stack (KD_STACK) -- no recursion, no allocation in a
  * query.
  *
- * Build, per node [Jensen01 §6.3]: take the bounding box of the node's
+ * Build, per node [Jensen 2001, §6.3]: take the bounding box of the node's
  * points, split on the axis of largest extent (lowest axis on ties; a node
  * of identical points splits on x), and move the median along that axis to
  * slot m with a selection.  The selection is a quickselect with Dijkstra's
@@ -23,7 +23,7 @@
  * carries per-axis lower bounds on its distance to p -- the squared gaps to
  * the planes that bound it, starting from the whole tree's bounding box --
  * and is kept only if their sum is <= r2 [Arya & Mount 1993, incremental
- * distance].  That bound is at least the plane test of [Jensen01 §6.3] and
+ * distance].  That bound is at least the plane test of [Jensen 2001, §6.3] and
  * never larger than a contained point's computed kd_dist2 (kd.h explains
  * why), so pruning is exact.
  */

@@ -3,7 +3,7 @@
  * What it does: indexes one photon pass's points (or any points) so that the
  * SPPM gather can ask "which points lie within radius r of p?" in about
  * O(log n + k) instead of O(n).  It is a balanced kd-tree after
- * [Jensen01 §6.3]: every interior node stores the median point along the
+ * [Jensen 2001, §6.3]: every interior node stores the median point along the
  * axis of largest extent of its points' bounding box, so the depth is at
  * most floor(log2 n) + 1 whatever the distribution (duplicates, planes,
  * lines, a single repeated point).  Small subtrees are leaf buckets scanned

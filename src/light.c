@@ -121,7 +121,7 @@ void light_sample_point(const struct scene *s, const struct light_set *ls, int l
     out->delta = 0;
     if (L->kind == LIGHT_TRI) {
         const int *v = s->tris[L->index].v;
-        real su = r_sqrt(u0), b0 = 1 - su, b1 = u1 * su; /* uniform triangle [Shirley] */
+        real su = r_sqrt(u0), b0 = 1 - su, b1 = u1 * su; /* uniform triangle [Shirley 1992] */
         vec3 p0 = s->verts[v[0]], p1 = s->verts[v[1]], p2 = s->verts[v[2]];
         out->p = v3_add(v3_add(v3_scale(p0, b0), v3_scale(p1, b1)), v3_scale(p2, 1 - b0 - b1));
         out->n = scene_tri_normal(s, L->index);

@@ -7,7 +7,7 @@
  *    use names listed before it, so expansion terminates.  Depth is bounded
  *    (PATHEXPR_MAX_DEPTH) so "((((..." is an error, not a stack overflow.
  *  - Regular nodes (symbols, '.', concatenation, |, *, +, ?) become one
- *    Thompson NFA [Thompson68], built here with dfa_nfa_edge.  A `!`, `&`
+ *    Thompson NFA [Thompson 1968], built here with dfa_nfa_edge.  A `!`, `&`
  *    or `-` node is first compiled to its own minimal DFA (dfa_product;
  *    `!X` = W - X with W = E(S|D)*L | L(S|D)*E) and embedded in the
  *    enclosing NFA as a box of states (dfa_nfa_embed).
@@ -409,7 +409,7 @@ struct pe_build {
 
 static int pe_build_dfa(const struct pe_build *c, int node, struct dfa *out);
 
-/* Thompson fragment of `node`: entry *in, single exit *out [Thompson68].
+/* Thompson fragment of `node`: entry *in, single exit *out [Thompson 1968].
  * 0, -1 (NFA cap or out of memory), -2 (a sub-DFA failed, e is set). */
 static int pe_thompson(const struct pe_build *c, struct dfa_nfa *f, int node, int *in, int *out)
 {

@@ -2,7 +2,7 @@
  *
  * What it does: a light path is a string over E (eye), L (light), D (diffuse
  * vertex: any non-delta BSDF) and S (specular vertex: a delta BSDF), written
- * eye-first ("E S D D L") or light-first ("L D S D E") [Heckbert90].  This
+ * eye-first ("E S D D L") or light-first ("L D S D E") [Heckbert 1990].  This
  * module compiles a regular expression over those four symbols to a complete,
  * minimal, canonically numbered DFA, so the path tracer and the photon pass
  * can classify a path vertex by vertex with one table look-up each
@@ -116,7 +116,7 @@ int pathexpr_sym(char c);
 
 /* 1 if a and b accept the same language, else 0.  Because every automaton
  * here is minimal and canonically numbered, this is an array comparison
- * (the minimal DFA is unique up to renaming [Hopcroft-Ullman 79, §3.4]). */
+ * (the minimal DFA is unique up to renaming [Hopcroft & Ullman 1979, §3.4]). */
 int pathexpr_equal(const struct pathexpr *a, const struct pathexpr *b);
 
 /* 1 if the language is empty, else 0. */

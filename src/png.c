@@ -45,7 +45,7 @@ static int png_paeth(int a, int b, int c)
 
 /* Filter one row `cur` (prev = row above, zeros for the first) with filter
  * type f into out; returns the heuristic cost: the sum of the filtered
- * bytes read as signed values, in absolute value [PNG spec 12.8]. */
+ * bytes read as signed values, in absolute value [PNG spec, 12.8]. */
 static unsigned long png_filter_row(int f, const unsigned char *cur,
                                     const unsigned char *prev, size_t stride,
                                     unsigned char *out)
@@ -146,7 +146,7 @@ static uint32_t png_crc(const uint32_t *t, uint32_t crc, const unsigned char *p,
     return crc;
 }
 
-/* Adler-32 [RFC 1950 8.2]; 5552 is the largest run before s2 can overflow. */
+/* Adler-32 [RFC 1950, 8.2]; 5552 is the largest run before s2 can overflow. */
 static uint32_t png_adler32(const unsigned char *p, size_t n)
 {
     uint32_t s1 = 1, s2 = 0;
@@ -188,9 +188,9 @@ static void png_byte(struct png_out *o, unsigned char b)
     }
 }
 
-/* ---- fixed-Huffman deflate [RFC 1951 3.2.5, 3.2.6] --------------------- */
+/* ---- fixed-Huffman deflate [RFC 1951, 3.2.5-3.2.6] --------------------- */
 
-/* Append n <= 24 bits, least significant first [RFC 1951 3.1.1]. */
+/* Append n <= 24 bits, least significant first [RFC 1951, 3.1.1]. */
 static void png_bits(struct png_out *o, uint32_t value, int n)
 {
     o->bitbuf |= value << o->nbits;

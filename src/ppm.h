@@ -3,7 +3,7 @@
  * What it does: keeps, per pixel region S, the accumulated photon count N,
  * the squared radius R^2 and the unnormalised flux tau (all double), and
  * updates them once per iteration from the photons found around that
- * iteration's hitpoint [paper §2.1 and §3.4; Hachisuka, Ogaki & Jensen
+ * iteration's hitpoint [paper §2.1 and §3.4; Hachisuka et al.
  * 2008; Hachisuka & Jensen 2009]:
  *
  *   N_{i+1}   = N_i + alpha M                                  (Eq. 1)
