@@ -37,16 +37,17 @@ int obj_read_text(const char *path, char **text, const char *efile, int eline, s
     return 0;
 }
 
-int obj_path_join(char *out, size_t n, const char *base, const char *rel)
+char *obj_path_join(const char *base, const char *rel)
 {
     const char *slash = strrchr(base, '/');
     size_t dl = (rel[0] != '/' && slash) ? (size_t)(slash - base) + 1 : 0;
     size_t rl = strlen(rel);
-    if (dl + rl + 1 > n)
-        return -1;
-    memcpy(out, base, dl);
-    memcpy(out + dl, rel, rl + 1);
-    return 0;
+    char *out = (char *)malloc(dl + rl + 1);
+    if (out) {
+        memcpy(out, base, dl);
+        memcpy(out + dl, rel, rl + 1);
+    }
+    return out;
 }
 
 /* ------------------------------------------------------------- MTL */
@@ -404,14 +405,17 @@ static int obj_usemtl(struct obj_state *st, struct err *e)
 static int obj_mtllib(struct obj_state *st, struct err *e)
 {
     const struct lex *lx = st->lx;
-    char path[ERR_FILE_MAX];
-    int k;
+    char *path;
+    int k, r;
     if (lx->ntok < 2)
         return err_set(e, lx->file, lx->lineno, "'mtllib' needs at least 1 file name");
     for (k = 1; k < lx->ntok; k++) {
-        if (obj_path_join(path, sizeof path, lx->file, lx->tok[k]))
-            return err_set(e, lx->file, lx->lineno, "path too long '%s'", lx->tok[k]);
-        if (mtl_load(path, lx->file, lx->lineno, st->s, e))
+        if (!(path = obj_path_join(lx->file, lx->tok[k])))
+            return err_oom(e, lx->file, lx->lineno, "an mtllib path",
+                           strlen(lx->file) + strlen(lx->tok[k]) + 1);
+        r = mtl_load(path, lx->file, lx->lineno, st->s, e);
+        free(path);
+        if (r)
             return -1;
     }
     return 0;

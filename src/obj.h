@@ -39,7 +39,8 @@ int obj_load_text(const char *text, const char *name, struct scene *s, struct er
  * and files over IO_READ_MAX (1 GiB) are refused unread (io.h). */
 int obj_read_text(const char *path, char **text, const char *efile, int eline, struct err *e);
 
-/* out = folder of `base` + rel (rel as is if absolute).  -1 if it does not fit. */
-int obj_path_join(char *out, size_t n, const char *base, const char *rel);
+/* The folder of `base` + rel (rel as is if absolute), malloc'd (caller
+ * frees; no length limit but the OS's); NULL when out of memory. */
+char *obj_path_join(const char *base, const char *rel);
 
 #endif

@@ -341,22 +341,23 @@ static int check_cycle(struct parse_file *f, const char *path)
 
 static int d_include(struct parse_file *f)
 {
-    char path[ERR_FILE_MAX];
-    char *text;
-    int is_obj, r;
+    char *path, *text;
+    int is_obj, r = -1;
     if (want(f, 1, 1, "file name"))
         return -1;
-    if (obj_path_join(path, sizeof path, f->lx->file, TOK(f, 1)))
-        return FAIL(f, "include path too long '%s'", TOK(f, 1));
-    is_obj = has_suffix(path, ".obj");
-    if (!is_obj && !has_suffix(path, ".scene"))
+    is_obj = has_suffix(TOK(f, 1), ".obj");
+    if (!is_obj && !has_suffix(TOK(f, 1), ".scene"))
         return FAIL(f, "cannot include '%s' (expected a .obj or .scene file)", TOK(f, 1));
-    if (!is_obj && check_cycle(f, path))
-        return -1;
-    if (obj_read_text(path, &text, f->lx->file, f->lx->lineno, f->c->e))
-        return -1;
-    r = is_obj ? obj_load_text(text, path, f->c->s, f->c->e) : parse_text(f->c, text, path);
-    free(text);
+    /* malloc'd: no fixed-size buffer limits the path or shortens it */
+    if (!(path = obj_path_join(f->lx->file, TOK(f, 1))))
+        return err_oom(f->c->e, f->lx->file, f->lx->lineno, "an include path",
+                       strlen(f->lx->file) + strlen(TOK(f, 1)) + 1);
+    if ((is_obj || !check_cycle(f, path)) &&
+        !obj_read_text(path, &text, f->lx->file, f->lx->lineno, f->c->e)) {
+        r = is_obj ? obj_load_text(text, path, f->c->s, f->c->e) : parse_text(f->c, text, path);
+        free(text);
+    }
+    free(path);
     return r;
 }
 

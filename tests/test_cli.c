@@ -706,6 +706,43 @@ static void test_fs_reads(void)
     TEST_ASSERT(!exists(out), "nothing written");
 }
 
+/* Include and mtllib paths have no fixed-size buffer either: an .obj and
+ * its .mtl reached through a 600-character relative path load and render
+ * (they were refused as "too long" past 511 characters). */
+static void test_fs_long_include(void)
+{
+    char d[1024], rel[1024], p[1200], sc[1024], out[1024], errf[1024], msg[8192], text[1400];
+    size_t n = 0;
+    int rc;
+    snprintf(d, sizeof d, "%s", tmp);
+    rel[0] = '\0';
+    while (n < 600) { /* 3 folders of 199 characters + "m.obj" */
+        size_t L = strlen(d), R = strlen(rel);
+        d[L] = rel[R] = '/';
+        memset(d + L + 1, 'i', 199);
+        memcpy(rel + R + (R ? 1 : 0), d + L + 1, 199);
+        d[L + 200] = '\0';
+        rel[R + (R ? 1 : 0) + 199] = '\0';
+        mkdir(d, 0777);
+        n = strlen(rel) + 6;
+    }
+    snprintf(p, sizeof p, "%s/m.mtl", d);
+    write_file(p, "newmtl white\nKd 0.8 0.8 0.8\nnewmtl light\nKd 0 0 0\nKe 20 20 20\n");
+    snprintf(p, sizeof p, "%s/m.obj", d);
+    write_file(p, "mtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 0 1 0\nusemtl white\nf 1 2 3\n"
+                  "v -1 -1 3\nv 0 1 3\nv 1 -1 3\nusemtl light\nf 4 5 6\n");
+    snprintf(sc, sizeof sc, "%s/fs_longinc.scene", tmp);
+    snprintf(text, sizeof text, "camera 0 0 2 0 0 0 0 1 0 60\ninclude %s/m.obj\n", rel);
+    write_file(sc, text);
+    snprintf(out, sizeof out, "%s/fs_longinc.pfm", tmp);
+    snprintf(errf, sizeof errf, "%s/fs_err.txt", tmp);
+    remove(out);
+    rc = fs_run(FS_LIMIT, errf, FS_SHORT, "-o", out, sc, (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 0 && exists(out), "a %lu-character include path loads (got %d: %.300s)",
+                (unsigned long)(strlen(rel) + 6), rc, msg);
+}
+
 /* Out of memory is a runtime failure (exit 1), not bad input (2), and says
  * how much it asked for: a 16384x16384 render under a 1 GiB address-space
  * limit cannot get its pixel sums.  Skipped under AddressSanitizer, whose
@@ -768,6 +805,7 @@ int main(void)
     test_fs_before_render();
     test_fs_no_half_set();
     test_fs_reads();
+    test_fs_long_include();
     test_fs_out_of_memory();
     test_option_messages();
     return TEST_REPORT("cli");
