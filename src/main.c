@@ -553,7 +553,7 @@ int main(int argc, char **argv)
     if (parse_scene_file(c.scene, &s, &e)) {
         print_err(&e);
         scene_free(&s);
-        return 2;
+        return e.oom ? 1 : 2; /* out of memory is not bad input */
     }
     if (c.size_w) {
         s.width = c.size_w;
@@ -569,7 +569,7 @@ int main(int argc, char **argv)
         print_err(&e);
         render_free(&r);
         scene_free(&s);
-        return 2;
+        return e.oom ? 1 : 2;
     }
     if (!c.quiet) {
         fprintf(stderr, "mcpm: %s, %dx%d, %d thread(s); passes: %s (%s)\n",
