@@ -3,7 +3,7 @@
  * A function that can fail returns int (0 = ok, -1 = error) and fills a
  * caller-owned `struct err`.  The library never prints or exits; main.c
  * prints `file:line: message` (or just `message` when no file is known) and
- * chooses the exit status [DESIGN.md, "Errors are values"; Lua llex.c].
+ * chooses the exit status [docs/design.md, "Errors are values"; Lua, llex.c].
  *
  * Thread-safety: a struct err is owned by one thread.
  */

@@ -4,8 +4,8 @@
  * (3 per pixel, rows top to bottom).  The encoders never touch files: they
  * hand their bytes to a caller-supplied sink, so a test can compare bytes in
  * memory and img_write_file() can add io.c's "write a temporary, rename on
- * success" rule in one place [DESIGN.md, "Checked IO"; the sink idea is
- * stb_image_write's stbi_write_*_to_func].
+ * success" rule in one place [docs/design.md, "Checked IO"; the sink idea
+ * follows stb_image_write, stbi_write_*_to_func].
  *
  *   PFM  linear floats, scale -1 (little-endian) whatever the host, rows
  *        bottom to top [pbrt-v4, util/image.cpp, WritePFM].  The reader takes

@@ -1,7 +1,7 @@
 /* io.h -- the file system, guarded: bounded whole-file reads, atomic outputs.
  *
  * What it does: the only module that opens files by name.  Two rules hold
- * for every file mcpm reads or writes [DESIGN.md, "Checked IO"]:
+ * for every file mcpm reads or writes [docs/design.md, "Checked IO"]:
  *
  *   Reads are bounded.  io_read_file() refuses a directory, device, FIFO or
  *   socket from stat()/fstat() before reading a byte (a FIFO is opened

@@ -9,8 +9,9 @@
  * numbering (`f` indices count that file's own `v` lines) and the current
  * `use` material both start fresh in each file.
  *
- * Errors are values [DESIGN.md]: -1 and `e` filled with the offending
- * file, its 1-based line and a short lower-case message naming the token
+ * Errors are values [docs/design.md, "Errors are values"]: -1 and `e`
+ * filled with the offending file, its 1-based line and a short lower-case
+ * message naming the token
  * (e.g. "unknown directive 'spere'"); whole-scene problems ("no camera",
  * "scene has no geometry") are reported at line 0 of the top file.  The
  * reader never prints.

@@ -5,7 +5,7 @@
  * holds the few compiler/platform checks the project needs.  Every other
  * file includes this first (directly or through vec.h), so a porter edits
  * exactly one place.  Accumulators (pixel sums, tau, N, energy totals) are
- * always `double`, whatever `real` is [DESIGN.md, "Numbers"].
+ * always `double`, whatever `real` is [docs/design.md, "Numbers"].
  *
  * Thread-safety: constants and pure inline functions only.
  */

@@ -4,8 +4,8 @@
  * built from (seed, iteration, pixel, sample) or (seed, iteration, photon)
  * and a running dimension counter.  No generator state is carried between
  * pixels or photons, so an image does not depend on how tiles or photon
- * batches are spread over threads [DESIGN.md, "Determinism"; Salmon et al.
- * 2011, "Parallel random numbers: as easy as 1, 2, 3" for the idea; the
+ * batches are spread over threads [docs/design.md, "Determinism"; Salmon
+ * et al. 2011, "Parallel random numbers: as easy as 1, 2, 3" for the idea; the
  * mixer is SplitMix64's finaliser, Steele et al. 2014].
  *
  * Usage: struct rng r = rng_make(seed, stream, a, b); u = rng_uniform(&r);

@@ -7,8 +7,8 @@
  * when every job has finished.  Idle workers sleep on a condition variable;
  * nothing spins.  Which worker runs which job varies from run to run, so a
  * job must write only what it owns (its tile, its slot) -- then results are
- * identical for any thread count [DESIGN.md, "Determinism"; the tile queue
- * idea follows c-ray's tile.c].
+ * identical for any thread count [docs/design.md, "Determinism"; the tile
+ * queue idea follows c-ray, tile.c].
  *
  * Single-threaded build: with -DMCPM_NO_THREADS nothing includes <pthread.h>
  * and sched_for() simply runs the jobs in order on the caller; the pool then
