@@ -36,7 +36,8 @@ struct parse_ctx {
     struct scene *s;
     struct err *e;
     int depth;                                   /* files on the include stack */
-    char names[PARSE_MAX_DEPTH][ERR_FILE_MAX];   /* their paths, outermost first */
+    const char *names[PARSE_MAX_DEPTH]; /* their paths, outermost first (borrowed:
+                                           each outlives its parse_text call) */
     struct parse_id ids[PARSE_MAX_DEPTH];
     int have_size;
 };
@@ -384,12 +385,10 @@ static int parse_text(struct parse_ctx *c, const char *text, const char *name)
 {
     struct parse_file f;
     struct stat st;
-    char *slot = c->names[c->depth];
-    size_t n = strlen(name);
     int r;
-    n = n < ERR_FILE_MAX - 1 ? n : ERR_FILE_MAX - 1;
-    memcpy(slot, name, n);
-    slot[n] = '\0';
+    /* the name itself, not a fixed-size copy: a copy cut short would make
+     * relative includes resolve from the wrong folder */
+    c->names[c->depth] = name;
     c->ids[c->depth].valid = stat(name, &st) == 0;
     c->ids[c->depth].dev = c->ids[c->depth].valid ? st.st_dev : 0;
     c->ids[c->depth].ino = c->ids[c->depth].valid ? st.st_ino : 0;
@@ -400,7 +399,7 @@ static int parse_text(struct parse_ctx *c, const char *text, const char *name)
     if (!f.lx)
         return err_set(c->e, name, 0, "out of memory");
     c->depth++;
-    lex_init(f.lx, text, slot);
+    lex_init(f.lx, text, name);
     r = lex_check_text(text, strlen(text), name, c->e) ? -1 : 1;
     while (r == 1 && (r = lex_next(f.lx, c->e)) == 1)
         if (run_line(&f))

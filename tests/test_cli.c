@@ -741,6 +741,15 @@ static void test_fs_long_include(void)
     slurp(errf, msg, sizeof msg);
     TEST_ASSERT(rc == 0 && exists(out), "a %lu-character include path loads (got %d: %.300s)",
                 (unsigned long)(strlen(rel) + 6), rc, msg);
+    /* a scene whose own path is that long resolves its includes from its
+     * real folder (a 512-byte name buffer used to cut the folder short) */
+    snprintf(p, sizeof p, "%s/s.scene", d);
+    write_file(p, "camera 0 0 2 0 0 0 0 1 0 60\ninclude m.obj\n");
+    remove(out);
+    rc = fs_run(FS_LIMIT, errf, FS_SHORT, "-o", out, p, (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 0 && exists(out), "a %lu-character scene path includes beside itself (got %d: %.300s)",
+                (unsigned long)strlen(p), rc, msg);
 }
 
 /* Out of memory is a runtime failure (exit 1), not bad input (2), and says
