@@ -321,12 +321,16 @@ static float rb_lef(const unsigned char *p)
 static unsigned char *rb_read_dump(const char *dir, const char *name, int set, const char *ext, size_t n,
                                    size_t rec)
 {
-    char path[1024];
+    size_t len = strlen(dir) + strlen(name) + strlen(rb_set_name[set]) + strlen(ext) + 4;
+    char *path = malloc(len); /* no fixed buffer: a cut-short name is another file */
     unsigned char *buf;
     FILE *fp;
     size_t got;
-    snprintf(path, sizeof path, "%s/%s_%s.%s", dir, name, rb_set_name[set], ext);
+    if (!path)
+        return NULL;
+    snprintf(path, len, "%s/%s_%s.%s", dir, name, rb_set_name[set], ext);
     fp = fopen(path, "rb");
+    free(path);
     if (!fp)
         return NULL;
     buf = malloc(n * rec);
