@@ -428,23 +428,28 @@ static void print_out_err(const char *opt, const char *path, const struct err *e
     fprintf(stderr, "mcpm: %s '%s': %s\n", opt, path, e->msg);
 }
 
-/* Before the scene is read: two outputs naming one file are bad input
- * (exit 2), and each output must be creatable (exit 1), so an unwritable
- * path is reported now rather than after hours of rendering.  Returns -1
- * to continue, or an exit status. */
+/* Before the scene is read: two outputs naming one file, or an output
+ * naming the scene, are bad input (exit 2), and each output must be
+ * creatable (exit 1), so an unwritable path is reported now rather than
+ * after hours of rendering.  Returns -1 to continue, or an exit status. */
 static int check_outputs(const struct cli *c)
 {
     struct outputs l;
     struct err e;
     int i, j;
     list_outputs(c, 1, &l);
-    for (i = 0; i < l.n; i++)
+    for (i = 0; i < l.n; i++) {
+        if (io_same_file(l.path[i], c->scene)) {
+            fprintf(stderr, "mcpm: %s '%s' is the scene file\n", l.opt[i], l.path[i]);
+            return 2;
+        }
         for (j = 0; j < i; j++)
             if (io_same_file(l.path[j], l.path[i])) {
                 fprintf(stderr, "mcpm: %s '%s' and %s '%s' name the same file\n", l.opt[j],
                         l.path[j], l.opt[i], l.path[i]);
                 return 2;
             }
+    }
     for (i = 0; i < l.n; i++) {
         err_clear(&e);
         if (io_check_writable(l.path[i], &e)) {

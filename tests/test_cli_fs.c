@@ -253,6 +253,17 @@ static void test_fs_before_render(void)
     TEST_ASSERT(rc == 2, "two --aov naming one file (got %d)", rc);
     snprintf(a, sizeof a, "%s/fs_same.pfm", tmp);
     TEST_ASSERT(!exists(a), "nothing written");
+    /* an output onto the scene itself would replace the input */
+    snprintf(a, sizeof a, "%s/fs_self.scene", tmp);
+    write_file(a, "camera 0 0 5 0 0 0 0 1 0 45\nmaterial m diffuse 0.5 0.5 0.5\nuse m\n"
+                  "sphere 0 0 0 1\npointlight 0 3 3 10 10 10\n");
+    snprintf(b, sizeof b, "%s/./fs_self.scene", tmp);
+    rc = fs_run(FS_LIMIT, errf, FS_LONG, "-o", d, "--stats", b, a, (char *)NULL);
+    slurp(errf, msg, sizeof msg);
+    TEST_ASSERT(rc == 2 && strstr(msg, "is the scene file"),
+                "--stats onto the scene file (got %d: %.300s)", rc, msg);
+    TEST_ASSERT(slurp(a, msg, sizeof msg) > 0 && strncmp(msg, "camera", 6) == 0,
+                "the scene is unchanged");
 }
 
 /* An output whose folder vanishes during the render: the image, the other
