@@ -133,14 +133,27 @@ static int fuzz_escapes(const char *t, size_t n)
     return 0;
 }
 
-/* Cut the input at its marker lines; returns the number of files (>= 1). */
+/* Does t[0..k) name one of the files f[0..nf)? */
+static int fuzz_name_taken(const char *t, size_t k, const struct fuzz_file *f, int nf)
+{
+    int j;
+    for (j = 0; j < nf; j++)
+        if (strlen(f[j].name) == k && memcmp(f[j].name, t, k) == 0)
+            return 1;
+    return 0;
+}
+
+/* Cut the input at its marker lines; returns the number of files (>= 1).
+ * A marker that repeats an earlier name is plain text: otherwise the later
+ * file would overwrite the earlier on disk, and the entry parsed from
+ * memory would differ from the file its includes see. */
 static int fuzz_split(const char *t, size_t n, const char *dflt, struct fuzz_file *f)
 {
     int nf = 0;
     size_t i = 0;
     for (;;) {
         size_t k = (i + 2 <= n && t[i] == '#' && t[i + 1] == '@') ? fuzz_name_len(t + i + 2, n - i - 2) : 0;
-        if (k && nf < FUZZ_MAX_FILES) {
+        if (k && nf < FUZZ_MAX_FILES && !fuzz_name_taken(t + i + 2, k, f, nf)) {
             memcpy(f[nf].name, t + i + 2, k);
             f[nf].name[k] = '\0';
             i += 2 + k + (i + 2 + k < n);

@@ -1,8 +1,8 @@
 /* test_bad.c -- tests/bad/: one minimized input per class of broken or
  * hostile scene, each refused with its exit status and message and
  * without writing anything; and the fuzz target (tests/fuzz_scene.c) run
- * over scenes/ and tests/bad/ so the harness cannot rot between fuzzing
- * sessions (docs/verification.md, "Hostile input").
+ * over scenes/, tests/bad/ and its seeds (tests/fuzz/seeds/) so the
+ * harness cannot rot between fuzzing sessions (docs/verification.md, "Hostile input").
  *
  * Each tests/bad/NAME.scene starts with
  *
@@ -197,8 +197,10 @@ static void check_harness(const struct bad_case *cases, int ncases)
         return;
     snprintf(fuzz, sizeof fuzz, "%.*s/fuzz_scene", slash ? (int)(slash - bin) : 1,
              slash ? bin : ".");
-    rc = run_harness(fuzz, "scenes/* tests/bad/*", out, 1 << 18);
-    TEST_ASSERT(rc == 0, "fuzz_scene over scenes/ and tests/bad/ exited %d:\n%s", rc, out);
+    /* tests/fuzz/seeds/ holds the harness's own regressions */
+    rc = run_harness(fuzz, "scenes/* tests/bad/* tests/fuzz/seeds/*", out, 1 << 18);
+    TEST_ASSERT(rc == 0, "fuzz_scene over scenes/, tests/bad/ and tests/fuzz/seeds/ exited %d:\n%s",
+                rc, out);
     n = list_dir("scenes", ".scene", scenes);
     TEST_ASSERT(n >= 3, "only %d scenes in scenes/", n);
     for (i = 0; i < n; i++) {
