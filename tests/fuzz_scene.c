@@ -331,8 +331,12 @@ static const char *fuzz_broken_invariant(const struct scene *s)
     return NULL;
 }
 
-/* One iteration of `algo` at the scene's (4x4) size; 0, or -1 with e. */
-static int fuzz_render_one(const struct scene *s, enum render_algo algo, struct err *e)
+/* One iteration of `algo` at the scene's (4x4) size; 0, or -1 with e.
+ * Adds the samples and photons the renderer dropped as non-finite to
+ * *nonfinite (not a crash, but what a number that renders wrongly looks
+ * like; main() prints it). */
+static int fuzz_render_one(const struct scene *s, enum render_algo algo, uint64_t *nonfinite,
+                           struct err *e)
 {
     struct render r;
     struct render_opts o;
@@ -351,12 +355,16 @@ static int fuzz_render_one(const struct scene *s, enum render_algo algo, struct 
         if (!(isfinite(v) && v >= 0))
             fuzz_fail(render_algo_name(algo), "pixel not finite and >= 0");
     }
+    if (rc == 0)
+        *nonfinite += r.st.nonfinite + r.st.photons_nonfinite;
     render_free(&r);
     return rc;
 }
 
-/* The whole run of one input; fills e for FUZZ_REFUSED / FUZZ_RENDER_ERROR. */
-static enum fuzz_result fuzz_run(const uint8_t *data, size_t size, const char *dflt, struct err *e)
+/* The whole run of one input; fills e for FUZZ_REFUSED / FUZZ_RENDER_ERROR
+ * and *nonfinite for FUZZ_RENDERED. */
+static enum fuzz_result fuzz_run(const uint8_t *data, size_t size, const char *dflt,
+                                 uint64_t *nonfinite, struct err *e)
 {
     static const enum render_algo algos[] = {RENDER_HYBRID, RENDER_PT, RENDER_SPPM};
     struct fuzz_file f[FUZZ_MAX_FILES];
@@ -366,6 +374,7 @@ static enum fuzz_result fuzz_run(const uint8_t *data, size_t size, const char *d
     int nf;
     size_t a;
     err_clear(e);
+    *nonfinite = 0;
     if (fuzz_escapes((const char *)data, size))
         return FUZZ_SKIPPED;
     nf = fuzz_split((const char *)data, size, dflt, f);
@@ -377,7 +386,7 @@ static enum fuzz_result fuzz_run(const uint8_t *data, size_t size, const char *d
     } else {
         s.width = s.height = 4;
         for (a = 0; a < sizeof algos / sizeof algos[0] && res == FUZZ_RENDERED; a++)
-            if (fuzz_render_one(&s, algos[a], e))
+            if (fuzz_render_one(&s, algos[a], nonfinite, e))
                 res = FUZZ_RENDER_ERROR;
     }
     scene_free(&s);
@@ -388,7 +397,8 @@ static enum fuzz_result fuzz_run(const uint8_t *data, size_t size, const char *d
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     struct err e;
-    fuzz_run(data, size, "main.scene", &e);
+    uint64_t nonfinite;
+    fuzz_run(data, size, "main.scene", &nonfinite, &e);
     return 0;
 }
 
@@ -437,9 +447,13 @@ static int fuzz_report(const char *what, const char *buf, size_t len, const char
     static const char *said[] = {"rendered", "refused", "render error", "skipped"};
     struct err e;
     char msg[ERR_MSG_MAX + ERR_FILE_MAX + 32] = "";
-    enum fuzz_result r = fuzz_run((const uint8_t *)buf, len, dflt, &e);
+    uint64_t nonfinite;
+    enum fuzz_result r = fuzz_run((const uint8_t *)buf, len, dflt, &nonfinite, &e);
     if (r == FUZZ_REFUSED || r == FUZZ_RENDER_ERROR)
         err_format(&e, msg, sizeof msg);
+    else if (r == FUZZ_RENDERED && nonfinite)
+        snprintf(msg, sizeof msg, "%llu non-finite samples or photons dropped",
+                 (unsigned long long)nonfinite);
     printf("%s: %s%s%s\n", what, said[r], msg[0] ? ": " : "", msg);
     return 0;
 }
