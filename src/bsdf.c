@@ -50,6 +50,7 @@ static int sample_glass(const struct scene_material *m, vec3 n, vec3 wo, real u0
     F = bsdf_fresnel(cos_o, eta_o, eta_t);
     s->delta = 1;
     s->pdf = 0;
+    s->eta2 = 1;
     if (u0 < F) {
         s->wi = reflect(wo, nn);
         s->weight = v3(1, 1, 1); /* F / P(reflect) = 1; reflection is untinted */
@@ -60,8 +61,10 @@ static int sample_glass(const struct scene_material *m, vec3 n, vec3 wo, real u0
         /* Snell: wi = -ratio wo + (ratio cos_o - cos_t) nn */
         s->wi = v3_norm(v3_add(v3_scale(wo, -ratio), v3_scale(nn, ratio * cos_o - cos_t)));
         s->weight = m->color;
-        if (mode == BSDF_RADIANCE)
-            s->weight = v3_scale(s->weight, ratio * ratio);
+        if (mode == BSDF_RADIANCE) {
+            s->eta2 = ratio * ratio;
+            s->weight = v3_scale(s->weight, s->eta2);
+        }
     }
     return !v3_is_zero(s->weight);
 }
@@ -70,6 +73,7 @@ int bsdf_sample(const struct scene_material *m, vec3 n, vec3 wo, real u0, real u
                 enum bsdf_mode mode, struct bsdf_sample *s)
 {
     vec3 ns = v3_dot(wo, n) < 0 ? v3_neg(n) : n;
+    s->eta2 = 1;
     switch (m->kind) {
     case MAT_DIFFUSE:
         s->wi = sample_cosine(ns, u0, u1);

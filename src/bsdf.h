@@ -10,7 +10,8 @@
  * Transport modes.  For camera paths (BSDF_RADIANCE) a refraction from
  * the index eta_wo on wo's side into eta_wi on wi's side scales throughput
  * by (eta_wo/eta_wi)^2, because radiance is compressed into a smaller solid
- * angle inside the denser medium [Veach 1997, §5.2].  Photons carry flux (BSDF_IMPORTANCE) and get no such factor.
+ * angle inside the denser medium [Veach 1997, §5.2].  Photons carry flux
+ * (BSDF_IMPORTANCE) and get no such factor.
  * A path that enters and leaves glass gets both factors; they cancel.
  *
  * Conventions: `n` is the unit geometric front normal; every BSDF here is
@@ -29,6 +30,8 @@ struct bsdf_sample {
     vec3 weight;  /* f |cos(wi)| / pdf, including any Fresnel choice */
     real pdf;     /* solid-angle pdf; 0 for delta lobes */
     int delta;    /* 1 for mirror/glass lobes */
+    real eta2;    /* the radiance factor (eta_o/eta_t)^2 included in weight: 1 unless a
+                     refraction in BSDF_RADIANCE mode */
 };
 
 /* 1 if a vertex on this material is `S` (delta BSDF), 0 if `D`. */
@@ -41,6 +44,30 @@ MCPM_INLINE int bsdf_is_specular(const struct scene_material *m)
  * the sample carries no energy (black albedo, grazing numerical edge). */
 int bsdf_sample(const struct scene_material *m, vec3 n, vec3 wo, real u0, real u1, real u2,
                 enum bsdf_mode mode, struct bsdf_sample *s);
+
+/* Russian roulette [Arvo & Kirk 1990] at the k-th vertex since roulette
+ * began (k = 0, 1, ...): the path survives with probability
+ * min(q, 1 - 1/(k + 8)) and *w is divided by it (unbiased); returns 0 when
+ * the path ends.  q is the throughput the path still carries -- without
+ * the eta^2 radiance factors, which cancel when it leaves the glass (else
+ * an eye path inside IOR-10 glass, throughput 100, never played).  The cap
+ * below 1 ends paths whose weight never decays (closed perfect mirrors,
+ * photons trapped by total internal reflection), which otherwise only
+ * --max-depth ended.  It rises toward 1 so that such a path survives to
+ * the n-th vertex with probability 7/(n + 7): its weight grows only
+ * linearly (a fixed cap c gives c^-n, a heavy tail that a mirror box needing
+ * hundreds of bounces cannot average), and the expected length grows only
+ * with the logarithm of --max-depth (about 7 ln(N/8) vertices). */
+MCPM_INLINE int bsdf_roulette(real q, int k, real u, vec3 *w)
+{
+    real cap = 1 - 1 / (real)(k + 8);
+    if (q > cap)
+        q = cap;
+    if (!(u < q))
+        return 0;
+    *w = v3_scale(*w, 1 / q);
+    return 1;
+}
 
 /* f(wo, wi) |cos(wi)| for the non-delta part (0 for mirror and glass). */
 vec3 bsdf_eval(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);

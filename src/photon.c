@@ -102,16 +102,10 @@ int photon_trace_one(const struct scene *s, const struct bvh *b, const struct li
         if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_IMPORTANCE, &bs))
             break;
         u0 = rng_uniform(&r);
-        if (depth >= o->rr_depth) {
-            /* Russian roulette on the flux ratio: survivors are divided by
-             * the survival probability [docs/algorithm.md, "Pitfalls"]. */
-            real pq = v3_max_comp(bs.weight);
-            if (pq < 1) {
-                if (u0 >= pq)
-                    break;
-                bs.weight = v3_scale(bs.weight, 1 / pq);
-            }
-        }
+        /* Russian roulette on the flux ratio: survivors are divided by the
+         * survival probability [docs/algorithm.md, "Pitfalls"]. */
+        if (depth >= o->rr_depth && !bsdf_roulette(v3_max_comp(bs.weight), depth - o->rr_depth, u0, &bs.weight))
+            break;
         flux = v3_mul(flux, bs.weight);
         ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
         ray.d = bs.wi;

@@ -183,7 +183,7 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
 {
     struct pt_states st;
     vec3 beta = v3(1, 1, 1);
-    real prev_pdf = 0, chain_dist = 0;
+    real prev_pdf = 0, chain_dist = 0, eta2 = 1; /* eta2: product of the eta^2 factors in beta */
     int prev_delta = 1, depth, i, seen_diffuse = 0, need_hit = pp->hit && record_hit;
     int need_dist = pp->hit_dist != NULL;
 
@@ -251,20 +251,15 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
 
         /* 4. Russian roulette, then BSDF sampling */
         u0 = rng_uniform(r);
-        if (depth >= pp->rr_depth) {
-            real q = v3_max_comp(beta);
-            if (q < 1) {
-                if (u0 >= q)
-                    break;
-                beta = v3_scale(beta, 1 / q);
-            }
-        }
+        if (depth >= pp->rr_depth && !bsdf_roulette(v3_max_comp(beta) / eta2, depth - pp->rr_depth, u0, &beta))
+            break;
         u0 = rng_uniform(r);
         u1 = rng_uniform(r);
         u2 = rng_uniform(r);
         if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_RADIANCE, &bs))
             break;
         beta = v3_mul(beta, bs.weight);
+        eta2 *= bs.eta2;
         prev_delta = bs.delta;
         prev_pdf = bs.pdf;
         ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
