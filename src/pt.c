@@ -176,94 +176,136 @@ static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p
     return v3_mul(f, Le);
 }
 
+/* The automaton states of a path that has just left the eye. */
+static void states_start(const struct pt_pass *pp, struct pt_states *s)
+{
+    int i;
+    s->keep = pathexpr_step(pp->keep, pp->keep->start, PATH_E);
+    for (i = 0; i < pp->naov; i++)
+        s->aov[i] = pathexpr_step(pp->aov[i], pp->aov[i]->start, PATH_E);
+    s->dir = pp->ends_direct ? pathexpr_step(pp->ends_direct, pp->ends_direct->start, PATH_E) : 0;
+    s->ind = pp->ends_indirect ? pathexpr_step(pp->ends_indirect, pp->ends_indirect->start, PATH_E) : 0;
+}
+
+/* The pixel's hitpoint for the gather [paper §3.3]: the first diffuse
+ * vertex, with the throughput of the specular chain E S* before it. */
+static void record_hitpoint(const struct pt_pass *pp, size_t pix, vec3 p, vec3 n, vec3 wo, vec3 beta,
+                            int mat)
+{
+    struct pt_hitpoint *hp = &pp->hit[pix];
+    hp->p = p;
+    hp->n = v3_dot(n, wo) < 0 ? v3_neg(n) : n;
+    hp->wo = wo;
+    hp->weight = beta;
+    hp->mat = mat;
+    hp->valid = v3_isfinite(beta);
+}
+
+/* The eye-path length to the first diffuse vertex p, for the initial
+ * radius.  The footprint grows with the length of the specular chain
+ * (right for flat mirrors), but a chain trapped by total internal
+ * reflection can be far longer than the scene: never use more than the
+ * straight distance from the camera, so R0 stays within k footprints at the
+ * scene's far end (tests/test_bias.c). */
+static void record_dist(const struct pt_pass *pp, size_t pix, vec3 p, real chain_dist)
+{
+    real straight = v3_len(v3_sub(p, pp->cam->eye));
+    pp->hit_dist[2 * pix] += (double)(chain_dist < straight ? chain_dist : straight);
+    pp->hit_dist[2 * pix + 1] += 1;
+}
+
+/* What an eye path carries from vertex to vertex. */
+struct pt_path {
+    struct ray ray; /* the next ray */
+    vec3 beta;      /* throughput */
+    real eta2;      /* the product of the eta^2 factors in beta */
+    real prev_pdf;  /* solid-angle pdf of the last BSDF sample (MIS) */
+    int prev_delta; /* the last vertex was specular (or the eye) */
+};
+
+/* Step 4 at the vertex p (error bound perr, normal n, wo toward the
+ * previous vertex): Russian roulette, then BSDF sampling and the next ray.
+ * Returns 0 when the path ends. */
+static int scatter(const struct pt_pass *pp, struct pt_path *pa, const struct scene_material *m,
+                   vec3 p, real perr, vec3 n, vec3 wo, int depth, struct rng *r)
+{
+    struct bsdf_sample bs;
+    real u0 = rng_uniform(r), u1, u2;
+    if (depth >= pp->rr_depth &&
+        !bsdf_roulette(v3_max_comp(pa->beta) / pa->eta2, depth - pp->rr_depth, u0, &pa->beta))
+        return 0;
+    u0 = rng_uniform(r);
+    u1 = rng_uniform(r);
+    u2 = rng_uniform(r);
+    if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_RADIANCE, &bs))
+        return 0;
+    pa->beta = v3_mul(pa->beta, bs.weight);
+    pa->eta2 *= bs.eta2;
+    pa->prev_delta = bs.delta;
+    pa->prev_pdf = bs.pdf;
+    pa->ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
+    pa->ray.d = bs.wi;
+    return 1;
+}
+
 /* Trace one eye path starting with `ray`; record_hit: this sample gives
  * the pixel's hitpoint. */
 static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int record_hit,
                        struct rng *r, struct pt_counters *cnt)
 {
     struct pt_states st;
-    vec3 beta = v3(1, 1, 1);
-    real prev_pdf = 0, chain_dist = 0, eta2 = 1; /* eta2: product of the eta^2 factors in beta */
-    int prev_delta = 1, depth, i, seen_diffuse = 0, need_hit = pp->hit && record_hit;
-    int need_dist = pp->hit_dist != NULL;
+    struct pt_path pa;
+    real chain_dist = 0;
+    int depth, seen_diffuse = 0, need_hit = pp->hit && record_hit;
 
-    st.keep = pathexpr_step(pp->keep, pp->keep->start, PATH_E);
-    for (i = 0; i < pp->naov; i++)
-        st.aov[i] = pathexpr_step(pp->aov[i], pp->aov[i]->start, PATH_E);
-    st.dir = pp->ends_direct ? pathexpr_step(pp->ends_direct, pp->ends_direct->start, PATH_E) : 0;
-    st.ind = pp->ends_indirect ? pathexpr_step(pp->ends_indirect, pp->ends_indirect->start, PATH_E) : 0;
+    pa.ray = ray;
+    pa.beta = v3(1, 1, 1);
+    pa.eta2 = 1;
+    pa.prev_pdf = 0;
+    pa.prev_delta = 1;
+    states_start(pp, &st);
     cnt->rays_primary++;
-
     for (depth = 0; depth < pp->max_depth; depth++) {
         struct bvh_hit h;
-        struct bsdf_sample bs;
         const struct scene_material *m;
         vec3 p, n, wo, Le;
-        real u0, u1, u2, perr;
-        if (!bvh_intersect(pp->bvh, &ray, REAL_MAX, &h))
+        real perr;
+        if (!bvh_intersect(pp->bvh, &pa.ray, REAL_MAX, &h))
             break; /* no environment light */
-        bvh_surface(pp->scene, &ray, &h, &p, &n, &perr);
+        bvh_surface(pp->scene, &pa.ray, &h, &p, &n, &perr);
         m = &pp->scene->mats[scene_prim_mat(pp->scene, h.prim)];
-        wo = v3_neg(ray.d);
+        wo = v3_neg(pa.ray.d);
         if (!seen_diffuse)
             chain_dist += h.t;
 
         /* 1. emission reached by the last ray: the BSDF half of MIS */
         Le = light_emitted(m, n, wo);
         if (!v3_is_zero(Le)) {
-            real w = prev_delta ? 1 : pt_mis_power(prev_pdf, light_pdf_sa(pp, h.prim, n, ray.d, h.t));
-            contribute(pp, &st, v3_scale(v3_mul(beta, Le), w), pix, cnt);
+            real w = pa.prev_delta ? 1
+                                   : pt_mis_power(pa.prev_pdf, light_pdf_sa(pp, h.prim, n, pa.ray.d, h.t));
+            contribute(pp, &st, v3_scale(v3_mul(pa.beta, Le), w), pix, cnt);
         }
 
         /* 2. the vertex's own letter */
         states_step(pp, &st, bsdf_is_specular(m) ? PATH_S : PATH_D);
         if (!bsdf_is_specular(m) && !seen_diffuse) {
             seen_diffuse = 1;
-            if (need_hit) {
-                struct pt_hitpoint *hp = &pp->hit[pix];
-                hp->p = p;
-                hp->n = v3_dot(n, wo) < 0 ? v3_neg(n) : n;
-                hp->wo = wo;
-                hp->weight = beta;
-                hp->mat = scene_prim_mat(pp->scene, h.prim);
-                hp->valid = v3_isfinite(beta);
-                need_hit = 0;
-            }
-            if (need_dist) {
-                /* The footprint grows with the length of the specular
-                 * chain (right for flat mirrors), but a chain trapped by
-                 * total internal reflection can be far longer than the
-                 * scene: never use more than the straight distance from
-                 * the camera, so R0 stays within k footprints at the
-                 * scene's far end (tests/test_bias.c). */
-                real straight = v3_len(v3_sub(p, pp->cam->eye));
-                pp->hit_dist[2 * pix] += (double)(chain_dist < straight ? chain_dist : straight);
-                pp->hit_dist[2 * pix + 1] += 1;
-                need_dist = 0;
-            }
+            if (need_hit)
+                record_hitpoint(pp, pix, p, n, wo, pa.beta, scene_prim_mat(pp->scene, h.prim));
+            if (pp->hit_dist)
+                record_dist(pp, pix, p, chain_dist);
+            need_hit = 0;
         }
         if (!need_hit && !states_any_live(pp, &st))
             break; /* nothing can be kept any more: stopping changes no kept value */
 
         /* 3. next-event estimation at a diffuse vertex */
         if (!bsdf_is_specular(m) && pp->lights->n > 0)
-            contribute(pp, &st, v3_mul(beta, nee(pp, m, p, perr, n, wo, r, cnt)), pix, cnt);
+            contribute(pp, &st, v3_mul(pa.beta, nee(pp, m, p, perr, n, wo, r, cnt)), pix, cnt);
 
-        /* 4. Russian roulette, then BSDF sampling */
-        u0 = rng_uniform(r);
-        if (depth >= pp->rr_depth && !bsdf_roulette(v3_max_comp(beta) / eta2, depth - pp->rr_depth, u0, &beta))
+        /* 4. Russian roulette, BSDF sampling, the next ray */
+        if (!scatter(pp, &pa, m, p, perr, n, wo, depth, r))
             break;
-        u0 = rng_uniform(r);
-        u1 = rng_uniform(r);
-        u2 = rng_uniform(r);
-        if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_RADIANCE, &bs))
-            break;
-        beta = v3_mul(beta, bs.weight);
-        eta2 *= bs.eta2;
-        prev_delta = bs.delta;
-        prev_pdf = bs.pdf;
-        ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
-        ray.d = bs.wi;
         cnt->rays_bounce++;
     }
 }
