@@ -134,7 +134,7 @@ static int edge_render(const struct render_opts *o, struct edge_obs *early,
     struct scene s;
     struct render r;
     struct err e;
-    static double pred_sum[EDGE_N * EDGE_N], r2[EDGE_N * EDGE_N];
+    double pred_sum[EDGE_N * EDGE_N], r2[EDGE_N * EDGE_N];
     int it, i, rc = 0;
     scene_init(&s);
     err_clear(&e);
