@@ -15,12 +15,14 @@
 # killed mutant is a pass.  Exit 1 if any mutant was not killed.
 #
 # Only the test binaries that can see an estimator error run (the parser,
-# image, DFA, scheduler and CLI tests cannot); cheapest first.  JOBS sets
-# make's parallelism (default 2).
+# image, DFA, scheduler and CLI tests cannot); cheapest first.
+# MUTANT_TESTS="test_a test_b" runs others instead (e.g. one binary alone,
+# to see which mutants it kills by itself).  JOBS sets make's parallelism
+# (default 2).
 set -u
 BUILD=${1:-build}
 [ $# -gt 0 ] && shift
-TESTS="test_bsdf test_photon test_ppm test_estimators test_bias test_render test_stability"
+TESTS=${MUTANT_TESTS:-"test_bsdf test_photon test_ppm test_estimators test_bias test_render test_stability test_roulette test_edge"}
 JOBS=${JOBS:-2}
 root=$(pwd)
 scratch=$BUILD/mutants
