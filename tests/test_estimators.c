@@ -10,7 +10,11 @@
  *   - an independent estimate: the hybrid's caustic AOV on Cornell's glass
  *     sphere against a long --pt-paths caustic render (tests/ref/);
  *   - the bias of the density estimate shrinks as the radius schedule of
- *     Eq. 1/2 says it must [Knaus & Zwicker 2011].
+ *     Eq. 1/2 says it must [Knaus & Zwicker 2011];
+ *   - the two halves of MIS sum to one: PT under a large sphere light close
+ *     to a floor, against the same closed form as the mirror.
+ * tools/mutants.sh (make mutants) checks that these tests fail for
+ * deliberate estimator errors (docs/verification.md).
  * Each tolerance states the noise measured over 8 seeds that it sits above.
  * MCPM_TEST_QUICK=1 (the sanitizer build) skips the statistical renders. */
 #include <stdio.h>
@@ -248,7 +252,7 @@ static void test_glass_centre(void)
 /* N_e is every photon emitted, stored or not: with the same point light in
  * the sphere, a photon's first diffuse hit (store filter L S* D) is on the
  * floor, a square of half-side a at distance h, with the probability of
- * its solid angle, 4 asin(a^2 / (a^2 + h^2)) / (4 pi) = 1/6 here.  Both
+ * its solid angle, 4 asin(a^2 / (a^2 + h^2)) / (4 pi) = 0.295 here.  Both
  * ways a pass can end are checked: the emit cap and the deposit cap. */
 static void test_emitted_count(void)
 {
@@ -274,7 +278,7 @@ static void test_emitted_count(void)
     photon_pass(&pm, &s, b, &ls, &store, &po, 3, 0, pool, &e);
     TEST_ASSERT(pm.emitted == 60000, "N_e at the emit cap: %ld of 60000", pm.emitted);
     frac = (double)pm.n / (double)pm.emitted;
-    sigma = sqrt(p * (1 - p) / (double)pm.emitted); /* binomial: 0.15 % of 1/6 */
+    sigma = sqrt(p * (1 - p) / (double)pm.emitted); /* binomial: 0.6 % of p */
     TEST_NEAR(frac, p, 4 * sigma, "stored / N_e = the floor's solid angle (emit cap)");
     po.deposit_max = 5000;
     photon_pass(&pm, &s, b, &ls, &store, &po, 3, 1, pool, &e);
