@@ -25,6 +25,13 @@
 #include "rng.h"
 #include "test.h"
 
+/* MCPM_TEST_QUICK=1 (the sanitizer build): a tenth of the rays. */
+static long quick_div(void)
+{
+    const char *q = getenv("MCPM_TEST_QUICK");
+    return q && strcmp(q, "1") == 0 ? 10 : 1;
+}
+
 static int load_text(struct scene *s, const char *text)
 {
     struct err e;
@@ -215,8 +222,8 @@ static void test_no_self_hits_triangle(void)
         scene_add_vert(&s, v3_add(sh, v3_scale(b, k)), NULL);
         scene_add_vert(&s, v3_add(sh, v3_scale(q, k)), NULL);
         scene_add_tri(&s, 0, 1, 2, 0, NULL);
-        bad = self_hits(&s, c == 0 ? 500000 : 50000, v3_madd(sh, n, 5 * k), 4 * k, sh, R(0.1) * k,
-                        &nleft);
+        bad = self_hits(&s, (c == 0 ? 500000 : 50000) / quick_div(), v3_madd(sh, n, 5 * k), 4 * k,
+                        sh, R(0.1) * k, &nleft);
         TEST_ASSERT(bad == 0 && nleft > 0, "triangle x%g at %g: %ld of %ld leaving rays re-hit it",
                     (double)k, (double)t, bad, nleft);
         scene_free(&s);
@@ -237,7 +244,7 @@ static void test_no_self_hits_sphere(void)
         scene_init(&s);
         white_material(&s);
         scene_add_sphere(&s, c, rad[i], 0, NULL);
-        bad = self_hits(&s, 50000, c, 3 * rad[i], c, rad[i], &nleft);
+        bad = self_hits(&s, 50000 / quick_div(), c, 3 * rad[i], c, rad[i], &nleft);
         TEST_ASSERT(bad == 0 && nleft > 0, "sphere r=%g: %ld of %ld leaving rays re-hit it",
                     (double)rad[i], bad, nleft);
         scene_free(&s);
@@ -247,7 +254,7 @@ static void test_no_self_hits_sphere(void)
         scene_init(&s);
         white_material(&s);
         scene_add_sphere(&s, v3(0, -10000, 0), 10000, 0, NULL);
-        bad = self_hits(&s, 200000, v3(0, 2, 0), 1, v3(0, 0, 0), 8, &nleft);
+        bad = self_hits(&s, 200000 / quick_div(), v3(0, 2, 0), 1, v3(0, 0, 0), 8, &nleft);
         TEST_ASSERT(bad == 0 && nleft > 0, "ground sphere r=1e4: %ld of %ld leaving rays re-hit it",
                     bad, nleft);
         scene_free(&s);

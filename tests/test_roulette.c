@@ -11,7 +11,9 @@
  * Each scene's image (a region mean) must equal, within its noise, the
  * image of the same scene with roulette switched off (rr_depth beyond the
  * depth cap: every path runs to max_depth, the unbiased-but-slow answer),
- * and the rays per path must stay bounded. */
+ * and the rays per path must stay bounded.  MCPM_TEST_QUICK=1 (the sanitizer
+ * build) keeps the bounded-length checks and skips the slow roulette-off
+ * references. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,6 +21,13 @@
 #include "parse.h"
 #include "render.h"
 #include "test.h"
+
+static int quick(void)
+{
+    const char *q = getenv("MCPM_TEST_QUICK");
+    return q && strcmp(q, "1") == 0;
+}
+
 
 static int run(const char *text, const struct render_opts *o_in, int iters, double *mean,
                struct render_stats *st)
@@ -72,12 +81,16 @@ static void test_trapped_photons(void)
     o.photons_emit = 20000;
     o.photons_deposit = 20000;
     TEST_ASSERT(run(cube_text, &o, 32, &ma, &a) == 0, "render");
+    per_photon = (double)a.rays_photon / a.photons_emitted;
+    if (quick()) {
+        TEST_ASSERT(per_photon < 20, "%.1f rays per photon", per_photon);
+        return;
+    }
     o.photons_emit = 5000;
     o.photons_deposit = 5000;
     o.rr_depth = o.max_depth; /* roulette off: every photon runs to the cap */
     TEST_ASSERT(run(cube_text, &o, 16, &mb, &b) == 0, "render, roulette off");
     printf("  glass cube: mean %.5g, roulette off %.5g\n", ma, mb);
-    per_photon = (double)a.rays_photon / a.photons_emitted;
     /* roulette off: ~250 rays per photon; a bounded roulette: a few */
     TEST_ASSERT(per_photon < 20, "%.1f rays per photon (roulette off: %.1f)", per_photon,
                 (double)b.rays_photon / b.photons_emitted);
@@ -112,9 +125,11 @@ static void test_eye_paths(const char *text, const char *what, int max_depth, do
     o.algo = RENDER_PT;
     o.spp = 8;
     o.max_depth = max_depth;
-    TEST_ASSERT(run(text, &o, 256, &ma, &a) == 0, "%s: render", what);
+    TEST_ASSERT(run(text, &o, quick() ? 16 : 256, &ma, &a) == 0, "%s: render", what);
     per_path = (double)(a.rays_bounce + a.rays_primary) / (double)a.rays_primary;
     TEST_ASSERT(per_path < rays_max, "%s: %.1f rays per eye path", what, per_path);
+    if (quick())
+        return;
     o.max_depth = 1024;
     o.rr_depth = o.max_depth;
     TEST_ASSERT(run(text, &o, 32, &mb, &b) == 0, "%s: render, roulette off", what);
@@ -125,6 +140,8 @@ static void test_eye_paths(const char *text, const char *what, int max_depth, do
 
 int main(void)
 {
+    if (quick())
+        printf("roulette: MCPM_TEST_QUICK=1, roulette-off references skipped\n");
     test_trapped_photons();
     /* noise of the difference of the means over 7 seeds: sigma 1.6 % (IOR 10),
      * 1.5 % (mirror box); the tolerances are 3 and 4 sigma */
