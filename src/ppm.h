@@ -20,9 +20,11 @@
  *
  * Initial radius (choice, docs/paper-to-code.md): at the first iteration in
  * which a pixel has a hitpoint, R_0 = k * w(d), with w(d) the pixel
- * footprint (camera_footprint) at the mean eye-path length d to the first
- * diffuse vertex over all of the pixel's samples so far, k = --radius
- * (default 2), clamped to a quarter of the scene's bounding diagonal.
+ * footprint (camera_footprint) at the mean distance d to the first diffuse
+ * vertex over all of the pixel's samples so far -- each sample's specular
+ * chain length, but at most its straight distance from the camera (pt.c
+ * record_dist) -- k = --radius (default 2), clamped to a quarter of the
+ * scene's bounding diagonal.
  *
  * Owns: the per-pixel array.  Thread-safety: ppm_gather runs tiles on a
  * pool; each pixel is written by one worker only.
