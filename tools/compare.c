@@ -1,0 +1,336 @@
+/* compare.c -- are two renders of one scene consistent within their noise?
+ *
+ *   compare [options] A.pfm B.pfm
+ *     --halves A2.pfm B2.pfm  second, independent halves (other seeds) of A
+ *                             and B: each image compared is the mean of its
+ *                             two halves, its per-pixel variance is
+ *                             (half1 - half2)^2 / 4
+ *     --var A_VAR.pfm B_VAR.pfm  per-pixel variance images of A and B instead
+ *     --rect X0,Y0,X1,Y1      a region, pixels [X0,X1) x [Y0,Y1), rows from
+ *                             the top (repeatable; default: the whole image)
+ *     --mask M.pfm            regions from a mask: pixels whose first channel
+ *                             rounds to the same integer k >= 1 form region k
+ *     --sig P                 significance of the whole test (default 1e-3),
+ *                             split over regions x channels (Bonferroni)
+ *     --zmap OUT.png          false-colour map of the per-pixel z-score
+ *
+ * For every region and channel it prints the two means, their relative
+ * difference and the z-score (difference / standard error of the
+ * difference), and a verdict: "inconsistent" when |z| exceeds the critical
+ * value of the two-sided test.  Exit 0 when every region is consistent, 1
+ * when one is not, 2 on bad input.  Without --halves or --var there is no
+ * noise estimate: only the differences are printed, with no verdict.
+ *
+ * Limits (docs/verification.md): the standard error of a region's mean is
+ * summed from per-pixel variances, which assumes independent pixels -- true
+ * for path tracing, not for photon mapping, whose pixels share photons (its
+ * z-scores are then too large, i.e. the test errs toward "inconsistent");
+ * and it measures noise only: the remaining bias of a progressive estimate
+ * is not in it. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "img.h"
+
+#define CMP_MAX_REGIONS 64
+
+struct cmp_region {
+    int x0, y0, x1, y1; /* rectangle, or the mask label when mask != NULL */
+    int label;
+};
+
+struct cmp {
+    struct img a, b, va, vb, mask; /* va/vb: per-pixel variances (rgb == NULL: none) */
+    int have_var, have_mask, nreg;
+    struct cmp_region reg[CMP_MAX_REGIONS];
+    double sig;
+    const char *zmap;
+};
+
+static int in_region(const struct cmp *c, const struct cmp_region *r, int x, int y)
+{
+    if (c->have_mask)
+        return (int)floor((double)c->mask.rgb[3 * ((size_t)y * (size_t)c->a.w + (size_t)x)] + 0.5) ==
+               r->label;
+    return x >= r->x0 && x < r->x1 && y >= r->y0 && y < r->y1;
+}
+
+/* The two-sided critical value z with P(|N(0,1)| > z) = p (bisection on
+ * erfc, C99). */
+static double z_critical(double p)
+{
+    double lo = 0, hi = 40;
+    int i;
+    for (i = 0; i < 200; i++) {
+        double mid = 0.5 * (lo + hi);
+        if (erfc(mid / sqrt(2.0)) > p)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+static int load_pfm(const char *path, struct img *im, int w, int h)
+{
+    struct err e;
+    if (img_read_pfm(path, im, &e)) {
+        fprintf(stderr, "compare: %s: %s\n", path, e.msg);
+        return -1;
+    }
+    if (w && (im->w != w || im->h != h)) {
+        fprintf(stderr, "compare: %s: %dx%d, expected %dx%d\n", path, im->w, im->h, w, h);
+        return -1;
+    }
+    return 0;
+}
+
+/* From two halves: the mean into *x, the variance of that mean into *v. */
+static void from_halves(struct img *x, const struct img *x2, struct img *v)
+{
+    size_t i, n = (size_t)x->w * (size_t)x->h * 3;
+    for (i = 0; i < n; i++) {
+        double p = (double)x->rgb[i], q = (double)x2->rgb[i];
+        x->rgb[i] = (float)(0.5 * (p + q));
+        v->rgb[i] = (float)(0.25 * (p - q) * (p - q));
+    }
+}
+
+static int parse_rect(struct cmp *c, const char *s)
+{
+    struct cmp_region *r = &c->reg[c->nreg];
+    char tail;
+    if (c->nreg >= CMP_MAX_REGIONS ||
+        sscanf(s, "%d,%d,%d,%d%c", &r->x0, &r->y0, &r->x1, &r->y1, &tail) != 4 || r->x0 < 0 ||
+        r->y0 < 0 || r->x1 <= r->x0 || r->y1 <= r->y0) {
+        fprintf(stderr, "compare: --rect wants X0,Y0,X1,Y1 with X0 < X1, Y0 < Y1, got '%s'\n", s);
+        return -1;
+    }
+    c->nreg++;
+    return 0;
+}
+
+/* Regions from the mask: every label k >= 1 that occurs, in increasing order. */
+static int mask_regions(struct cmp *c)
+{
+    size_t i, n = (size_t)c->a.w * (size_t)c->a.h;
+    int k, seen[CMP_MAX_REGIONS + 1] = {0};
+    for (i = 0; i < n; i++) {
+        double v = floor((double)c->mask.rgb[3 * i] + 0.5);
+        if (v >= 1 && v <= CMP_MAX_REGIONS)
+            seen[(int)v] = 1;
+        else if (v != 0) {
+            fprintf(stderr, "compare: mask value %g: labels are 0 (none) or 1..%d\n", v,
+                    CMP_MAX_REGIONS);
+            return -1;
+        }
+    }
+    for (k = 1; k <= CMP_MAX_REGIONS; k++)
+        if (seen[k])
+            c->reg[c->nreg++].label = k;
+    return c->nreg ? 0 : -1;
+}
+
+/* sRGB 8-bit-style value in [0,1] -> the linear value img_srgb8 encodes to it. */
+static float lin(double s)
+{
+    return (float)(s <= 0.04045 ? s / 12.92 : pow((s + 0.055) / 1.055, 2.4));
+}
+
+/* Diverging colour of z: blue (-5) .. white (0) .. red (+5). */
+static void zcolour(double z, float *px)
+{
+    double t = z / 5;
+    t = t < -1 ? -1 : t > 1 ? 1 : t;
+    px[0] = lin(t < 0 ? 1 + t : 1);
+    px[1] = lin(1 - fabs(t));
+    px[2] = lin(t > 0 ? 1 - t : 1);
+}
+
+/* The per-pixel z-score (channel mean) as a false-colour PNG, with a colour
+ * bar below: z from -5 (left) to +5 (right), a black tick at every integer. */
+static int write_zmap(const struct cmp *c)
+{
+    struct img z;
+    struct err e;
+    int x, y, w = c->a.w, h = c->a.h, bar = 12;
+    if (img_alloc(&z, w, h + bar, &e))
+        return -1;
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++) {
+            size_t i = 3 * ((size_t)y * (size_t)w + (size_t)x);
+            double s = 0;
+            int k;
+            for (k = 0; k < 3; k++) {
+                double v = (double)c->va.rgb[i + k] + (double)c->vb.rgb[i + k];
+                s += v > 0 ? ((double)c->a.rgb[i + k] - (double)c->b.rgb[i + k]) / sqrt(v) : 0;
+            }
+            zcolour(s / 3, &z.rgb[i]);
+        }
+    for (y = h; y < h + bar; y++)
+        for (x = 0; x < w; x++) {
+            double zv = -5 + 10 * ((double)x + 0.5) / (double)w;
+            int tick = y < h + 4 && fabs(zv - floor(zv + 0.5)) < 5.0 / (double)w;
+            float *px = &z.rgb[3 * ((size_t)y * (size_t)w + (size_t)x)];
+            zcolour(zv, px);
+            if (tick || y == h)
+                px[0] = px[1] = px[2] = y == h ? 1.0f : 0.0f;
+        }
+    if (img_write_file(&z, c->zmap, &e)) {
+        fprintf(stderr, "compare: %s: %s\n", c->zmap, e.msg);
+        img_free(&z);
+        return -1;
+    }
+    img_free(&z);
+    return 0;
+}
+
+/* One region: means, relative difference, z per channel; returns the
+ * number of inconsistent channels. */
+static int report_region(const struct cmp *c, int ri, double zc)
+{
+    const struct cmp_region *r = &c->reg[ri];
+    double sa[3] = {0, 0, 0}, sb[3] = {0, 0, 0}, sv[3] = {0, 0, 0};
+    long n = 0;
+    int x, y, k, bad = 0;
+    for (y = 0; y < c->a.h; y++)
+        for (x = 0; x < c->a.w; x++) {
+            size_t i = 3 * ((size_t)y * (size_t)c->a.w + (size_t)x);
+            if (!in_region(c, r, x, y))
+                continue;
+            n++;
+            for (k = 0; k < 3; k++) {
+                sa[k] += (double)c->a.rgb[i + k];
+                sb[k] += (double)c->b.rgb[i + k];
+                if (c->have_var)
+                    sv[k] += (double)c->va.rgb[i + k] + (double)c->vb.rgb[i + k];
+            }
+        }
+    if (c->have_mask)
+        printf("region %d (mask label %d): %ld pixels\n", ri + 1, r->label, n);
+    else
+        printf("region %d [%d,%d,%d,%d]: %ld pixels\n", ri + 1, r->x0, r->y0, r->x1, r->y1, n);
+    for (k = 0; n > 0 && k < 3; k++) {
+        double ma = sa[k] / (double)n, mb = sb[k] / (double)n, se = sqrt(sv[k]) / (double)n;
+        double rel = mb != 0 ? (ma - mb) / fabs(mb) : 0, z = se > 0 ? (ma - mb) / se : 0;
+        int incons = c->have_var && (se > 0 ? fabs(z) > zc : ma != mb);
+        printf("  %c: A %.6g  B %.6g  rel %+.3f%%", "RGB"[k], ma, mb, 100 * rel);
+        if (c->have_var)
+            printf("  z %+.2f  %s", z, incons ? "INCONSISTENT" : "consistent");
+        printf("\n");
+        bad += incons;
+    }
+    return bad;
+}
+
+static int usage(void)
+{
+    fprintf(stderr, "usage: compare [--halves A2.pfm B2.pfm | --var A_VAR.pfm B_VAR.pfm]\n"
+                    "               [--rect X0,Y0,X1,Y1]... [--mask M.pfm] [--sig P] [--zmap OUT.png]\n"
+                    "               A.pfm B.pfm\n");
+    return 2;
+}
+
+/* Parse argv into c and the two noise files; returns 0, or 2 for bad usage. */
+static int parse_args(int argc, char **argv, struct cmp *c, const char **in, const char **noise,
+                      int *halves)
+{
+    int i, nin = 0;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int more = i + 1 < argc;
+        if ((strcmp(a, "--halves") == 0 || strcmp(a, "--var") == 0) && i + 2 < argc && !noise[0]) {
+            *halves = a[2] == 'h';
+            noise[0] = argv[++i];
+            noise[1] = argv[++i];
+        } else if (strcmp(a, "--rect") == 0 && more && !c->have_mask) {
+            if (parse_rect(c, argv[++i]))
+                return 2;
+        } else if (strcmp(a, "--mask") == 0 && more && c->nreg == 0 && !c->have_mask) {
+            c->have_mask = 1;
+            in[2] = argv[++i];
+        } else if (strcmp(a, "--sig") == 0 && more) {
+            char *end;
+            c->sig = strtod(argv[++i], &end);
+            if (*end || !(c->sig > 0 && c->sig < 1))
+                return usage();
+        } else if (strcmp(a, "--zmap") == 0 && more) {
+            c->zmap = argv[++i];
+        } else if (a[0] != '-' && nin < 2) {
+            in[nin++] = a;
+        } else {
+            return usage();
+        }
+    }
+    return nin == 2 ? 0 : usage();
+}
+
+/* Read the inputs; derive the compared images and their variances. */
+static int load(struct cmp *c, const char **in, const char **noise, int halves)
+{
+    if (load_pfm(in[0], &c->a, 0, 0) || load_pfm(in[1], &c->b, c->a.w, c->a.h))
+        return -1;
+    if (c->have_mask && load_pfm(in[2], &c->mask, c->a.w, c->a.h))
+        return -1;
+    if (noise[0]) {
+        if (load_pfm(noise[0], &c->va, c->a.w, c->a.h) || load_pfm(noise[1], &c->vb, c->a.w, c->a.h))
+            return -1;
+        if (halves) { /* va/vb held the second halves: turn them into variances */
+            from_halves(&c->a, &c->va, &c->va);
+            from_halves(&c->b, &c->vb, &c->vb);
+        }
+        c->have_var = 1;
+    }
+    if (c->have_mask)
+        return mask_regions(c);
+    if (c->nreg == 0) {
+        c->reg[0].x0 = c->reg[0].y0 = 0;
+        c->reg[0].x1 = c->a.w;
+        c->reg[0].y1 = c->a.h;
+        c->nreg = 1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    struct cmp c;
+    const char *in[3] = {NULL, NULL, NULL}, *noise[2] = {NULL, NULL};
+    int i, halves = 0, bad = 0, rc;
+    double zc;
+    memset(&c, 0, sizeof c);
+    c.sig = 1e-3;
+    if ((rc = parse_args(argc, argv, &c, in, noise, &halves)) != 0)
+        return rc;
+    rc = load(&c, in, noise, halves);
+    for (i = 0; rc == 0 && i < c.nreg; i++)
+        if (!c.have_mask && (c.reg[i].x1 > c.a.w || c.reg[i].y1 > c.a.h)) {
+            fprintf(stderr, "compare: --rect %d beyond the %dx%d image\n", i + 1, c.a.w, c.a.h);
+            rc = -1;
+        }
+    if (rc == 0 && c.zmap && !c.have_var) {
+        fprintf(stderr, "compare: --zmap needs --halves or --var\n");
+        rc = -1;
+    }
+    if (rc == 0) {
+        zc = z_critical(c.sig / (3.0 * (double)c.nreg));
+        for (i = 0; i < c.nreg; i++)
+            bad += report_region(&c, i, zc);
+        if (c.have_var)
+            printf("%s: %d of %d region-channels inconsistent (|z| > %.2f: two-sided test at "
+                   "significance %g over %d tests)\n",
+                   bad ? "INCONSISTENT" : "consistent", bad, 3 * c.nreg, zc, c.sig, 3 * c.nreg);
+        else
+            printf("no noise estimate (--halves or --var): differences only, no verdict\n");
+        if (c.zmap && write_zmap(&c))
+            rc = -1;
+    }
+    img_free(&c.a);
+    img_free(&c.b);
+    img_free(&c.va);
+    img_free(&c.vb);
+    img_free(&c.mask);
+    return rc ? 2 : bad ? 1 : 0;
+}
