@@ -12,7 +12,9 @@
  *   - the bias of the density estimate shrinks as the radius schedule of
  *     Eq. 1/2 says it must [Knaus & Zwicker 2011];
  *   - the two halves of MIS sum to one: PT under a large sphere light close
- *     to a floor, against the same closed form as the mirror.
+ *     to a floor, against the same closed form as the mirror;
+ *   - photons that bounce many times (Russian roulette): an SPPM white
+ *     furnace of albedo 0.8 against Le / (1 - a).
  * tools/mutants.sh (make mutants) checks that these tests fail for
  * deliberate estimator errors (docs/verification.md).
  * Each tolerance states the noise measured over 8 seeds that it sits above.
@@ -421,6 +423,39 @@ static void test_mis_halves(void)
     scene_free(&s);
 }
 
+/* ---- photons that bounce many times: an SPPM white furnace ------------ */
+
+/* Inside a closed diffuse sphere of albedo a emitting Le everywhere the
+ * radiance is Le / (1 - a) [Pharr et al. 2016]; for SPPM every diffuse
+ * vertex is a photon vertex, so with a = 0.8 a tenth of the answer comes
+ * from photons past bounce 10, all of them through Russian roulette.  The
+ * photon halves of test_render's furnaces have a = 0.5, where a roulette
+ * without the division costs only 3 %; here it costs 18 %.  The gather
+ * radius is a quarter of a footprint (R0 = 0.6 on a sphere of radius 10):
+ * at the default 2 footprints (R0 = 5) photons near the rim of the gather
+ * ball arrive below the hitpoint's tangent plane, where f_r = 0, and the
+ * estimate reads 1.2 % low -- a kernel bias of curved surfaces that
+ * shrinks with R, not what this test is for.  Measured over 8 seeds: std
+ * 0.16 % of the image mean, mean within 0.03 % of Le / (1 - a). */
+static void test_sppm_furnace(void)
+{
+    static const char *text = "size 8 8\ncamera 0 0 0  0 0 1  0 1 0  90\n"
+                              "material wall diffuse 0.8 0.8 0.8 emit 1 1 1 twosided\n"
+                              "use wall\nsphere 0 0 0 10\n";
+    static const int reg[4] = {0, 0, 8, 8};
+    struct scene s;
+    struct img im;
+    struct render_opts o = opts(RENDER_SPPM, 1 << 30, 20000);
+    if (quick || load_text(&s, text))
+        return;
+    o.radius_scale = 0.25;
+    if (render_run(&s, &o, 16, &im, NULL) == 0) {
+        check_ratio("furnace: sppm, albedo 0.8", rect_mean(&im, reg), 1 / (1 - 0.8), 0.02);
+        img_free(&im);
+    }
+    scene_free(&s);
+}
+
 /* ---- an independent estimate: Cornell's glass-sphere caustic ---------- */
 
 /* The hybrid's caustic AOV (photons) against PT's --pt-paths caustic (eye
@@ -487,6 +522,7 @@ int main(int argc, char **argv)
     test_glass_centre();
     test_emitted_count();
     test_mis_halves();
+    test_sppm_furnace();
     test_bias_schedule();
     test_cornell_caustic();
     return TEST_REPORT("estimators");
