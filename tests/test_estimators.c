@@ -465,7 +465,7 @@ static void test_sppm_furnace(void)
  * mean below 0.1 %; the region is the pixels where the reference exceeds
  * a fifth of its peak.  Measured over 8 seeds: the hybrid's region mean is
  * 0.9 % below PT (the kernel bias of the blur of a peaked caustic at 128
- * iterations of 5,000 stored photons) with a std of 0.4 %: 3 % is 5 sigma
+ * iterations of 5,000 stored photons) with a std of 0.5 %: 3 % is 4 sigma
  * beyond that. */
 static void test_cornell_caustic(void)
 {
