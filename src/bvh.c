@@ -26,6 +26,7 @@ struct bvh_ray {
     int near[3], far[3]; /* plane rows of the entry / exit slab per axis */
     int kx, ky, kz;
     real sx, sy, sz;
+    int skip; /* a primitive id the query ignores (-1: none) */
 };
 
 /* The closest hit so far; prim == 0 with t == tmax means "none yet", and
@@ -50,6 +51,7 @@ static int bvh_ray_prepare(const struct ray *ray, struct bvh_ray *r)
         nan_check += (r->o[a] - r->o[a]) + (r->d[a] - r->d[a]);
     if (nan_check != 0 || v3_is_zero(ray->d))
         return 0;
+    r->skip = -1;
     for (a = 0; a < 3; a++) {
         /* d = 0: inv = inf, so (b - o) * inv is -inf/+inf outside the
          * slab and NaN (0 * inf) for an origin on its plane; box4_enter's
@@ -105,6 +107,37 @@ MCPM_INLINE void bvh_box4_enter(const struct bvh_node4 *nd, const struct bvh_ray
     }
 }
 
+MCPM_INLINE real bvh_max3(real a, real b, real c)
+{
+    real m = a > b ? a : b;
+    return m > c ? m : c;
+}
+
+/* Is a hit at t, from the sheared vertices c (z unscaled, sz its scale),
+ * the edge functions' largest magnitude max_e and the determinant det, too
+ * close to trust?  Its rounding error is bounded by dt [Pharr et al. 2016,
+ * §3.9.6]; a hit at t <= dt may be the surface the ray has just left (its
+ * origin offset by the hit point's error bound, v3_offset_origin): on a
+ * long sliver the error of t grows like eps L^2 / W, and 8.8 % of the rays
+ * leaving a 1000:1 sliver re-hit it.  But for such a sliver dt can exceed
+ * the distance of a genuine hit from afar, so the rejection is limited to
+ * hits nearer than 2^-10 of the farthest vertex's distance, i.e. to rays
+ * that start on (or within rounding of) the triangle's own plane. */
+static int bvh_tri_too_close(const real *c, real sz, real max_e, real det, real t)
+{
+    real mz = r_fabs(sz) * bvh_max3(r_fabs(c[2]), r_fabs(c[5]), r_fabs(c[8]));
+    real mx = bvh_max3(r_fabs(c[0]), r_fabs(c[3]), r_fabs(c[6]));
+    real my = bvh_max3(r_fabs(c[1]), r_fabs(c[4]), r_fabs(c[7]));
+    real dz, dx, dy, de;
+    if (!(t * r_fabs(sz) * 1024 < bvh_max3(mx, my, mz)))
+        return 0;
+    dz = V3_GAMMA(3) * mz;
+    dx = V3_GAMMA(5) * (mx + mz);
+    dy = V3_GAMMA(5) * (my + mz);
+    de = 2 * (V3_GAMMA(2) * mx * my + dy * mx + dx * my);
+    return t <= 3 * (V3_GAMMA(3) * max_e * mz + de * mz + dz * max_e) / r_fabs(det);
+}
+
 #ifndef MCPM_REAL_DOUBLE
 /* The tie case of the watertight test: an edge function came out exactly
  * 0 in float, so redo the edge functions in double, where the products of
@@ -125,6 +158,8 @@ static int bvh_tri_isect_d(const real *c, real sz, real tlim, real *tt, real *uu
     tz = (u * (double)c[2] + v * (double)c[5] + w * (double)c[8]) * (double)sz;
     t = (real)(tz / det);
     if (!(t > 0 && t <= tlim))
+        return 0;
+    if (bvh_tri_too_close(c, sz, bvh_max3((real)fabs(u), (real)fabs(v), (real)fabs(w)), (real)det, t))
         return 0;
     *tt = t;
     *uu = (real)(v / det);
@@ -169,6 +204,8 @@ MCPM_INLINE int bvh_tri_isect(const real *p, const struct bvh_ray *r, real tlim,
     tz = (u * c[2] + v * c[5] + w * c[8]) * r->sz;
     t = tz / det;
     if (!(t > 0 && t <= tlim))
+        return 0;
+    if (bvh_tri_too_close(c, r->sz, bvh_max3(r_fabs(u), r_fabs(v), r_fabs(w)), det, t))
         return 0;
     rdet = 1 / det;
     *tt = t;
@@ -225,6 +262,8 @@ static int bvh_leaf(const struct bvh *b, int first, int count, const struct bvh_
     const struct bvh_prim *p = b->prims + first, *end = p + count;
     for (; p < end; p++) {
         real t, u = 0, v = 0, tlim = any ? tmax : h->t;
+        if (p->id == r->skip)
+            continue;
         if (!(p->id < b->ntris ? bvh_tri_isect(p->p, r, tlim, &t, &u, &v) : bvh_sph_isect(p->p, r, tlim, &t)))
             continue;
         if (any) {
@@ -364,7 +403,7 @@ static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax,
 
 /* Run a query; returns the hit flag (closest hit in *h when !any). */
 static int bvh_query(const struct bvh *b, const struct ray *ray, real tmax, int any, int brute,
-                     struct bvh_best *h)
+                     int skip, struct bvh_best *h)
 {
     struct bvh_ray r;
     h->t = tmax;
@@ -372,31 +411,38 @@ static int bvh_query(const struct bvh *b, const struct ray *ray, real tmax, int 
     h->prim = 0;
     if (!b->nprims || !(tmax > 0) || !bvh_ray_prepare(ray, &r))
         return 0;
+    r.skip = skip;
     return bvh_traverse(b, &r, tmax, any, brute, h) || (!any && h->t < tmax);
 }
 
 int bvh_intersect(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_hit *out)
 {
     struct bvh_best h;
-    return bvh_query(b, ray, tmax, 0, 0, &h) && bvh_hit_out(&h, tmax, out);
+    return bvh_query(b, ray, tmax, 0, 0, -1, &h) && bvh_hit_out(&h, tmax, out);
 }
 
 int bvh_occluded(const struct bvh *b, const struct ray *ray, real tmax)
 {
     struct bvh_best h;
-    return bvh_query(b, ray, tmax, 1, 0, &h);
+    return bvh_query(b, ray, tmax, 1, 0, -1, &h);
+}
+
+int bvh_occluded_skip(const struct bvh *b, const struct ray *ray, real tmax, int skip)
+{
+    struct bvh_best h;
+    return bvh_query(b, ray, tmax, 1, 0, skip, &h);
 }
 
 int bvh_intersect_brute(const struct bvh *b, const struct ray *ray, real tmax, struct bvh_hit *out)
 {
     struct bvh_best h;
-    return bvh_query(b, ray, tmax, 0, 1, &h) && bvh_hit_out(&h, tmax, out);
+    return bvh_query(b, ray, tmax, 0, 1, -1, &h) && bvh_hit_out(&h, tmax, out);
 }
 
 int bvh_occluded_brute(const struct bvh *b, const struct ray *ray, real tmax)
 {
     struct bvh_best h;
-    return bvh_query(b, ray, tmax, 1, 1, &h);
+    return bvh_query(b, ray, tmax, 1, 1, -1, &h);
 }
 
 void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hit *h, vec3 *p, vec3 *n,

@@ -68,6 +68,9 @@ int bvh_intersect(const struct bvh *b, const struct ray *r, real tmax, struct bv
 /* Any hit with 0 < t < tmax (shadow rays); stops at the first one found. */
 int bvh_occluded(const struct bvh *b, const struct ray *r, real tmax);
 
+/* The same, ignoring primitive `skip` (scene checks: what else lies here?). */
+int bvh_occluded_skip(const struct bvh *b, const struct ray *r, real tmax, int skip);
+
 /* Surface at a hit from bvh_intersect: position p (recomputed from the
  * barycentrics for triangles, projected onto the sphere for spheres -- more
  * accurate than o + t d), the unit GEOMETRIC normal n of the front face

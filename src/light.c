@@ -126,8 +126,7 @@ void light_sample_point(const struct scene *s, const struct light_set *ls, int l
         out->p = v3_add(v3_add(v3_scale(p0, b0), v3_scale(p1, b1)), v3_scale(p2, 1 - b0 - b1));
         out->n = scene_tri_normal(s, L->index);
         out->pdf_area = 1 / L->area;
-        /* three products and two sums of the vertex magnitudes */
-        out->perr = V3_GAMMA(6) * (v3_max_abs(p0) + v3_max_abs(p1) + v3_max_abs(p2));
+        out->perr = v3_bary_err(p0, p1, p2);
     } else if (L->kind == LIGHT_SPHERE) {
         const struct scene_sphere *sp = &s->spheres[L->index];
         out->n = sphere_uniform(u0, u1);

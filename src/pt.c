@@ -160,7 +160,9 @@ static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p
         Le = v3_scale(Le, pt_mis_power(pdf_light, pdf_bsdf) / pdf_light);
         /* leave the light's surface toward p by its own error bound, so
          * the shadow ray ends just off the light: an occluder near the
-         * light still counts, the light itself never does */
+         * light still counts, the light itself does not (bvh.c rejects a
+         * hit within rounding of the ray's end plane, see
+         * bvh_tri_too_close) */
         target = v3_offset_origin(ls.p, ls.perr, v3_dot(ls.n, d) < 0 ? ls.n : v3_neg(ls.n));
     }
     sr.o = v3_offset_origin(p, perr, v3_dot(n, d) > 0 ? n : v3_neg(n));

@@ -176,34 +176,31 @@ static int alloc_buffers(struct render *r, struct err *e)
     return 0;
 }
 
-/* Does emissive triangle `tri` coincide with other geometry?  From points
- * of the triangle, a ray comes back onto each face from just off it (the
- * error-bounded offset): if the closest hit is another primitive at the
- * emitter's distance or nearer, a camera or BSDF ray may see that surface
- * -- ties between two triangles in one plane are decided by rounding --
- * while next-event estimation and photon emission always use the light,
- * so the algorithms disagree (a light quad in the ceiling's plane made
- * PT's caustic part 47 % below the photons'). */
+/* Does emissive triangle `tri` coincide with other geometry?  At 10
+ * points of the triangle (a barycentric grid), a probe crosses its plane
+ * from just off one face to just off the other (the error-bounded offset)
+ * and looks for any other primitive in between.  Such a surface ties with
+ * the emitter, and rounding decides for each ray which one a camera or
+ * BSDF ray sees, while next-event estimation and photon emission always
+ * use the light: the algorithms disagree (a light quad in the ceiling's
+ * plane made PT's caustic part 47 % below the photons'). */
 static int emitter_coincident(const struct scene *s, const struct bvh *b, int tri)
 {
     const int *v = s->tris[tri].v;
     vec3 p0 = s->verts[v[0]], p1 = s->verts[v[1]], p2 = s->verts[v[2]];
-    vec3 c = v3_scale(v3_add(v3_add(p0, p1), p2), R(1.0) / 3), n = scene_tri_normal(s, tri);
-    real perr = V3_GAMMA(6) * (v3_max_abs(p0) + v3_max_abs(p1) + v3_max_abs(p2));
-    int k, side;
-    for (k = 0; k < 4; k++) {
-        /* the centroid and the points halfway from it to each vertex */
-        vec3 p = k == 0 ? c : v3_scale(v3_add(c, k == 1 ? p0 : k == 2 ? p1 : p2), R(0.5));
-        for (side = 0; side < 2; side++) {
+    vec3 n = scene_tri_normal(s, tri);
+    real perr = v3_bary_err(p0, p1, p2);
+    int i, j;
+    for (i = 0; i < 4; i++)
+        for (j = 0; i + j < 4; j++) {
+            real b1 = (R(0.5) + (real)i) / R(4.5), b2 = (R(0.5) + (real)j) / R(4.5);
+            vec3 p = v3_add(v3_add(v3_scale(p0, 1 - b1 - b2), v3_scale(p1, b1)), v3_scale(p2, b2));
             struct ray ray;
-            struct bvh_hit h;
-            vec3 ns = side ? v3_neg(n) : n;
-            ray.o = v3_offset_origin(p, perr, ns);
-            ray.d = v3_neg(ns);
-            if (bvh_intersect(b, &ray, 2 * v3_len(v3_sub(ray.o, p)), &h) && h.prim != tri)
+            ray.o = v3_offset_origin(p, perr, n);
+            ray.d = v3_neg(n);
+            if (bvh_occluded_skip(b, &ray, 2 * v3_len(v3_sub(ray.o, p)), tri))
                 return 1;
         }
-    }
     return 0;
 }
 

@@ -6,8 +6,8 @@
  * leaves a surface without re-hitting it: it moves the point along the
  * geometric normal by a floating-point error bound of the computed hit
  * point (which the caller gets from bvh_surface or light_sample_point),
- * never by a scene-scale epsilon, so a scene translated or scaled by
- * 1e-3 .. 1e4 renders the same image [Pharr et al. 2016, §3.9; Wächter &
+ * never by a scene-scale epsilon, so a scene translated or scaled (1e-6 ..
+ * 1e9, tests/test_bias.c) renders the same image [Pharr et al. 2016, §3.9; Wächter &
  * Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray
  * Tracing Gems 2019, ch. 6].
  *
@@ -51,13 +51,6 @@ MCPM_INLINE vec3 v3_norm(vec3 a)
     real l = v3_len(a);
     return l > 0 ? v3_scale(a, 1 / l) : a;
 }
-/* v3_norm for vectors whose squared length may overflow or underflow
- * (cross products of long or short edges): scaled by 1/max|a_i| first. */
-MCPM_INLINE vec3 v3_norm_big(vec3 a)
-{
-    real m = r_fmax(r_fabs(a.x), r_fmax(r_fabs(a.y), r_fabs(a.z)));
-    return m > 0 ? v3_norm(v3_scale(a, 1 / m)) : a;
-}
 MCPM_INLINE vec3 v3_min(vec3 a, vec3 b)
 {
     return v3(a.x < b.x ? a.x : b.x, a.y < b.y ? a.y : b.y, a.z < b.z ? a.z : b.z);
@@ -73,6 +66,17 @@ MCPM_INLINE real v3_max_comp(vec3 a)
     return m > a.z ? m : a.z;
 }
 MCPM_INLINE real v3_max_abs(vec3 a) { return v3_max_comp(v3(r_fabs(a.x), r_fabs(a.y), r_fabs(a.z))); }
+/* v3_norm for vectors whose squared length may overflow or underflow
+ * (cross products of long or short edges): when |a|^2 leaves [1e-30,
+ * 1e30] (in float: ~1e-15 .. 1e15 edges), scaled by 1/max|a_i| first. */
+MCPM_INLINE vec3 v3_norm_big(vec3 a)
+{
+    real d = v3_dot(a, a), m;
+    if (d > R(1e-30) && d < R(1e30))
+        return v3_scale(a, 1 / r_sqrt(d));
+    m = v3_max_abs(a);
+    return m > 0 ? v3_norm(v3_scale(a, 1 / m)) : a;
+}
 MCPM_INLINE vec3 v3_madd(vec3 a, vec3 b, real s) { return v3(a.x + b.x * s, a.y + b.y * s, a.z + b.z * s); }
 MCPM_INLINE int v3_is_zero(vec3 a) { return a.x == 0 && a.y == 0 && a.z == 0; }
 MCPM_INLINE int v3_isfinite(vec3 a) { return r_isfinite(a.x) && r_isfinite(a.y) && r_isfinite(a.z); }
@@ -112,9 +116,18 @@ MCPM_INLINE vec3 v3_from_local(vec3 n, vec3 l)
  * largest projection of that error box onto the normal, sum_i |n_i| perr
  * [Pharr et al. 2016, §3.9.5, "OffsetRayOrigin"], plus the rounding of the
  * addition itself (an ulp of max|p_i|, which pbrt does with nextafter) and
- * the smallest normal number so p = 0 moves.  The factor 2 covers the
- * rounding of the next intersection test, whose error is of the same kind
- * (tests/test_bias.c: no self-hit in 10^6 diffuse rays). */
+ * the smallest normal number so p = 0 moves.  The factor 2 is margin; the
+ * next intersection test's own error in t, which on long slivers exceeds
+ * any offset of this size, is handled there (bvh_tri_too_close), so no
+ * self-hit in 10^6 diffuse rays remains (tests/test_bias.c). */
+/* The error bound of a point b0 p0 + b1 p1 + b2 p2 (b_i in [0,1]) computed
+ * in `real` from the triangle's vertices: a few roundings of the vertex
+ * magnitudes (light_sample_point; render.c's probes of emitters). */
+MCPM_INLINE real v3_bary_err(vec3 p0, vec3 p1, vec3 p2)
+{
+    return V3_GAMMA(6) * (v3_max_abs(p0) + v3_max_abs(p1) + v3_max_abs(p2));
+}
+
 MCPM_INLINE vec3 v3_offset_origin(vec3 p, real perr, vec3 side)
 {
     real nl1 = r_fabs(side.x) + r_fabs(side.y) + r_fabs(side.z);

@@ -230,6 +230,88 @@ static void test_no_self_hits_triangle(void)
     }
 }
 
+/* Rays at uniformly chosen points of triangle 0 of s, from distance L in
+ * random directions of its front half-space; from each hit leave it both
+ * ways as self_hits does.  Returns the number of leaving rays that hit
+ * anything (s holds only the triangle). */
+static long self_hits_on_tri(const struct scene *s, long n, real L, long *nleft)
+{
+    struct bvh *b = NULL;
+    struct err e;
+    vec3 a = s->verts[0], bb = s->verts[1], c = s->verts[2];
+    vec3 nrm = v3_norm_big(v3_cross(v3_sub(bb, a), v3_sub(c, a)));
+    long i, bad = 0;
+    *nleft = 0;
+    if (bvh_build(s, &b, &e))
+        return -1;
+    for (i = 0; i < n; i++) {
+        struct rng g = rng_make(3, RNG_STREAM_TEST, 5, (uint64_t)i);
+        real u = rng_uniform(&g), v = rng_uniform(&g);
+        struct ray r, r2;
+        struct bvh_hit h, h2;
+        vec3 p, nn, side, d, tgt;
+        real perr;
+        int k;
+        if (u + v > 1) {
+            u = 1 - u;
+            v = 1 - v;
+        }
+        tgt = v3_add(v3_add(v3_scale(a, 1 - u - v), v3_scale(bb, u)), v3_scale(c, v));
+        d = unit_dir(&g);
+        d = v3_dot(d, nrm) < 0 ? v3_neg(d) : d;
+        r.o = v3_madd(tgt, d, L);
+        r.d = v3_neg(d);
+        if (!bvh_intersect(b, &r, REAL_MAX, &h))
+            continue;
+        bvh_surface(s, &r, &h, &p, &nn, &perr);
+        side = v3_dot(nn, r.d) < 0 ? nn : v3_neg(nn);
+        for (k = 0; k < 2; k++) {
+            vec3 sd = k ? v3_neg(side) : side;
+            r2.d = cos_dir(&g, sd);
+            r2.o = v3_offset_origin(p, perr, sd);
+            ++*nleft;
+            bad += bvh_intersect(b, &r2, REAL_MAX, &h2);
+        }
+    }
+    bvh_free(b);
+    return bad;
+}
+
+/* Long slivers 100 long and 1, 0.1 or 0.01 wide, tilted, their plane
+ * through the origin or moved to (1e3, -2e3, 3e3): the next intersection
+ * test's t carries an error that grows like eps L^2 / W, beyond the hit
+ * point's own error bound, so without bvh_tri_isect's "too close" test
+ * 8.8 % (100 x 0.1) and 33.6 % (100 x 0.01) of the rays leaving the sliver
+ * re-hit it.  Measured with it: 0, 0 and 3 in 10^5 (0.003 %); allowed: 0,
+ * 0 and 1 in 10^4.  And the rays aimed at the sliver must still hit it
+ * (at least 90 %: the "too close" test must not make thin triangles vanish;
+ * the far copy loses 5 % to float rounding of the targets either way). */
+static void test_no_self_hits_sliver(void)
+{
+    static const real width[] = {1, R(0.1), R(0.01)};
+    int i, at;
+    for (i = 0; i < 3; i++)
+        for (at = 0; at < 2; at++) {
+            struct scene s;
+            vec3 o = at ? v3(1000, -2000, 3000) : v3(0, 0, 0);
+            vec3 dir = v3_norm(v3(1, R(0.37), R(-0.61)));
+            vec3 perp = v3_norm(v3_cross(dir, v3(R(0.2), 1, R(0.3))));
+            long n = 100000 / quick_div(), nleft, bad;
+            scene_init(&s);
+            white_material(&s);
+            scene_add_vert(&s, v3_madd(o, dir, -50), NULL);
+            scene_add_vert(&s, v3_madd(o, dir, 50), NULL);
+            scene_add_vert(&s, v3_madd(v3_madd(o, dir, 13), perp, width[i]), NULL);
+            scene_add_tri(&s, 0, 1, 2, 0, NULL);
+            bad = self_hits_on_tri(&s, n, 100, &nleft);
+            TEST_ASSERT(bad <= (i == 2 ? nleft / 10000 : 0) && nleft >= 18 * n / 10,
+                        "sliver 100 x %g at %g: %ld of %ld leaving rays re-hit it (%ld of %ld "
+                        "rays hit it)",
+                        (double)width[i], (double)o.x, bad, nleft, nleft / 2, n);
+            scene_free(&s);
+        }
+}
+
 /* Spheres of radius 1e-3 .. 1e6, at the origin and off it, and a ground
  * sphere of radius 1e4 whose top is y = 0 hit near its top (where the
  * float build showed a dark band and the double build speckles). */
@@ -588,6 +670,7 @@ int main(void)
     test_half_pixel();
     test_no_self_hits_triangle();
     test_no_self_hits_sphere();
+    test_no_self_hits_sliver();
     test_translate_scale();
     test_ground_sphere();
     test_refused();
