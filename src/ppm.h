@@ -22,9 +22,9 @@
  * which a pixel has a hitpoint, R_0 = k * w(d), with w(d) the pixel
  * footprint (camera_footprint) at the mean distance d to the first diffuse
  * vertex over all of the pixel's samples so far -- each sample's specular
- * chain length, but at most its straight distance from the camera (pt.c
- * record_dist) -- k = --radius (default 2), clamped to a quarter of the
- * scene's bounding diagonal.
+ * chain length, but at most the camera's distance to the far end of the
+ * scene's box (pt.c record_dist) -- k = --radius (default 2), clamped to a
+ * quarter of the scene's bounding diagonal.
  *
  * Owns: the per-pixel array.  Thread-safety: ppm_gather runs tiles on a
  * pool; each pixel is written by one worker only.

@@ -203,16 +203,15 @@ static void record_hitpoint(const struct pt_pass *pp, size_t pix, vec3 p, vec3 n
     hp->valid = v3_isfinite(beta);
 }
 
-/* The eye-path length to the first diffuse vertex p, for the initial
+/* The eye-path length to the first diffuse vertex, for the initial
  * radius.  The footprint grows with the length of the specular chain
- * (right for flat mirrors), but a chain trapped by total internal
- * reflection can be far longer than the scene: never use more than the
- * straight distance from the camera, so R0 stays within k footprints at the
- * scene's far end (tests/test_bias.c). */
-static void record_dist(const struct pt_pass *pp, size_t pix, vec3 p, real chain_dist)
+ * (right for flat mirrors, whose image lies that far away), but a chain
+ * trapped by total internal reflection can be far longer than the scene:
+ * never use more than the distance from the camera to the far end of the
+ * scene's box, so R0 stays within k footprints there (tests/test_bias.c). */
+static void record_dist(const struct pt_pass *pp, size_t pix, real chain_dist)
 {
-    real straight = v3_len(v3_sub(p, pp->cam->eye));
-    pp->hit_dist[2 * pix] += (double)(chain_dist < straight ? chain_dist : straight);
+    pp->hit_dist[2 * pix] += (double)(chain_dist < pp->dist_max ? chain_dist : pp->dist_max);
     pp->hit_dist[2 * pix + 1] += 1;
 }
 
@@ -295,7 +294,7 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
             if (need_hit)
                 record_hitpoint(pp, pix, p, n, wo, pa.beta, scene_prim_mat(pp->scene, h.prim));
             if (pp->hit_dist)
-                record_dist(pp, pix, p, chain_dist);
+                record_dist(pp, pix, chain_dist);
             need_hit = 0;
         }
         if (!need_hit && !states_any_live(pp, &st))

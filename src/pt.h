@@ -72,6 +72,8 @@ struct pt_pass {
     int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
     int rr_depth;  /* Russian roulette from this depth on */
     int tile;      /* tile edge in pixels */
+    real dist_max; /* distance from the camera to the far end of the scene's box:
+                      caps the path lengths in hit_dist */
     /* outputs (owned by the caller, w*h entries; NULL = not wanted) */
     double *sum;                /* 3 per pixel: sum of kept contributions */
     double *aov_sum[PT_MAX_AOV];

@@ -281,6 +281,7 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     check_point_lights(r);
     check_emitters(r);
     scene_bounds(s, &lo, &hi);
+    r->dist_max = v3_len(v3_max(v3_sub(hi, s->camera.eye), v3_sub(s->camera.eye, lo)));
     if (r->an.run_photons &&
         ppm_init(&r->ppm, r->w, r->h, o->alpha, o->radius_scale,
                  0.25 * (double)v3_len(v3_sub(hi, lo)), e))
@@ -328,6 +329,7 @@ static void phase_pt(struct render *r, int iteration)
     pp.max_depth = r->opt.max_depth;
     pp.rr_depth = r->opt.rr_depth;
     pp.tile = r->opt.tile;
+    pp.dist_max = r->dist_max;
     pp.sum = r->sum;
     pp.hit = r->an.run_photons ? r->hit : NULL;
     pp.hit_dist = r->an.run_photons ? r->hit_dist : NULL;

@@ -86,6 +86,7 @@ struct render {
     struct camera cam;
     struct sched *pool;
     int w, h;
+    real dist_max; /* camera to the far end of the scene's box (initial radius) */
     /* classifier automata */
     struct pathexpr keep, aov[PT_MAX_AOV], ends_direct, ends_indirect, store;
     int aov_photons[PT_MAX_AOV]; /* the AOV contains the photon subspace */

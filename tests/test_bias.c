@@ -515,6 +515,58 @@ static void test_radius_bounded(void)
     scene_free(&s);
 }
 
+/* Mean initial radius of an SPPM render of `text` after one iteration. */
+static double mean_r0(const char *text)
+{
+    struct scene s;
+    struct render r;
+    struct render_opts o;
+    struct err e;
+    double acc = 0;
+    int i, n = 0;
+    if (load_text(&s, text))
+        return -1;
+    render_opts_default(&o);
+    o.algo = RENDER_SPPM;
+    o.photons_deposit = 1000;
+    o.photons_emit = 10000;
+    if (render_init(&r, &s, &o, &e) == 0 && render_iterate(&r, &e) == 0)
+        for (i = 0; i < r.w * r.h; i++)
+            if (r.ppm.px[i].R2 > 0) {
+                acc += sqrt(r.ppm.px[i].R2);
+                n++;
+            }
+    render_free(&r);
+    scene_free(&s);
+    return n ? acc / n : -1;
+}
+
+/* A flat mirror shows the camera a wall 0.05 behind the camera: the wall's
+ * image lies 8.05 away, as in the unfolded scene (the wall seen directly at
+ * 8.05), so the footprint and R0 must be the same in both.  Capping each
+ * path at its straight distance (0.05) made R0 12 x too small there. */
+static void test_radius_mirror(void)
+{
+    static const char *head = "size 16 16\ncamera 0 0 -1  0 0 3  0 1 0  10\n"
+                              "material w diffuse 0.7 0.7 0.7\nmaterial m mirror 1 1 1\n"
+                              "material l emissive 5 5 5\n";
+    char a[1024], b[1024];
+    double ra, rb;
+    snprintf(a, sizeof a,
+             "%suse m\nv -5 -5 3\nv 5 -5 3\nv 5 5 3\nv -5 5 3\nf 1 2 3 4\n"
+             "use w\nv -5 -5 -1.05\nv -5 5 -1.05\nv 5 5 -1.05\nv 5 -5 -1.05\nf 5 6 7 8\n"
+             "use l\nv -1 4 0\nv 1 4 0\nv 1 4 1\nv -1 4 1\nf 9 10 11 12\n",
+             head);
+    snprintf(b, sizeof b,
+             "%suse w\nv -5 -5 7.05\nv 5 -5 7.05\nv 5 5 7.05\nv -5 5 7.05\nf 1 2 3 4\n"
+             "use l\nv -1 4 5\nv 1 4 5\nv 1 4 6\nv -1 4 6\nf 5 6 7 8\n",
+             head);
+    ra = mean_r0(a);
+    rb = mean_r0(b);
+    TEST_ASSERT(ra > 0 && rb > 0 && fabs(ra / rb - 1) < 0.01,
+                "R0 through a flat mirror %.4g, of the unfolded scene %.4g", ra, rb);
+}
+
 /* An emitter in the plane of a ceiling: camera rays see the ceiling or the
  * light as rounding decides, while NEE and photons always use the light
  * (PT's caustic part came out 47 % below the photons').  mcpm cannot tell
@@ -676,6 +728,7 @@ int main(void)
     test_refused();
     test_radius_bounded();
     test_coplanar_emitter();
+    test_radius_mirror();
     test_mis_no_overflow();
     test_light_pick_precision();
     return TEST_REPORT("bias");
