@@ -260,6 +260,46 @@ static void check_point_lights(struct render *r)
                  n);
 }
 
+/* Can the photon pass contribute at all?  The scene can say no (no
+ * specular surface for the hybrid, ...: render_analyse), but often only
+ * light transport can: a mirror no light reaches, light trapped in a
+ * mirror box whose only diffuse surface is a black emitter.  A pilot pass
+ * (its own random numbers) traces up to RENDER_PILOT_PHOTONS photons and
+ * stops at the first one stored; if none is, the photon pass is skipped
+ * and PT renders every path from the first iteration on -- the image is
+ * then bit for bit the pure-PT image, and where the photons' paths are
+ * merely rare, PT estimates them, unbiased.  In the other scenes it stops
+ * after its first round (32 x 1024 photons). */
+#define RENDER_PILOT_PHOTONS 500000
+
+static int pilot_photons(struct render *r, struct err *e)
+{
+    struct photon_opts po;
+    struct pathexpr store;
+    int rc;
+    po.deposit_max = 1;
+    po.emit_max = RENDER_PILOT_PHOTONS;
+    po.max_depth = r->opt.max_depth;
+    po.rr_depth = r->opt.rr_depth;
+    if (pathexpr_compile(r->opt.algo == RENDER_SPPM ? "photon_all" : "photon_caustic", &store, e))
+        return -1;
+    /* iteration -1: numbers no real pass uses */
+    rc = photon_pass(&r->pm, r->scene, r->bvh, &r->lights, &store, &po, r->opt.seed, -1, r->pool, e);
+    pathexpr_free(&store);
+    if (rc)
+        return -1;
+    r->an.pilot_emitted = r->pm.emitted;
+    if (r->pm.n == 0) {
+        r->an.run_photons = 0;
+        strcpy(r->an.passes, "pt");
+        snprintf(r->an.why, sizeof r->an.why,
+                 "a pilot photon pass stored none of %ld photons: no light reaches the "
+                 "photons' paths, photon pass skipped, every path by PT",
+                 r->pm.emitted);
+    }
+    return 0;
+}
+
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
                 struct err *e)
 {
@@ -276,10 +316,12 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     render_analyse(s, o->algo, &r->an);
     camera_init(&r->cam, &s->camera, r->w, r->h);
     if (bvh_build(s, &r->bvh, e) || light_build(s, &r->lights, e) ||
-        sched_create(&r->pool, o->threads, e) || setup_filters(r, e) || alloc_buffers(r, e))
+        sched_create(&r->pool, o->threads, e))
         return -1;
     check_point_lights(r);
     check_emitters(r);
+    if ((r->an.run_photons && pilot_photons(r, e)) || setup_filters(r, e) || alloc_buffers(r, e))
+        return -1;
     scene_bounds(s, &lo, &hi);
     r->dist_max = v3_len(v3_max(v3_sub(hi, s->camera.eye), v3_sub(s->camera.eye, lo)));
     if (r->an.run_photons &&
@@ -401,34 +443,6 @@ static void track_memory(struct render *r)
         r->st.memory_peak_bytes = m;
 }
 
-/* A photon pass that has stored nothing after RENDER_PHOTONS_GIVE_UP
- * emitted photons (a mirror no light reaches, light trapped in a mirror
- * box with a black emitter) is stopped, and its paths go to PT: the keep
- * filter becomes `all`.  Where the photons truly cannot contribute, PT's
- * share of those paths is zero too, so the image is bit for bit the one
- * the photon pass would have given, at PT's cost; if they were merely
- * rare, PT now estimates them, so the sum stays consistent. */
-#define RENDER_PHOTONS_GIVE_UP 500000.0
-
-static int stop_photons(struct render *r, struct err *e)
-{
-    int i;
-    r->an.run_photons = 0;
-    r->an.photons_stopped_after = r->st.iterations;
-    pathexpr_free(&r->keep);
-    pathexpr_free(&r->ends_direct);
-    pathexpr_free(&r->ends_indirect);
-    pathexpr_free(&r->store);
-    for (i = 0; i < r->opt.naov; i++)
-        pathexpr_free(&r->aov[i]);
-    strcpy(r->an.passes, "pt");
-    snprintf(r->an.why, sizeof r->an.why,
-             "photon pass stopped after %d iteration(s): none of %.0f emitted photons was stored, "
-             "so every path is PT's from then on",
-             r->st.iterations, r->st.photons_emitted);
-    return setup_filters(r, e);
-}
-
 int render_iterate(struct render *r, struct err *e)
 {
     int it = r->st.iterations;
@@ -445,9 +459,6 @@ int render_iterate(struct render *r, struct err *e)
     t3 = sched_seconds();
     r->st.seconds_gather += t3 - t2;
     r->st.iterations++;
-    if (r->an.run_photons && r->st.photons_deposited == 0 &&
-        r->st.photons_emitted >= RENDER_PHOTONS_GIVE_UP && stop_photons(r, e))
-        return -1;
     phase_compose(r);
     r->st.seconds_reconstruct += sched_seconds() - t3;
     track_memory(r);
@@ -512,7 +523,7 @@ int render_write_stats_to(const struct render *r, struct io_out *o, double secon
     fprintf(f, "passes.why=%s\n", r->an.why);
     fprintf(f, "warning.coincident_emitters=%d\n", r->an.coincident_emitters);
     fprintf(f, "warning.points_enclosed=%d\n", r->an.points_behind_specular);
-    fprintf(f, "photons.stopped_after=%d\n", r->an.photons_stopped_after);
+    fprintf(f, "photons.pilot_emitted=%ld\n", r->an.pilot_emitted);
     fprintf(f, "width=%d\nheight=%d\nspp=%d\nseed=%llu\nthreads=%d\n", r->w, r->h, r->opt.spp,
             (unsigned long long)r->opt.seed, r->pool ? sched_nthreads(r->pool) : r->opt.threads);
     fprintf(f, "iterations=%d\n", s->iterations);

@@ -17,8 +17,8 @@
  *
  * Before the first iteration the scene is analysed (render_analyse) so that
  * only the passes the scene calls for run; `passes` says which and why.  A
- * photon pass that has stored nothing after 500,000 emitted photons is
- * stopped and its paths handed to PT (passes and why then say so).
+ * pilot photon pass in render_init skips the photon pass when 500,000
+ * photons store nothing (passes and why then say so).
  *
  * Owns: every buffer of the render (render_free).  Not thread-safe; it runs
  * its passes on its own sched pool.
@@ -59,8 +59,8 @@ struct render_analysis {
     int points_behind_specular; /* point lights enclosed by specular surfaces */
     int coincident_emitters;    /* emitting triangles coincident with other geometry */
     int run_photons;            /* the photon pass runs */
-    int photons_stopped_after;  /* 0, or the iterations after which it was stopped
-                                   because it had stored nothing (render_iterate) */
+    long pilot_emitted;         /* photons the pilot pass traced before one was stored
+                                   (all of them: none was, the photon pass is skipped) */
     char passes[128];           /* e.g. "pt+photons+gather" */
     char why[512];              /* one line, for the console and --stats */
     char warning[512];          /* "" or a warning the CLI prints */

@@ -1,8 +1,8 @@
 /* test_passes.c -- only the passes a scene calls for run (render_analyse,
  * render_init's checks, render_iterate's stop rule):
- *   - a photon pass that stores nothing (a mirror no light can reach) is
- *     stopped after 500,000 emitted photons, and the image stays bit for
- *     bit the pure-PT image;
+ *   - a photon pass that would store nothing (a mirror no light can reach)
+ *     is skipped after a pilot pass of 500,000 photons found none, and the
+ *     image is bit for bit the pure-PT image;
  *   - a point light enclosed by specular surfaces is recognised whatever
  *     the enclosure is made of (a glass sphere, a closed glass mesh, a
  *     mirror sphere), and one that is not enclosed is not. */
@@ -73,12 +73,11 @@ static void test_stop_rule(void)
     if (pt && hy) {
         TEST_ASSERT(memcmp(pt, hy, 16 * 16 * 3 * sizeof *pt) == 0,
                     "hybrid with a photon pass that cannot contribute == pure PT, bit for bit");
-        /* 100,000 per pass: stopped after the 5th, nothing emitted after */
-        TEST_ASSERT(an.photons_stopped_after == 5 && st.photons_emitted == 500000 &&
-                        !an.run_photons && strcmp(an.passes, "pt") == 0 &&
-                        strstr(an.why, "stopped"),
-                    "stopped after %d iterations, %.0f emitted, passes '%s'",
-                    an.photons_stopped_after, st.photons_emitted, an.passes);
+        /* the pilot traced all 500,000; no photon pass ran */
+        TEST_ASSERT(an.pilot_emitted == 500000 && st.photons_emitted == 0 && !an.run_photons &&
+                        strcmp(an.passes, "pt") == 0 && strstr(an.why, "pilot"),
+                    "pilot %ld, %.0f emitted by passes, passes '%s'", an.pilot_emitted,
+                    st.photons_emitted, an.passes);
     }
     free(pt);
     free(hy);
@@ -89,10 +88,11 @@ static void test_stop_rule(void)
               "use l\nv -0.5 2 -0.5\nv 0.5 2 -0.5\nv 0.5 2 0.5\nv -0.5 2 0.5\nf 5 6 7 8\n"
               "use g\nsphere 0 0.5 0 0.4\n",
               RENDER_HYBRID, 8, NULL, &st, &an);
-    TEST_ASSERT(rc1 == 0 && an.run_photons && an.photons_stopped_after == 0 &&
+    /* the pilot stops after its first round of 32 x 1024 photons */
+    TEST_ASSERT(rc1 == 0 && an.run_photons && an.pilot_emitted <= 32768 &&
                     st.photons_deposited > 0,
-                "a glass sphere under a light keeps its photon pass (%.0f stored)",
-                st.photons_deposited);
+                "a glass sphere under a light keeps its photon pass (%.0f stored; pilot %ld)",
+                st.photons_deposited, an.pilot_emitted);
 }
 
 /* A point light at (0, 0.5, 0) in an enclosure, a lit floor below. */
