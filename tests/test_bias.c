@@ -482,7 +482,7 @@ static const char *camera_on_glass_text =
     "v -5 0 -5\nv 5 0 -5\nv 5 0.2 -5\nv -5 0.2 -5\nv -5 0 5\nv 5 0 5\nv 5 0.2 5\nv -5 0.2 5\n"
     "f 1 4 3 2\nf 5 6 7 8\nf 1 5 8 4\nf 2 3 7 6\nf 4 8 7 3\nf 1 2 6 5\n"
     "use w\nv -8 -1 -8\nv 8 -1 -8\nv 8 -1 8\nv -8 -1 8\nf 9 10 11 12\n"
-    "use l\nv -2 4 -2\nv 2 4 -2\nv 2 4 2\nv -2 4 2\nf 13 16 15 14\n";
+    "use l\nv -2 4 -2\nv 2 4 -2\nv 2 4 2\nv -2 4 2\nf 13 14 15 16\n";
 
 static void test_radius_bounded(void)
 {
@@ -498,8 +498,8 @@ static void test_radius_bounded(void)
     render_opts_default(&o);
     o.photons_deposit = 2000;
     o.photons_emit = 20000;
-    if (render_init(&r, &s, &o, &e) || render_iterate(&r, &e)) {
-        TEST_ASSERT(0, "render: %s", e.msg);
+    if (render_init(&r, &s, &o, &e) || render_iterate(&r, &e) || !r.an.run_photons) {
+        TEST_ASSERT(0, "render with photons: %s", e.msg);
     } else {
         scene_bounds(&s, &lo, &hi);
         /* the farthest corner of the scene's box from the camera */
@@ -530,7 +530,7 @@ static double mean_r0(const char *text)
     o.algo = RENDER_SPPM;
     o.photons_deposit = 1000;
     o.photons_emit = 10000;
-    if (render_init(&r, &s, &o, &e) == 0 && render_iterate(&r, &e) == 0)
+    if (render_init(&r, &s, &o, &e) == 0 && r.an.run_photons && render_iterate(&r, &e) == 0)
         for (i = 0; i < r.w * r.h; i++)
             if (r.ppm.px[i].R2 > 0) {
                 acc += sqrt(r.ppm.px[i].R2);
