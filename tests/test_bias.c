@@ -89,7 +89,7 @@ static int render_mean(const char *text, const struct render_opts *o, int iters,
 /* One pixel; a lit diffuse wall covers exactly its left half (edge x = 0
  * through the pixel centre) or its upper half (edge y = 0); a big one-sided
  * emitter behind the camera lights it. */
-static const char *half_pixel_text[2] = {
+static const char *half_pixel_text[3] = {
     "size 1 1\n"
     "camera 0 0 0  0 0 1  0 1 0  10\n"
     "material w diffuse 0.8 0.8 0.8\n"
@@ -101,18 +101,27 @@ static const char *half_pixel_text[2] = {
     "material w diffuse 0.8 0.8 0.8\n"
     "material l emissive 1 1 1\n"
     "use w\nv -10 0 5\nv 10 0 5\nv 10 10 5\nv -10 10 5\nf 1 4 3 2\n"
+    "use l\nv -20 -20 -1\nv 20 -20 -1\nv 20 20 -1\nv -20 20 -1\nf 5 6 7 8\n",
+    /* the outer quarter: x < -5 tan(5 deg) / 2, the pixel's left quarter */
+    "size 1 1\n"
+    "camera 0 0 0  0 0 1  0 1 0  10\n"
+    "material w diffuse 0.8 0.8 0.8\n"
+    "material l emissive 1 1 1\n"
+    "use w\nv -10 -10 5\nv -0.2187217 -10 5\nv -0.2187217 10 5\nv -10 10 5\nf 1 4 3 2\n"
     "use l\nv -20 -20 -1\nv 20 -20 -1\nv 20 20 -1\nv -20 20 -1\nf 5 6 7 8\n"};
 
 /* The hitpoint lands on the wall with probability 1/2 per iteration: 128 of
- * 256, sigma 8, so [96, 160] is 4 sigma.  The bug (hitpoint from sample 0
- * only, whose sub-pixel position with --spp 2 or 4 stays in one half of the
- * pixel) put it there in all or none of the iterations. */
+ * 256, sigma 8, so [96, 160] is 4 sigma (a quarter wall: 64, sigma 6.9,
+ * [36, 92]).  The bug (hitpoint from sample 0 only, whose sub-pixel
+ * position with --spp 2 or 4 stays in one half of the pixel) put it there
+ * in all or none of the iterations; choosing sample iteration % spp instead
+ * passes the half walls but gives 0 or 128 on the quarter. */
 static void test_half_pixel(void)
 {
     int spp, seed, which;
     struct render_opts o;
     struct render_stats st;
-    for (which = 0; which < 2; which++)
+    for (which = 0; which < 3; which++)
         for (spp = 1; spp <= 4; spp++)
             for (seed = 1; seed <= 6; seed++) {
                 double m = 0;
@@ -126,10 +135,11 @@ static void test_half_pixel(void)
                     TEST_ASSERT(0, "render spp %d seed %d", spp, seed);
                     continue;
                 }
-                TEST_ASSERT(st.hitpoints >= 96 && st.hitpoints <= 160,
-                            "%s edge, spp %d seed %d: %llu of 256 hitpoints on the wall",
-                            which ? "horizontal" : "vertical", spp, seed,
-                            (unsigned long long)st.hitpoints);
+                TEST_ASSERT(which == 2 ? st.hitpoints >= 36 && st.hitpoints <= 92
+                                       : st.hitpoints >= 96 && st.hitpoints <= 160,
+                            "%s wall, spp %d seed %d: %llu of 256 hitpoints on the wall",
+                            which == 0 ? "left-half" : which == 1 ? "upper-half" : "quarter", spp,
+                            seed, (unsigned long long)st.hitpoints);
             }
 }
 
