@@ -201,7 +201,6 @@ int main(void)
     const char *q = getenv("MCPM_TEST_QUICK");
     if (q && strcmp(q, "1") == 0) { /* the sanitizer build: a statistical render */
         printf("test_edge: MCPM_TEST_QUICK=1, skipped\n");
-        TEST_ASSERT(1, "skipped");
         return TEST_REPORT("test_edge");
     }
     test_edge_bias_shrinks();
