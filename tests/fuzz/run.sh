@@ -3,9 +3,10 @@
 # "Hostile input").  Builds tests/fuzz_scene.c with clang's libFuzzer and
 # ASan+UBSan when that links, else with AFL++ (afl-clang-fast, afl-fuzz),
 # and fuzzes for N seconds.  Everything it writes is under BUILD:
-#   BUILD/fuzz-corpus/     the corpus: seeded from scenes/, tests/bad/ and
-#                          tests/fuzz/seeds/, grown by the fuzzer, kept
-#                          between runs (delete it to start over)
+#   BUILD/fuzz-seeds/      the seeds, made afresh from scenes/, tests/bad/
+#                          and tests/fuzz/seeds/ on every run
+#   BUILD/fuzz-corpus/     libFuzzer's corpus: the seeds, grown by the
+#                          fuzzer, kept between runs (delete it to start over)
 #   BUILD/fuzz-artifacts/  crashes, timeouts, leaks (libFuzzer)
 #   BUILD/fuzz-afl/        AFL++'s state (AFL++)
 # Usage: MAKE=make sh tests/fuzz/run.sh BUILD SECONDS
@@ -17,7 +18,9 @@ SECS=${2:-10}
 MAKE=${MAKE:-make}
 ENGINE=${FUZZ_ENGINE:-auto}
 corpus=$B/fuzz-corpus
-mkdir -p "$corpus" "$B/fuzz-artifacts"
+seeds=$B/fuzz-seeds
+rm -rf "$seeds"
+mkdir -p "$corpus" "$seeds" "$B/fuzz-artifacts"
 
 # Seeds.  Each file goes in under a "#@NAME" marker, so .obj and .mtl files
 # reach their own readers; a scene with a same-named .obj travels with its
@@ -35,19 +38,20 @@ seed() { # seed OUT FILE...: bundle the files into one input
 }
 for f in scenes/* tests/bad/*; do
     [ -f "$f" ] || continue
-    seed "$corpus/seed-$(basename "$f")" "$f"
+    seed "$seeds/seed-$(basename "$f")" "$f"
 done
 for f in scenes/*.scene; do
     stem=${f%.scene}
-    [ -f "$stem.obj" ] && seed "$corpus/seed-bundle-$(basename "$stem")" "$f" "$stem.obj" "$stem.mtl"
+    [ -f "$stem.obj" ] && seed "$seeds/seed-bundle-$(basename "$stem")" "$f" "$stem.obj" "$stem.mtl"
 done
-cp tests/fuzz/seeds/* "$corpus/"
+cp tests/fuzz/seeds/* "$seeds/"
 
 probe=$B/fuzz-probe.c
 echo 'int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n);
 int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n) { return d && n; }' > "$probe"
 if [ "$ENGINE" != afl ] && clang -fsanitize=fuzzer,address,undefined "$probe" -o "$B/fuzz-probe" 2>/dev/null; then
     echo "fuzz: libFuzzer + ASan + UBSan, $SECS s, corpus $corpus"
+    cp "$seeds"/* "$corpus/"
     "$MAKE" -s CC=clang SAN=1 BUILD="$B/libfuzzer" CFLAGS=-fsanitize=fuzzer-no-link \
         "$B/libfuzzer/libmcpm.a"
     clang -std=c99 -O1 -g -fno-omit-frame-pointer -D_POSIX_C_SOURCE=200809L -DMCPM_LIBFUZZER \
@@ -59,12 +63,15 @@ if [ "$ENGINE" != afl ] && clang -fsanitize=fuzzer,address,undefined "$probe" -o
         -dict=tests/fuzz/scene.dict -print_final_stats=1 -artifact_prefix="$B/fuzz-artifacts/" \
         "$corpus"
 elif command -v afl-clang-fast >/dev/null 2>&1 && command -v afl-fuzz >/dev/null 2>&1; then
-    echo "fuzz: AFL++ (afl-clang-fast, ASan + UBSan), $SECS s, corpus $corpus"
+    # AFL++ starts from the seeds alone: its dry run of a grown libFuzzer
+    # corpus (thousands of inputs at ~10 ms each under ASan) would eat the
+    # time; its own queue in BUILD/fuzz-afl/ is kept between runs.
+    echo "fuzz: AFL++ (afl-clang-fast, ASan + UBSan), $SECS s, seeds $seeds"
     AFL_USE_ASAN=1 AFL_USE_UBSAN=1 "$MAKE" -s CC=afl-clang-fast BUILD="$B/afl" "$B/afl/fuzz_scene"
     # A container's core_pattern and CPU governor are not ours to change;
     # AFL++ still sees crashes through the exit status.
     AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_AUTORESUME=1 AFL_NO_UI=1 \
-        afl-fuzz -V "$SECS" -t 10000 -m none -x tests/fuzz/scene.dict -i "$corpus" \
+        afl-fuzz -V "$SECS" -t 10000 -m none -x tests/fuzz/scene.dict -i "$seeds" \
         -o "$B/fuzz-afl" -- "$B/afl/fuzz_scene" @@
 else
     echo "make fuzz needs clang with libFuzzer (Debian: clang and libclang-rt-14-dev)" >&2
