@@ -26,7 +26,7 @@ struct bvh_ray {
     int near[3], far[3]; /* plane rows of the entry / exit slab per axis */
     int kx, ky, kz;
     real sx, sy, sz;
-    int skip; /* a primitive id the query ignores (-1: none) */
+    int skip; /* a primitive id an any-hit query ignores (-1: none) */
 };
 
 /* The closest hit so far; prim == 0 with t == tmax means "none yet", and
@@ -262,12 +262,12 @@ static int bvh_leaf(const struct bvh *b, int first, int count, const struct bvh_
     const struct bvh_prim *p = b->prims + first, *end = p + count;
     for (; p < end; p++) {
         real t, u = 0, v = 0, tlim = any ? tmax : h->t;
-        if (p->id == r->skip)
-            continue;
         if (!(p->id < b->ntris ? bvh_tri_isect(p->p, r, tlim, &t, &u, &v) : bvh_sph_isect(p->p, r, tlim, &t)))
             continue;
         if (any) {
-            if (t < tmax)
+            /* the skipped primitive (bvh_occluded_skip only) is checked on
+             * a hit, so no other query pays for it */
+            if (t < tmax && p->id != r->skip)
                 return 1;
         } else if (t < h->t || p->id < h->prim) {
             h->t = t;
