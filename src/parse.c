@@ -149,9 +149,28 @@ static int count_plain(struct parse_file *f, int first)
 }
 
 /* The kind and its numbers (tokens 2 .. 2+n); fills m. */
+/* The first of the n tokens from `first` on that is not a number, or -1. */
+static int first_word(struct parse_file *f, int first, int n)
+{
+    int k;
+    for (k = first; k < first + n; k++) {
+        char *end;
+        const char *t = TOK(f, k);
+        (void)strtod(t, &end);
+        if (end == t || *end)
+            return k;
+    }
+    return -1;
+}
+
 static int mat_kind(struct parse_file *f, int n, struct scene_material *m)
 {
     const char *kind = TOK(f, 2);
+    /* a word after the kind's own numbers is an option mcpm does not know,
+     * not a miscount ('diffuse 1 1 1 shiny') */
+    int w = first_word(f, 3, n), needed = strcmp(kind, "glass") == 0 ? 1 : 3;
+    if (w >= 3 + needed)
+        return FAIL(f, "unknown material option '%s'", TOK(f, w));
     if (strcmp(kind, "diffuse") == 0 || strcmp(kind, "mirror") == 0) {
         int mirror = kind[0] == 'm';
         m->kind = mirror ? MAT_MIRROR : MAT_DIFFUSE;
