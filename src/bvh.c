@@ -470,6 +470,6 @@ void bvh_surface(const struct scene *s, const struct ray *r, const struct bvh_hi
          * is on the sphere up to the rounding of n (a few ulps, times r)
          * and of the product and sum. */
         *p = v3_madd(sp->center, *n, sp->radius);
-        *perr = V3_GAMMA(5) * (v3_max_abs(sp->center) + sp->radius);
+        *perr = v3_sphere_err(sp->center, sp->radius);
     }
 }

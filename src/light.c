@@ -132,7 +132,7 @@ void light_sample_point(const struct scene *s, const struct light_set *ls, int l
         out->n = sphere_uniform(u0, u1);
         out->p = v3_madd(sp->center, out->n, sp->radius);
         out->pdf_area = 1 / L->area;
-        out->perr = V3_GAMMA(5) * (v3_max_abs(sp->center) + sp->radius);
+        out->perr = v3_sphere_err(sp->center, sp->radius);
     } else {
         out->p = s->points[L->index].pos;
         out->n = v3(0, 0, 0);

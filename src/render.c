@@ -119,6 +119,14 @@ static int setup_aov(struct render *r, int i, const char *src, struct err *e)
     return rc;
 }
 
+/* Where the photon pass stores photons: at the first diffuse vertex after
+ * a specular one for the hybrid's caustics, at every diffuse vertex for
+ * SPPM (pathexpr.h). */
+static const char *store_expr(const struct render *r)
+{
+    return r->opt.algo == RENDER_SPPM ? "photon_all" : "photon_caustic";
+}
+
 static int setup_filters(struct render *r, struct err *e)
 {
     const char *keep = r->opt.algo == RENDER_HYBRID ? "noncaustic"
@@ -134,8 +142,7 @@ static int setup_filters(struct render *r, struct err *e)
     if (pathexpr_compile(keep, &r->keep, e) ||
         pathexpr_compile("E(S|D)*DS+L", &r->ends_direct, e) ||
         pathexpr_compile("E(S|D)*DS+DL", &r->ends_indirect, e) ||
-        pathexpr_compile(r->opt.algo == RENDER_SPPM ? "photon_all" : "photon_caustic", &r->store,
-                         e))
+        pathexpr_compile(store_expr(r), &r->store, e))
         return -1;
     for (i = 0; i < r->opt.naov; i++)
         if (setup_aov(r, i, r->opt.aov_expr[i], e))
@@ -281,7 +288,7 @@ static int pilot_photons(struct render *r, struct err *e)
     po.emit_max = RENDER_PILOT_PHOTONS;
     po.max_depth = r->opt.max_depth;
     po.rr_depth = r->opt.rr_depth;
-    if (pathexpr_compile(r->opt.algo == RENDER_SPPM ? "photon_all" : "photon_caustic", &store, e))
+    if (pathexpr_compile(store_expr(r), &store, e))
         return -1;
     /* iteration -1: numbers no real pass uses */
     rc = photon_pass(&r->pm, r->scene, r->bvh, &r->lights, &store, &po, r->opt.seed, -1, r->pool, e);

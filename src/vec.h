@@ -128,6 +128,14 @@ MCPM_INLINE real v3_bary_err(vec3 p0, vec3 p1, vec3 p2)
     return V3_GAMMA(6) * (v3_max_abs(p0) + v3_max_abs(p1) + v3_max_abs(p2));
 }
 
+/* The error bound of a point c + r n on a sphere (n a computed unit
+ * vector): the rounding of n (a few ulps, times r) and of the product and
+ * sum (bvh_surface's reprojection, light_sample_point). */
+MCPM_INLINE real v3_sphere_err(vec3 c, real r)
+{
+    return V3_GAMMA(5) * (v3_max_abs(c) + r);
+}
+
 MCPM_INLINE vec3 v3_offset_origin(vec3 p, real perr, vec3 side)
 {
     real nl1 = r_fabs(side.x) + r_fabs(side.y) + r_fabs(side.z);
