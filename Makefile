@@ -3,6 +3,8 @@
 #   make                 build build/mcpm (all cores via pthreads)
 #   make THREADS=0       single-threaded build: no pthreads at all
 #   make REAL=double     `real` is double instead of float
+#   make PLATFORM=iso    ISO C99 only: no POSIX call or header in the library
+#                        (src/sys.c, src/io.c fallbacks), THREADS=0 by default
 #   make SAN=1           ASan + UBSan (float casts included)
 #   make CC=clang        any C99 compiler
 #   make test            build and run every test; ends "N passed, N failed"
@@ -16,6 +18,10 @@
 # flags are stamped into build/flags.*).
 
 CC      ?= cc
+PLATFORM ?= posix
+ifeq ($(PLATFORM),iso)
+THREADS ?= 0
+endif
 THREADS ?= 1
 REAL    ?= float
 SAN     ?= 0
@@ -31,6 +37,13 @@ WARN = -std=c99 -pedantic -Wall -Wextra -Werror -Wdouble-promotion -Wshadow \
 # _FILE_OFFSET_BITS=64: 32-bit glibc targets under a 64-bit kernel need it for
 # readdir/stat (docs/porting.md); a no-op on 64-bit hosts.
 DEFS = -D_POSIX_C_SOURCE=200809L -D_FILE_OFFSET_BITS=64
+# PLATFORM=iso: the library and mcpm see ISO C99 alone; the tests still use
+# POSIX (fork, pipes, directories) to drive it and the tools' benchmarks time
+# themselves with clock_gettime, so those two keep the feature macros.
+ifeq ($(PLATFORM),iso)
+TEST_DEFS := $(DEFS)
+DEFS = -DMCPM_ISO
+endif
 LIBS = -lm
 ifeq ($(THREADS),0)
 DEFS += -DMCPM_NO_THREADS
@@ -74,10 +87,10 @@ $(BUILD)/obj/%.o: src/%.c $(STAMP)
 	$(CC) $(CFLAGS_ALL) $(DEPF) -c $< -o $@
 
 $(BUILD)/obj/test_%.o: tests/test_%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) -Isrc $(DEPF) -c $< -o $@
+	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc $(DEPF) -c $< -o $@
 
 $(BUILD)/obj/tool_%.o: tools/%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) -Isrc $(DEPF) -c $< -o $@
+	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc $(DEPF) -c $< -o $@
 
 $(BUILD)/libmcpm.a: $(LIB_OBJ)
 	rm -f $@
@@ -95,7 +108,7 @@ $(BUILD)/%: $(BUILD)/obj/tool_%.o $(BUILD)/libmcpm.a
 # The fuzz target's plain-main form (tests/test_bad.c runs it over scenes/
 # and tests/bad/); `make fuzz` builds the libFuzzer/AFL++ form.
 $(BUILD)/obj/fuzz_%.o: tests/fuzz_%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) -Isrc $(DEPF) -c $< -o $@
+	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc $(DEPF) -c $< -o $@
 
 $(BUILD)/fuzz_scene: $(BUILD)/obj/fuzz_scene.o $(BUILD)/libmcpm.a
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)

@@ -1,8 +1,8 @@
 /* io.c -- see io.h.
  *
- * The POSIX calls of mcpm's file handling (open, fstat, lstat, fcntl,
- * getpid, unlink) live here and nowhere else; -DMCPM_ISO swaps them for the
- * ISO C fallback at the end of the file (docs/porting.md).
+ * The POSIX calls of mcpm's file handling (open, stat, fstat, lstat, fcntl,
+ * getpid) live here and nowhere else; -DMCPM_ISO swaps them for the ISO C
+ * fallback at the end of the file (docs/porting.md).
  *
  * Reading: stat() first, so a device is refused without even being opened
  * (opening some devices has side effects), then open(O_NONBLOCK) and
@@ -61,6 +61,13 @@ static char *io_tmp_name(const char *path, long pid, int k)
     return t;
 }
 
+static int io_rename(const char *from, const char *to);
+
+int io_file_id_equal(const struct io_file_id *a, const struct io_file_id *b)
+{
+    return a->dev == b->dev && a->ino == b->ino;
+}
+
 static int io_oom(struct err *e, const char *path, size_t bytes)
 {
     char what[ERR_MSG_MAX / 2];
@@ -101,7 +108,7 @@ int io_out_commit(struct io_out *o, struct err *e)
     if (!o->tmp)
         return err_set(e, o->path, 0, "cannot write: output not open");
     errno = 0;
-    if (rename(o->tmp, o->path) != 0)
+    if (io_rename(o->tmp, o->path) != 0)
         return io_out_fail(o, e, "cannot rename the temporary file onto it", errno);
     free(o->tmp);
     o->tmp = NULL;
@@ -352,6 +359,21 @@ int io_same_file(const char *a, const char *b)
     return same;
 }
 
+int io_file_id(const char *path, struct io_file_id *id)
+{
+    struct stat st;
+    int have = stat(path, &st) == 0;
+    id->dev = have ? (unsigned long long)st.st_dev : 0;
+    id->ino = have ? (unsigned long long)st.st_ino : 0;
+    return have;
+}
+
+/* POSIX rename() replaces an existing target atomically. */
+static int io_rename(const char *from, const char *to)
+{
+    return rename(from, to);
+}
+
 #else
 /* ---- ISO C fallback: the size bound only, a plain PATH.tmp -------------- */
 
@@ -435,5 +457,50 @@ int io_out_open(struct io_out *o, const char *path, struct err *e)
 int io_same_file(const char *a, const char *b)
 {
     return strcmp(a, b) == 0;
+}
+int io_file_id(const char *path, struct io_file_id *id)
+{
+    (void)path;
+    id->dev = id->ino = 0;
+    return 0;
+}
+
+/* Copy the closed file from onto to, then remove from; 0 or -1. */
+static int io_copy(const char *from, const char *to)
+{
+    FILE *in = fopen(from, "rb"), *out = in ? fopen(to, "wb") : NULL;
+    char buf[4096];
+    size_t n;
+    int bad = !in || !out;
+    while (!bad && (n = fread(buf, 1, sizeof buf, in)) > 0)
+        bad = fwrite(buf, 1, n, out) != n;
+    bad = bad || ferror(in);
+    if (in)
+        fclose(in);
+    if (out && fclose(out) != 0)
+        bad = 1;
+    if (!bad)
+        remove(from);
+    return bad ? -1 : 0;
+}
+
+/* ISO C leaves rename onto an existing file to the implementation: the
+ * Windows C library refuses it, so remove the target and try once more;
+ * newlib without an OS (semihosting) has no rename at all, so copy.  Both
+ * are weaker than POSIX's atomic rename (a crash in between can leave the
+ * target missing or half written beside the complete temporary). */
+static int io_rename(const char *from, const char *to)
+{
+    if (rename(from, to) == 0)
+        return 0;
+    remove(to);
+    if (rename(from, to) == 0)
+        return 0;
+    errno = 0;
+    if (io_copy(from, to) == 0)
+        return 0;
+    if (errno == 0)
+        errno = EIO;
+    return -1;
 }
 #endif

@@ -20,10 +20,15 @@
  *   link's target is left alone), as rename(2) does.  Temporary names are
  *   malloc'd: no fixed-size path buffer can truncate one name into another.
  *
- * With -DMCPM_ISO (no POSIX), reads use fopen and keep only the size
- * bound (a FIFO or device cannot be detected), and the temporary is
- * "PATH.tmp" opened with fopen "wb", which may follow an existing symlink of
- * that name: the weaker guarantee of ISO C99, which has no exclusive create.
+ * This is the file-system half of the OS seam (sys.h is the other half):
+ * its POSIX calls sit in one section of io.c.  With -DMCPM_ISO
+ * (`make PLATFORM=iso`), reads use fopen and keep only the size bound (a
+ * FIFO or device cannot be detected), the temporary is "PATH.tmp" opened
+ * with fopen "wb", which may follow an existing symlink of that name (ISO
+ * C99 has no exclusive create), and a rename the C library refuses because
+ * the target exists (Windows) is retried once after removing the target,
+ * then (newlib on bare metal has no rename) done as a copy: neither is
+ * atomic.
  *
  * Errors are values: -1 with `e` holding a message that names the path in
  * quotes and no file location, so a caller may move it to its own location
@@ -75,5 +80,14 @@ int io_check_writable(const char *path, struct err *e);
  * both exist, else the same last component in the same directory (so
  * "x.pfm" and "./x.pfm" match before either exists). */
 int io_same_file(const char *a, const char *b);
+
+/* A file's identity, to recognise one file under two names. */
+struct io_file_id {
+    unsigned long long dev, ino;
+};
+/* 1 with *id filled (st_dev, st_ino) if path exists and the platform can
+ * say; else 0 and *id zeroed (always under -DMCPM_ISO). */
+int io_file_id(const char *path, struct io_file_id *id);
+int io_file_id_equal(const struct io_file_id *a, const struct io_file_id *b);
 
 #endif

@@ -7,26 +7,16 @@
  * SIGINT/SIGTERM after finishing the current iteration and writing the
  * image and stats.
  *
- * The one mutable global of the program is the signal flag below: a signal
- * handler can reach nothing else [C99 7.14.1.1].
+ * The signal flag and the terminal check are sys.c's (the OS seam).
  */
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "lex.h"
 #include "parse.h"
 #include "render.h"
-
-static volatile sig_atomic_t main_interrupted;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    main_interrupted = 1;
-}
+#include "sys.h"
 
 static const char usage_text[] =
     "usage: mcpm [options] SCENE\n"
@@ -517,7 +507,7 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
 {
     struct err e;
     double last_preview = t0;
-    int show = !c->quiet && isatty(2);
+    int show = !c->quiet && sys_stderr_is_terminal();
     err_clear(&e);
     for (;;) {
         double now;
@@ -528,7 +518,7 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
         now = sched_seconds();
         if (show)
             progress(c, r->st.iterations, now - t0);
-        if (main_interrupted || (c->iterations && r->st.iterations >= c->iterations) ||
+        if (sys_interrupted() || (c->iterations && r->st.iterations >= c->iterations) ||
             (c->time_limit > 0 && now - t0 >= c->time_limit))
             break;
         if (c->preview > 0 && now - last_preview >= c->preview) {
@@ -548,7 +538,6 @@ int main(int argc, char **argv)
     struct scene s;
     struct render r;
     struct err e;
-    struct sigaction sa;
     double t0 = sched_seconds();
     int rc = parse_args(&c, argc, argv);
     if (rc >= 0 || (rc = check_outputs(&c)) >= 0)
@@ -565,11 +554,7 @@ int main(int argc, char **argv)
         s.height = c.size_h;
     }
     print_warnings(&s.warnings);
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    sys_interrupt_catch();
     if (render_init(&r, &s, &c.ro, &e)) {
         print_err(&e);
         render_free(&r);
@@ -586,7 +571,7 @@ int main(int argc, char **argv)
     rc = render_loop(&c, &r, t0);
     if (rc == 0 && write_outputs(&c, &r, sched_seconds() - t0))
         rc = 1;
-    if (rc == 0 && main_interrupted)
+    if (rc == 0 && sys_interrupted())
         rc = 130;
     render_free(&r);
     scene_free(&s);

@@ -12,14 +12,14 @@
  * vertices in between: `f 1 2 3` in a scene file must mean that file's
  * first three `v` lines, hence the map instead of a base offset.
  *
- * Include cycles are found by file identity (st_dev, st_ino) where the file
+ * Include cycles are found by file identity (io_file_id) where the file
  * exists, by path text otherwise; PARSE_MAX_DEPTH bounds the rest.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
+#include "io.h"
 #include "lex.h"
 #include "obj.h"
 #include "parse.h"
@@ -27,9 +27,8 @@
 #define PARSE_MAX_DEPTH 16
 
 struct parse_id {
-    int valid;
-    dev_t dev;
-    ino_t ino;
+    int valid;             /* the OS told the file's identity */
+    struct io_file_id id;
 };
 
 struct parse_ctx {
@@ -336,10 +335,10 @@ static int has_suffix(const char *p, const char *suf)
 static int check_cycle(struct parse_file *f, const char *path)
 {
     struct parse_ctx *c = f->c;
-    struct stat st;
-    int have = stat(path, &st) == 0, k, j;
+    struct io_file_id id;
+    int have = io_file_id(path, &id), k, j;
     for (k = 0; k < c->depth; k++) {
-        int same = (have && c->ids[k].valid) ? c->ids[k].dev == st.st_dev && c->ids[k].ino == st.st_ino
+        int same = (have && c->ids[k].valid) ? io_file_id_equal(&c->ids[k].id, &id)
                                              : strcmp(c->names[k], path) == 0;
         if (same) {
             char chain[ERR_MSG_MAX] = "";
@@ -403,14 +402,11 @@ static int run_line(struct parse_file *f)
 static int parse_text(struct parse_ctx *c, const char *text, const char *name)
 {
     struct parse_file f;
-    struct stat st;
     int r;
     /* the name itself, not a fixed-size copy: a copy cut short would make
      * relative includes resolve from the wrong folder */
     c->names[c->depth] = name;
-    c->ids[c->depth].valid = stat(name, &st) == 0;
-    c->ids[c->depth].dev = c->ids[c->depth].valid ? st.st_dev : 0;
-    c->ids[c->depth].ino = c->ids[c->depth].valid ? st.st_ino : 0;
+    c->ids[c->depth].valid = io_file_id(name, &c->ids[c->depth].id);
     memset(&f, 0, sizeof f);
     f.c = c;
     f.mat = -1;

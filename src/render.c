@@ -9,10 +9,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 
 #include "bsdf.h"
 #include "render.h"
+#include "sys.h"
 
 #define RENDER_TILE 16
 
@@ -501,14 +501,10 @@ void render_free(struct render *r)
     memset(r, 0, sizeof *r);
 }
 
-/* Peak resident set size in bytes, or 0 where getrusage cannot say
- * (ru_maxrss is kilobytes on Linux and the BSDs). */
+/* Peak resident set size in bytes, or 0 where the OS cannot say. */
 static double rss_peak_bytes(void)
 {
-    struct rusage ru;
-    if (getrusage(RUSAGE_SELF, &ru) != 0)
-        return 0;
-    return (double)ru.ru_maxrss * 1024.0;
+    return sys_peak_rss_bytes();
 }
 
 int render_write_stats(const struct render *r, const char *path, double seconds_total,

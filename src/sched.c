@@ -10,25 +10,23 @@
  * read under the same lock as the chunk they belong to, so a late worker
  * can never run a job of a finished batch with the wrong context.
  *
- * With MCPM_NO_THREADS everything below the #if vanishes: no <pthread.h>,
- * no pthread symbol in the binary.
+ * The threads, locks and conditions are sys.c's (the OS seam); with
+ * MCPM_NO_THREADS everything below the #if vanishes and no thread symbol
+ * is referenced.
  */
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-#include <unistd.h>
 
 #include "port.h"
 #include "sched.h"
+#include "sys.h"
 
 #if MCPM_HAVE_THREADS
-#include <pthread.h>
-
 struct sched_worker {
     struct sched *pool;
     int index; /* 1..nthreads-1; the caller is worker 0 */
-    pthread_t thread;
+    struct sys_thread *thread;
 };
 #endif
 
@@ -37,9 +35,9 @@ struct sched {
 #if MCPM_HAVE_THREADS
     int pooled; /* threads and sync objects exist (nthreads > 1) */
     struct sched_worker *workers; /* [nthreads]; [0] unused */
-    pthread_mutex_t mu;
-    pthread_cond_t wake; /* workers: a batch was published, or quit */
-    pthread_cond_t idle; /* caller: the batch is complete */
+    struct sys_mutex *mu;
+    struct sys_cond *wake; /* workers: a batch was published, or quit */
+    struct sys_cond *idle; /* caller: the batch is complete */
     int quit;
     sched_job_fn fn;
     void *ctx;
@@ -74,13 +72,13 @@ static void sched_work(struct sched *s, int worker)
     while (sched_grab(s, &lo, &hi)) {
         sched_job_fn fn = s->fn;
         void *ctx = s->ctx;
-        pthread_mutex_unlock(&s->mu);
+        sys_mutex_unlock(s->mu);
         for (j = lo; j < hi; j++)
             fn(ctx, j, worker);
-        pthread_mutex_lock(&s->mu);
+        sys_mutex_lock(s->mu);
         s->done += hi - lo;
         if (s->done == s->njobs)
-            pthread_cond_signal(&s->idle);
+            sys_cond_signal(s->idle);
     }
 }
 
@@ -88,15 +86,15 @@ static void *sched_worker_main(void *arg)
 {
     struct sched_worker *w = arg;
     struct sched *s = w->pool;
-    pthread_mutex_lock(&s->mu);
+    sys_mutex_lock(s->mu);
     for (;;) {
         while (!s->quit && s->next >= s->njobs)
-            pthread_cond_wait(&s->wake, &s->mu);
+            sys_cond_wait(s->wake, s->mu);
         if (s->quit)
             break;
         sched_work(s, w->index);
     }
-    pthread_mutex_unlock(&s->mu);
+    sys_mutex_unlock(s->mu);
     return NULL;
 }
 
@@ -104,12 +102,21 @@ static void *sched_worker_main(void *arg)
 static void sched_join(struct sched *s, int nstarted)
 {
     int i;
-    pthread_mutex_lock(&s->mu);
+    sys_mutex_lock(s->mu);
     s->quit = 1;
-    pthread_cond_broadcast(&s->wake);
-    pthread_mutex_unlock(&s->mu);
+    sys_cond_broadcast(s->wake);
+    sys_mutex_unlock(s->mu);
     for (i = 1; i < nstarted; i++)
-        pthread_join(s->workers[i].thread, NULL);
+        sys_thread_join(s->workers[i].thread);
+}
+
+/* Free the sync objects (NULL ones too) and the worker table. */
+static void sched_free_sync(struct sched *s)
+{
+    sys_cond_free(s->idle);
+    sys_cond_free(s->wake);
+    sys_mutex_free(s->mu);
+    free(s->workers);
 }
 
 /* Create the sync objects and threads 1..nthreads-1; on failure undo all. */
@@ -119,36 +126,25 @@ static int sched_start(struct sched *s, struct err *e)
     s->workers = calloc((size_t)s->nthreads, sizeof *s->workers);
     if (!s->workers)
         return err_set(e, NULL, 0, "out of memory for %d workers", s->nthreads);
-    if ((rc = pthread_mutex_init(&s->mu, NULL)) != 0)
-        goto fail_mutex;
-    if ((rc = pthread_cond_init(&s->wake, NULL)) != 0)
-        goto fail_wake;
-    if ((rc = pthread_cond_init(&s->idle, NULL)) != 0)
-        goto fail_idle;
+    if ((rc = sys_mutex_new(&s->mu)) != 0 || (rc = sys_cond_new(&s->wake)) != 0 ||
+        (rc = sys_cond_new(&s->idle)) != 0) {
+        sched_free_sync(s);
+        return err_set(e, NULL, 0, "cannot create the thread pool: %s", strerror(rc));
+    }
     for (i = 1; i < s->nthreads; i++) {
         s->workers[i].pool = s;
         s->workers[i].index = i;
-        rc = pthread_create(&s->workers[i].thread, NULL, sched_worker_main, &s->workers[i]);
+        rc = sys_thread_start(&s->workers[i].thread, sched_worker_main, &s->workers[i]);
         if (rc != 0) {
             sched_join(s, i);
             err_set(e, NULL, 0, "cannot start worker thread %d of %d: %s", i + 1, s->nthreads,
                     strerror(rc));
-            pthread_cond_destroy(&s->idle);
-            pthread_cond_destroy(&s->wake);
-            pthread_mutex_destroy(&s->mu);
-            free(s->workers);
+            sched_free_sync(s);
             return -1;
         }
     }
     s->pooled = 1;
     return 0;
-fail_idle:
-    pthread_cond_destroy(&s->wake);
-fail_wake:
-    pthread_mutex_destroy(&s->mu);
-fail_mutex:
-    free(s->workers);
-    return err_set(e, NULL, 0, "cannot create the thread pool: %s", strerror(rc));
 }
 
 #endif /* MCPM_HAVE_THREADS */
@@ -183,10 +179,7 @@ void sched_destroy(struct sched *s)
 #if MCPM_HAVE_THREADS
     if (s->pooled) {
         sched_join(s, s->nthreads);
-        pthread_cond_destroy(&s->idle);
-        pthread_cond_destroy(&s->wake);
-        pthread_mutex_destroy(&s->mu);
-        free(s->workers);
+        sched_free_sync(s);
     }
 #endif
     free(s);
@@ -204,21 +197,21 @@ void sched_for(struct sched *s, int njobs, sched_job_fn fn, void *ctx)
         return;
 #if MCPM_HAVE_THREADS
     if (s->pooled) {
-        pthread_mutex_lock(&s->mu);
+        sys_mutex_lock(s->mu);
         s->fn = fn;
         s->ctx = ctx;
         s->njobs = njobs;
         s->next = 0;
         s->done = 0;
-        pthread_cond_broadcast(&s->wake);
+        sys_cond_broadcast(s->wake);
         sched_work(s, 0);
         while (s->done < s->njobs)
-            pthread_cond_wait(&s->idle, &s->mu);
+            sys_cond_wait(s->idle, s->mu);
         /* Back to the idle invariant next == njobs == 0. */
         s->njobs = s->next = s->done = 0;
         s->fn = NULL;
         s->ctx = NULL;
-        pthread_mutex_unlock(&s->mu);
+        sys_mutex_unlock(s->mu);
         return;
     }
 #endif
@@ -229,22 +222,12 @@ void sched_for(struct sched *s, int njobs, sched_job_fn fn, void *ctx)
 
 int sched_cpu_count(void)
 {
-#if MCPM_HAVE_THREADS && defined(_SC_NPROCESSORS_ONLN)
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    if (n < 1)
-        return 1;
-    return n > SCHED_MAX_THREADS ? SCHED_MAX_THREADS : (int)n;
-#else
-    return 1;
-#endif
+    return sys_cpu_count(SCHED_MAX_THREADS);
 }
 
 double sched_seconds(void)
 {
-    struct timespec ts;
-    if (clock_gettime(CLOCK_MONOTONIC, &ts) != 0)
-        return 0.0;
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+    return sys_seconds();
 }
 
 /* ---- tiles -------------------------------------------------------------- */

@@ -10,9 +10,10 @@
  * identical for any thread count [docs/design.md, "Determinism"; the tile
  * queue idea follows c-ray, tile.c].
  *
- * Single-threaded build: with -DMCPM_NO_THREADS nothing includes <pthread.h>
- * and sched_for() simply runs the jobs in order on the caller; the pool then
- * has exactly one worker whatever nthreads was asked for.
+ * The threads come from sys.h (the OS seam).  Single-threaded build: with
+ * -DMCPM_NO_THREADS no thread function is referenced and sched_for()
+ * simply runs the jobs in order on the caller; the pool then has exactly
+ * one worker whatever nthreads was asked for.
  *
  * Owns: its threads and their synchronisation objects (sched_destroy joins
  * them).  Thread-safety: one thread drives a pool; sched_for() must not be
@@ -45,11 +46,12 @@ int sched_nthreads(const struct sched *s);
 typedef void (*sched_job_fn)(void *ctx, int job, int worker);
 void sched_for(struct sched *s, int njobs, sched_job_fn fn, void *ctx);
 
-/* Number of online CPUs (sysconf(_SC_NPROCESSORS_ONLN)), at least 1; 1 in
- * the single-threaded build. */
+/* Number of online CPUs (sys_cpu_count), at least 1, at most
+ * SCHED_MAX_THREADS; 1 in the single-threaded build. */
 int sched_cpu_count(void);
 
-/* Monotonic wall-clock time in seconds (CLOCK_MONOTONIC), for timings. */
+/* Seconds for timings (sys_seconds: monotonic wall time on POSIX,
+ * clock() under PLATFORM=iso). */
 double sched_seconds(void);
 
 /* Image tiles: a w x h image cut into tile x tile squares (the last column
