@@ -1,0 +1,533 @@
+"""blender_import.py -- build an mcpm scene in Blender and render it with Cycles.
+
+    blender -b --factory-startup --python tools/blender_import.py -- \\
+        SCENE OUT.pfm SPP [--size WxH] [--seed N] [--threads N]
+        [--max-bounces N] [--spheres points|mesh] [--emission twosided]
+        [--save FILE.blend] [--no-render]
+
+It reads the mcpm scene format itself (docs/scene-format.md; the reference
+readers are src/parse.c and src/obj.c) and builds the same scene in Blender:
+one mesh object per material, the spheres, the point lights, the camera and
+a black world.  Then it renders with Cycles -- no clamping, caustics on,
+denoising and adaptive sampling off, a one-pixel box filter, linear float
+output -- and writes OUT.pfm (mcpm's PFM layout: little-endian, bottom row
+first).  Without --no-render a Blender user can also just keep the .blend
+(--save) and open the scene in Blender.
+
+Every convention below is the one mcpm uses, and each radiometric one is
+calibrated by tests/crosscheck/calib.scene against a closed form
+(docs/verification.md, "Verify your renderer against mcpm"):
+  - emission: mcpm's radiance Le is Cycles' Emission colour Le at strength 1;
+  - sidedness: a triangle emits from its front face (counter-clockwise
+    winding, Blender's face normal) unless its material is `twosided`; a
+    sphere emits outward.  Cycles' Emission emits from both faces, so the
+    back face gets a black shader through Geometry > Backfacing;
+  - BSDFs: diffuse = Diffuse BSDF (roughness 0); mirror = Glossy BSDF,
+    Sharp, colour = reflectance (no Fresnel); glass = Glass BSDF, Sharp, the
+    scene's IOR, the front face outside -- with a tint, a Fresnel-weighted mix
+    of an untinted sharp Glossy and a tinted sharp Refraction, because
+    mcpm tints the transmission only (src/bsdf.c) and Glass BSDF tints both;
+  - spheres: Cycles' point-cloud spheres (analytic, like mcpm's), or with
+    --spheres mesh a smooth-shaded UV sphere of 256 x 128 segments;
+  - camera: mcpm's FOV is the vertical field of view, whatever the aspect;
+  - point lights: intensity I [W/sr] is a Blender point light of radius 0
+    and power 4 pi I [W];
+  - pixel filter: mcpm counts a sample only in its own pixel (a box of one
+    pixel); Cycles' Box filter of width 1 is the same.
+Python inside Blender only: no package beyond Blender's own bpy.
+"""
+import math
+import os
+import struct
+import sys
+
+
+class SceneError(Exception):
+    pass
+
+
+class Material:
+    def __init__(self, name, kind, color=(1, 1, 1), ior=1.0, emission=(0, 0, 0), twosided=False):
+        self.name, self.kind, self.color, self.ior = name, kind, tuple(color), ior
+        self.emission, self.twosided = tuple(emission), twosided
+
+
+class Scene:
+    def __init__(self):
+        self.size = (256, 256)
+        self.camera = None
+        self.materials = {}
+        self.order = []      # material names in definition order
+        self.tris = {}       # material name -> list of (v0, v1, v2)
+        self.spheres = []    # (centre, radius, material name)
+        self.points = []     # (position, intensity)
+
+    def add_material(self, m):
+        old = self.materials.get(m.name)
+        if old is not None and vars(old) != vars(m):
+            raise SceneError("material '%s' already defined" % m.name)
+        if old is None:
+            self.materials[m.name] = m
+            self.order.append(m.name)
+        return m.name
+
+
+def lines(path):
+    """(line number, tokens) of a file, comments and line ends removed."""
+    with open(path, 'rb') as f:
+        data = f.read()
+    if data.startswith(b'\xef\xbb\xbf'):
+        data = data[3:]
+    for i, raw in enumerate(data.decode('utf-8').split('\n'), 1):
+        toks = raw.rstrip('\r').split('#', 1)[0].split()
+        if toks:
+            yield i, toks
+
+
+def nums(toks, where):
+    try:
+        return [float(t) for t in toks]
+    except ValueError:
+        raise SceneError('%s: number expected in %s' % (where, ' '.join(toks)))
+
+
+def face_index(tok, nverts, where):
+    """A 1-based (or negative, counting back) vertex index; i/t/n forms."""
+    i = int(tok.split('/')[0])
+    k = i - 1 if i > 0 else nverts + i
+    if i == 0 or not 0 <= k < nverts:
+        raise SceneError('%s: face index %s out of range' % (where, tok))
+    return k
+
+
+def add_polygon(sc, mat, verts, idx):
+    """Fan (I, J, K), (I, K, L), ... as mcpm does; zero-area triangles are
+    dropped as mcpm drops them."""
+    if mat is None:
+        raise SceneError("no material selected")
+    for j in range(1, len(idx) - 1):
+        a, b, c = verts[idx[0]], verts[idx[j]], verts[idx[j + 1]]
+        e1 = [b[k] - a[k] for k in range(3)]
+        e2 = [c[k] - a[k] for k in range(3)]
+        n = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+             e1[0] * e2[1] - e1[1] * e2[0])
+        if n != (0.0, 0.0, 0.0):
+            sc.tris.setdefault(mat, []).append((a, b, c))
+
+
+def parse_material(sc, toks, where):
+    name, kind, rest = toks[1], toks[2], toks[3:]
+    k = 0
+    while k < len(rest) and rest[k] not in ('emit', 'twosided'):
+        k += 1
+    vals, opts = nums(rest[:k], where), rest[k:]
+    m = Material(name, 'diffuse')
+    if kind in ('diffuse', 'mirror'):
+        m.kind, m.color = kind, tuple(vals)
+    elif kind == 'emissive':
+        m.kind, m.color, m.emission = 'diffuse', (0, 0, 0), tuple(vals)
+    elif kind == 'glass':
+        m.kind, m.ior = 'glass', vals[0]
+        m.color = tuple(vals[1:4]) if len(vals) == 4 else (1, 1, 1)
+    else:
+        raise SceneError("%s: unknown material kind '%s'" % (where, kind))
+    i = 0
+    while i < len(opts):
+        if opts[i] == 'twosided':
+            m.twosided, i = True, i + 1
+        else:
+            m.emission, i = tuple(nums(opts[i + 1:i + 4], where)), i + 4
+    sc.add_material(m)
+
+
+def parse_scene(sc, path, depth=0):
+    """A .scene file: its own vertex numbering and current material."""
+    if depth > 16:
+        raise SceneError('includes nest more than 16 deep')
+    verts, mat = [], None
+    for ln, t in lines(path):
+        where, d = '%s:%d' % (path, ln), t[0]
+        if d == 'size':
+            sc.size = (int(t[1]), int(t[2]))
+        elif d == 'camera':
+            v = nums(t[1:11], where)
+            sc.camera = (v[0:3], v[3:6], v[6:9], v[9])
+        elif d == 'material':
+            parse_material(sc, t, where)
+        elif d == 'use':
+            if t[1] not in sc.materials:
+                raise SceneError("%s: unknown material '%s'" % (where, t[1]))
+            mat = t[1]
+        elif d == 'v':
+            verts.append(tuple(nums(t[1:4], where)))
+        elif d == 'f':
+            add_polygon(sc, mat, verts, [face_index(x, len(verts), where) for x in t[1:]])
+        elif d == 'sphere':
+            v = nums(t[1:5], where)
+            sc.spheres.append((tuple(v[0:3]), v[3], mat))
+        elif d == 'pointlight':
+            v = nums(t[1:7], where)
+            sc.points.append((tuple(v[0:3]), tuple(v[3:6])))
+        elif d == 'include':
+            inc = os.path.join(os.path.dirname(path), t[1])
+            if inc.lower().endswith('.obj'):
+                parse_obj(sc, inc)
+            else:
+                parse_scene(sc, inc, depth + 1)
+        else:
+            raise SceneError("%s: unknown directive '%s'" % (where, d))
+
+
+def colour(t, where):
+    """Kd/Ks/Ke/Tf: one number (grey) or three; 'xyz'/'spectral' are
+    skipped by mcpm (None)."""
+    if t[1] in ('xyz', 'spectral'):
+        return None
+    v = nums(t[1:4], where)
+    return tuple(v * 3) if len(v) == 1 else tuple(v)
+
+
+def mtl_material(d):
+    """docs/scene-format.md's MTL table (src/obj.c mtl_convert)."""
+    def c01(c):
+        return tuple(min(1.0, max(0.0, x)) for x in c)
+    illum, see_through = d['illum'], d['d'] < 1 or d['tr'] > 0
+    m = Material(d['name'], 'diffuse', emission=d['ke'])
+    if illum in (4, 6, 7) or (illum != 3 and see_through):
+        m.kind, m.color = 'glass', c01(d['tf'])
+        m.ior = d['ni'] if d['ni'] >= 1 else 1.5
+    elif illum == 3 or (any(x > 0 for x in c01(d['ks'])) and not any(x > 0 for x in c01(d['kd']))):
+        m.kind, m.color = 'mirror', c01(d['ks'])
+    else:
+        m.color = c01(d['kd'])
+    return m
+
+
+def parse_mtl(sc, path):
+    d = None
+    blank = {'kd': (0, 0, 0), 'ks': (0, 0, 0), 'ke': (0, 0, 0), 'tf': (1, 1, 1),
+             'ni': 0.0, 'd': 1.0, 'tr': 0.0, 'illum': -1}
+    for ln, t in lines(path):
+        where, k = '%s:%d' % (path, ln), t[0]
+        if k == 'newmtl':
+            if d:
+                sc.add_material(mtl_material(d))
+            d = dict(blank, name=t[1])
+        elif k in ('Kd', 'Ks', 'Ke', 'Tf'):
+            c = colour(t, where)
+            if c is not None:
+                d[k.lower()] = c
+        elif k in ('Ni', 'd', 'Tr') and t[1] != '-halo':
+            d[k.lower()] = nums(t[1:2], where)[0]
+        elif k == 'illum':
+            d['illum'] = int(t[1])
+    if d:
+        sc.add_material(mtl_material(d))
+
+
+def parse_obj(sc, path):
+    """An .obj: its own v numbering; usemtl of an undefined name, or faces
+    before any usemtl, get mcpm's grey `default` (albedo 0.8)."""
+    verts, mat = [], None
+    for ln, t in lines(path):
+        where, k = '%s:%d' % (path, ln), t[0]
+        if k == 'v':
+            verts.append(tuple(nums(t[1:4], where)))
+        elif k == 'mtllib':
+            for f in t[1:]:
+                parse_mtl(sc, os.path.join(os.path.dirname(path), f))
+        elif k == 'usemtl':
+            mat = t[1] if t[1] in sc.materials else None
+        elif k == 'f':
+            if mat is None:
+                if 'default' not in sc.materials:
+                    sc.add_material(Material('default', 'diffuse', (0.8, 0.8, 0.8)))
+                mat = 'default'
+            add_polygon(sc, mat, verts, [face_index(x, len(verts), where) for x in t[1:]])
+
+
+# ---- Blender ------------------------------------------------------------
+
+def node_material(bpy, m, args):
+    """The Cycles shader of mcpm material m (conventions: module docstring)."""
+    mat = bpy.data.materials.new(m.name)
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    out = nt.nodes.new('ShaderNodeOutputMaterial')
+    if m.kind == 'diffuse':
+        bsdf = nt.nodes.new('ShaderNodeBsdfDiffuse')
+        bsdf.inputs['Roughness'].default_value = 0.0
+    elif m.kind == 'mirror':
+        bsdf = nt.nodes.new('ShaderNodeBsdfGlossy')
+        bsdf.distribution = 'SHARP'
+    elif m.color == (1, 1, 1):
+        bsdf = nt.nodes.new('ShaderNodeBsdfGlass')
+        bsdf.distribution = 'SHARP'
+        bsdf.inputs['IOR'].default_value = m.ior
+    else:
+        bsdf = tinted_glass(nt, m)
+    if m.kind != 'glass' or m.color == (1, 1, 1):
+        bsdf.inputs['Color'].default_value = tuple(m.color) + (1.0,)
+    shader = bsdf.outputs[0]
+    if any(x > 0 for x in m.emission):
+        shader = add_emission(nt, m, shader, args)
+    nt.links.new(shader, out.inputs['Surface'])
+    return mat
+
+
+def tinted_glass(nt, m):
+    """Fresnel-weighted untinted reflection + tinted refraction: mcpm's glass
+    with a tint (src/bsdf.c tints the transmission only)."""
+    fres = nt.nodes.new('ShaderNodeFresnel')
+    fres.inputs['IOR'].default_value = m.ior
+    refl = nt.nodes.new('ShaderNodeBsdfGlossy')
+    refl.distribution = 'SHARP'
+    refl.inputs['Color'].default_value = (1, 1, 1, 1)
+    refr = nt.nodes.new('ShaderNodeBsdfRefraction')
+    refr.distribution = 'SHARP'
+    refr.inputs['IOR'].default_value = m.ior
+    refr.inputs['Color'].default_value = tuple(m.color) + (1.0,)
+    mix = nt.nodes.new('ShaderNodeMixShader')
+    nt.links.new(fres.outputs['Fac'], mix.inputs['Fac'])
+    nt.links.new(refr.outputs[0], mix.inputs[1])
+    nt.links.new(refl.outputs[0], mix.inputs[2])
+    return mix
+
+
+def add_emission(nt, m, shader, args):
+    """Emission of radiance Le (strength 1), from the front face only unless
+    the material is twosided (or --emission twosided asks for Cycles'
+    default, to measure what it changes)."""
+    em = nt.nodes.new('ShaderNodeEmission')
+    em.inputs['Color'].default_value = tuple(m.emission) + (1.0,)
+    em.inputs['Strength'].default_value = 1.0
+    emit = em.outputs[0]
+    if not (m.twosided or args.emission == 'twosided'):
+        geo = nt.nodes.new('ShaderNodeNewGeometry')
+        black = nt.nodes.new('ShaderNodeEmission')
+        black.inputs['Strength'].default_value = 0.0
+        mix = nt.nodes.new('ShaderNodeMixShader')
+        nt.links.new(geo.outputs['Backfacing'], mix.inputs['Fac'])
+        nt.links.new(em.outputs[0], mix.inputs[1])
+        nt.links.new(black.outputs[0], mix.inputs[2])
+        emit = mix.outputs[0]
+    if m.kind == 'diffuse' and m.color == (0, 0, 0):
+        return emit  # mcpm's `emissive`: a black surface that emits
+    add = nt.nodes.new('ShaderNodeAddShader')
+    nt.links.new(shader, add.inputs[0])
+    nt.links.new(emit, add.inputs[1])
+    return add.outputs[0]
+
+
+def build_mesh(bpy, name, tris, mat):
+    """One object per material; each triangle keeps its own three vertices
+    (flat shading, as in mcpm)."""
+    verts, faces = [], []
+    for t in tris:
+        faces.append((len(verts), len(verts) + 1, len(verts) + 2))
+        verts.extend(t)
+    me = bpy.data.meshes.new(name)
+    me.from_pydata(verts, [], faces)
+    me.materials.append(mat)
+    ob = bpy.data.objects.new(name, me)
+    bpy.context.scene.collection.objects.link(ob)
+
+
+def build_sphere_points(bpy, i, centre, radius, mat):
+    """An analytic sphere: a one-point point cloud (Cycles renders points as
+    true spheres), made by Geometry Nodes' Mesh to Points."""
+    me = bpy.data.meshes.new('sphere%d' % i)
+    me.from_pydata([centre], [], [])
+    ob = bpy.data.objects.new('sphere%d' % i, me)
+    bpy.context.scene.collection.objects.link(ob)
+    mod = ob.modifiers.new('points', 'NODES')
+    ng = bpy.data.node_groups.new('sphere%d' % i, 'GeometryNodeTree')
+    ng.inputs.new('NodeSocketGeometry', 'Geometry')
+    ng.outputs.new('NodeSocketGeometry', 'Geometry')
+    gin = ng.nodes.new('NodeGroupInput')
+    gout = ng.nodes.new('NodeGroupOutput')
+    m2p = ng.nodes.new('GeometryNodeMeshToPoints')
+    m2p.inputs['Radius'].default_value = radius
+    setm = ng.nodes.new('GeometryNodeSetMaterial')
+    setm.inputs['Material'].default_value = mat
+    ng.links.new(gin.outputs[0], m2p.inputs['Mesh'])
+    ng.links.new(m2p.outputs['Points'], setm.inputs['Geometry'])
+    ng.links.new(setm.outputs['Geometry'], gout.inputs[0])
+    mod.node_group = ng
+
+
+def build_sphere_mesh(bpy, i, centre, radius, mat):
+    """A tessellated sphere (--spheres mesh), smooth-shaded."""
+    import bmesh
+    me = bpy.data.meshes.new('sphere%d' % i)
+    bm = bmesh.new()
+    bmesh.ops.create_uvsphere(bm, u_segments=256, v_segments=128, radius=radius)
+    bm.to_mesh(me)
+    bm.free()
+    for p in me.polygons:
+        p.use_smooth = True
+    me.materials.append(mat)
+    ob = bpy.data.objects.new('sphere%d' % i, me)
+    ob.location = centre
+    bpy.context.scene.collection.objects.link(ob)
+
+
+def build_camera(bpy, sc):
+    """mcpm's pinhole: fwd = look - eye, right = fwd x up, up' = right x fwd;
+    Blender's camera looks down its -Z with +Y up; the FOV is vertical."""
+    from mathutils import Matrix, Vector
+    eye, look, up, fov = sc.camera
+    fwd = (Vector(look) - Vector(eye)).normalized()
+    right = fwd.cross(Vector(up)).normalized()
+    upp = right.cross(fwd)
+    cam = bpy.data.cameras.new('camera')
+    cam.sensor_fit = 'VERTICAL'
+    cam.sensor_height = 24.0
+    cam.lens = cam.sensor_height / (2 * math.tan(math.radians(fov) / 2))
+    cam.clip_start, cam.clip_end = 1e-6, 1e12
+    ob = bpy.data.objects.new('camera', cam)
+    m = Matrix.Identity(4)
+    for r in range(3):
+        m[r][0], m[r][1], m[r][2], m[r][3] = right[r], upp[r], -fwd[r], eye[r]
+    ob.matrix_world = m
+    bpy.context.scene.collection.objects.link(ob)
+    bpy.context.scene.camera = ob
+
+
+def build_point_light(bpy, i, pos, intensity):
+    """Intensity I [W/sr] -> power 4 pi I [W], radius 0 (calibrated)."""
+    mx = max(intensity)
+    li = bpy.data.lights.new('point%d' % i, 'POINT')
+    li.energy = 4 * math.pi * mx
+    li.color = tuple(x / mx for x in intensity) if mx > 0 else (0, 0, 0)
+    li.shadow_soft_size = 0.0
+    ob = bpy.data.objects.new('point%d' % i, li)
+    ob.location = pos
+    bpy.context.scene.collection.objects.link(ob)
+
+
+def setup_render(bpy, sc, args):
+    """Cycles as an unbiased reference: no clamping, caustics on, no
+    denoising, no adaptive sampling, no light threshold, a 1-pixel box
+    filter, a black world, linear float output."""
+    s = bpy.context.scene
+    s.render.engine = 'CYCLES'
+    w, h = args.size or sc.size
+    s.render.resolution_x, s.render.resolution_y = w, h
+    s.render.resolution_percentage = 100
+    s.render.pixel_aspect_x = s.render.pixel_aspect_y = 1
+    c = s.cycles
+    c.device = 'CPU'
+    c.samples = args.spp
+    c.use_adaptive_sampling = False
+    c.use_denoising = False
+    c.seed = args.seed
+    c.sample_clamp_direct = c.sample_clamp_indirect = 0.0
+    c.caustics_reflective = c.caustics_refractive = True
+    c.blur_glossy = 0.0
+    c.light_sampling_threshold = 0.0
+    c.pixel_filter_type = 'BOX'
+    c.filter_width = 1.0
+    c.film_exposure = 1.0
+    b = args.max_bounces
+    c.max_bounces = c.diffuse_bounces = c.glossy_bounces = b
+    c.transmission_bounces = c.transparent_max_bounces = b
+    c.volume_bounces = 0
+    c.min_light_bounces = 0
+    c.sample_offset = 0
+    s.render.threads_mode = 'FIXED'
+    s.render.threads = args.threads
+    s.view_settings.view_transform = 'Standard'
+    s.view_settings.look = 'None'
+    s.view_settings.exposure = 0.0
+    s.view_settings.gamma = 1.0
+    world = bpy.data.worlds.new('black')
+    world.use_nodes = True
+    world.node_tree.nodes['Background'].inputs['Color'].default_value = (0, 0, 0, 1)
+    world.node_tree.nodes['Background'].inputs['Strength'].default_value = 0.0
+    s.world = world
+
+
+def build(bpy, sc, args):
+    for ob in list(bpy.data.objects):
+        bpy.data.objects.remove(ob)
+    mats = {n: node_material(bpy, sc.materials[n], args) for n in sc.order}
+    for n in sc.order:
+        if sc.tris.get(n):
+            build_mesh(bpy, n, sc.tris[n], mats[n])
+    sphere = build_sphere_points if args.spheres == 'points' else build_sphere_mesh
+    for i, (c, r, n) in enumerate(sc.spheres):
+        sphere(bpy, i, c, r, mats[n])
+    for i, (p, inten) in enumerate(sc.points):
+        build_point_light(bpy, i, p, inten)
+    build_camera(bpy, sc)
+    setup_render(bpy, sc, args)
+
+
+def write_pfm(path, w, h, rgba):
+    """mcpm's PFM: 'PF', scale -1 (little-endian), bottom row first -- the
+    order Blender keeps its pixels in."""
+    rgb = [rgba[i] for i in range(len(rgba)) if i % 4 != 3]
+    tmp = path + '.tmp'
+    with open(tmp, 'wb') as f:
+        f.write(b'PF\n%d %d\n-1\n' % (w, h))
+        f.write(struct.pack('<%df' % len(rgb), *rgb))
+    os.replace(tmp, path)
+
+
+def render(bpy, out):
+    """Render to a float EXR beside OUT (linear: no view transform touches
+    a float file), read it back, write the PFM."""
+    s = bpy.context.scene
+    exr = out + '.exr'
+    s.render.image_settings.file_format = 'OPEN_EXR'
+    s.render.image_settings.color_depth = '32'
+    s.render.image_settings.exr_codec = 'NONE'
+    s.render.filepath = exr
+    bpy.ops.render.render(write_still=True)
+    img = bpy.data.images.load(exr)
+    w, h = img.size
+    write_pfm(out, w, h, list(img.pixels[:]))
+    bpy.data.images.remove(img)
+    os.remove(exr)
+
+
+def parse_args(argv):
+    import argparse
+    p = argparse.ArgumentParser(prog='blender_import.py')
+    p.add_argument('scene')
+    p.add_argument('out')
+    p.add_argument('spp', type=int)
+    p.add_argument('--size', type=lambda s: tuple(int(x) for x in s.split('x')))
+    p.add_argument('--seed', type=int, default=1)
+    p.add_argument('--threads', type=int, default=2)
+    p.add_argument('--max-bounces', type=int, default=1024)
+    p.add_argument('--spheres', choices=('points', 'mesh'), default='points')
+    p.add_argument('--emission', choices=('mcpm', 'twosided'), default='mcpm')
+    p.add_argument('--save')
+    p.add_argument('--no-render', action='store_true')
+    return p.parse_args(argv)
+
+
+def main():
+    import bpy
+    argv = sys.argv[sys.argv.index('--') + 1:] if '--' in sys.argv else []
+    args = parse_args(argv)
+    sc = Scene()
+    try:
+        parse_scene(sc, args.scene)
+        if sc.camera is None:
+            raise SceneError('%s: no camera' % args.scene)
+    except (SceneError, OSError, ValueError, IndexError) as e:
+        sys.stderr.write('blender_import: %s\n' % e)
+        sys.exit(2)
+    build(bpy, sc, args)
+    if args.save:
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save))
+    if not args.no_render:
+        render(bpy, args.out)
+
+
+if __name__ == '__main__':
+    main()
