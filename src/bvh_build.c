@@ -365,7 +365,7 @@ static int bvh_build_tree(const struct scene *s, struct bvh *t, struct bvh_ref *
     c.refs = refs;
     c.nodes = malloc(2 * (size_t)t->nprims * sizeof *c.nodes);
     if (!c.nodes)
-        return err_set(e, NULL, 0, "bvh: out of memory");
+        return err_oom(e, NULL, 0, "the BVH build", 2 * (size_t)t->nprims * sizeof *c.nodes);
     c.next = 1;
     c.depth = 0;
     c.ninterior = 0;
@@ -376,7 +376,8 @@ static int bvh_build_tree(const struct scene *s, struct bvh *t, struct bvh_ref *
     t->nodes = bvh_nodes_alloc(c.ninterior ? c.ninterior : 1, &t->node_block);
     if (!t->nodes) {
         free(c.nodes);
-        return err_set(e, NULL, 0, "bvh: out of memory");
+        return err_oom(e, NULL, 0, "the BVH nodes",
+                       (size_t)(c.ninterior ? c.ninterior : 1) * sizeof(struct bvh_node4));
     }
     t->nnodes = 1;
     if (c.nodes[0].count) { /* the root is a leaf: a 4-wide root holding it */
@@ -402,7 +403,7 @@ int bvh_build(const struct scene *s, struct bvh **out, struct err *e)
         return err_set(e, NULL, 0, "bvh: too many primitives (%d)", n);
     t = calloc(1, sizeof *t);
     if (!t)
-        return err_set(e, NULL, 0, "bvh: out of memory");
+        return err_oom(e, NULL, 0, "the BVH", sizeof *t);
     t->nprims = n;
     t->ntris = s->ntris;
     t->depth = -1;
@@ -413,7 +414,7 @@ int bvh_build(const struct scene *s, struct bvh **out, struct err *e)
     refs = malloc((size_t)n * sizeof *refs);
     t->prims = malloc((size_t)n * sizeof *t->prims);
     if (!refs || !t->prims) {
-        err_set(e, NULL, 0, "bvh: out of memory");
+        err_oom(e, NULL, 0, "the BVH primitives", (size_t)n * (sizeof *refs + sizeof *t->prims));
         goto fail;
     }
     for (i = 0; i < s->ntris; i++)

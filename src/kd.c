@@ -83,7 +83,7 @@ static int kd_reserve(struct kd *t, int n, struct err *e)
     t->axis = malloc(cap * sizeof *t->axis);
     if (!t->index || !t->pos || !t->axis) {
         kd_free(t);
-        return err_set(e, NULL, 0, "kd: out of memory for %d points", n);
+        return err_oom(e, NULL, 0, "the kd-tree", cap * (sizeof *t->index + sizeof *t->pos + sizeof *t->axis));
     }
     t->cap = (int)cap;
     return 0;
@@ -404,7 +404,7 @@ int kd_validate(const struct kd *t, struct err *e)
         return err_set(e, NULL, 0, "kd: n = %d but an array is missing", t->n);
     seen = calloc((size_t)t->n, 1);
     if (!seen)
-        return err_set(e, NULL, 0, "kd: out of memory validating %d points", t->n);
+        return err_oom(e, NULL, 0, "the kd-tree check", (size_t)t->n);
     for (i = 0; i < t->n && rc == 0; i++) {
         int k = t->index[i];
         if (k < 0 || k >= t->n || seen[k])

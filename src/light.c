@@ -18,7 +18,7 @@ static int add_light(struct light_set *ls, int *cap, enum light_kind k, int inde
         int nc = *cap ? *cap * 2 : 16;
         struct light *p = realloc(ls->lights, (size_t)nc * sizeof *p);
         if (!p)
-            return err_set(e, NULL, 0, "out of memory");
+            return err_oom(e, NULL, 0, "the light table", (size_t)nc * sizeof *p);
         ls->lights = p;
         *cap = nc;
     }
@@ -46,7 +46,7 @@ int light_build(const struct scene *s, struct light_set *ls, struct err *e)
     ls->cdf = NULL;
     ls->light_of_prim = malloc((size_t)(np > 0 ? np : 1) * sizeof *ls->light_of_prim);
     if (!ls->light_of_prim)
-        return err_set(e, NULL, 0, "out of memory");
+        return err_oom(e, NULL, 0, "the light table", (size_t)(np > 0 ? np : 1) * sizeof *ls->light_of_prim);
     for (i = 0; i < np; i++)
         ls->light_of_prim[i] = -1;
     for (i = 0; i < s->ntris; i++) {
@@ -73,7 +73,7 @@ int light_build(const struct scene *s, struct light_set *ls, struct err *e)
             return -1;
     ls->cdf = malloc((size_t)(ls->n + 1) * sizeof *ls->cdf);
     if (!ls->cdf)
-        return err_set(e, NULL, 0, "out of memory");
+        return err_oom(e, NULL, 0, "the light table", (size_t)(ls->n + 1) * sizeof *ls->cdf);
     for (i = 0; i < ls->n; i++)
         ls->total_power += ls->lights[i].power;
     ls->cdf[0] = 0;

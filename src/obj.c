@@ -325,7 +325,7 @@ static int mtl_load(const char *path, const char *efile, int eline, struct scene
     lx = (struct lex *)malloc(sizeof *lx);
     if (!lx) {
         free(text);
-        return err_set(e, efile, eline, "out of memory");
+        return err_oom(e, efile, eline, "the OBJ reader", sizeof *lx);
     }
     lex_init(lx, text, path);
     r = lex_check_text(text, strlen(text), path, e) ? -1 : mtl_parse(lx, s, e);
@@ -479,7 +479,7 @@ int obj_load_text(const char *text, const char *name, struct scene *s, struct er
         return -1;
     st.lx = (struct lex *)malloc(sizeof *st.lx);
     if (!st.lx)
-        return err_set(e, name, 0, "out of memory");
+        return err_oom(e, name, 0, "the OBJ reader", sizeof *st.lx);
     lex_init(st.lx, text, name);
     while ((r = lex_next(st.lx, e)) == 1)
         if (obj_statement(&st, e))

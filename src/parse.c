@@ -272,7 +272,7 @@ static int d_vertex(struct parse_file *f)
         int nc = f->cap_map ? 2 * f->cap_map : 64;
         int *nm = f->cap_map < (1 << 28) ? (int *)realloc(f->map, (size_t)nc * sizeof *nm) : NULL;
         if (!nm)
-            return FAIL(f, "out of memory");
+            return err_oom(f->c->e, f->lx->file, f->lx->lineno, "the vertex map", (size_t)nc * sizeof *nm);
         f->map = nm;
         f->cap_map = nc;
     }
@@ -412,7 +412,7 @@ static int parse_text(struct parse_ctx *c, const char *text, const char *name)
     f.mat = -1;
     f.lx = (struct lex *)malloc(sizeof *f.lx);
     if (!f.lx)
-        return err_set(c->e, name, 0, "out of memory");
+        return err_oom(c->e, name, 0, "the scene reader", sizeof *f.lx);
     c->depth++;
     lex_init(f.lx, text, name);
     r = lex_check_text(text, strlen(text), name, c->e) ? -1 : 1;
@@ -433,7 +433,7 @@ int parse_scene_string(const char *text, const char *name, struct scene *s, stru
     err_clear(e);
     c = (struct parse_ctx *)calloc(1, sizeof *c);
     if (!c)
-        return err_set(e, name, 0, "out of memory");
+        return err_oom(e, name, 0, "the scene reader", sizeof *c);
     c->s = s;
     c->e = e;
     r = parse_text(c, text, name);

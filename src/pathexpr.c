@@ -190,7 +190,7 @@ static int node_new(struct pe_parser *p, int type, int sym, int a, int b)
         int cap = p->cap ? 2 * p->cap : 64;
         struct pe_node *g = realloc(p->nodes, (size_t)cap * sizeof *g);
         if (!g)
-            return pe_fail(p->e, p->user, 0, "out of memory");
+            return err_oom(p->e, NULL, 0, "a path expression", (size_t)cap * sizeof *g);
         p->nodes = g;
         p->cap = cap;
     }
@@ -375,7 +375,7 @@ static int pe_status(int rc, struct err *e)
                        PATHEXPR_MAX_STATES);
     if (rc == DFA_ETOOBIG)
         return err_set(e, NULL, 0, "path expression: automaton too large");
-    return err_set(e, NULL, 0, "path expression: out of memory");
+    return err_oom(e, NULL, 0, "a path expression's automaton", 0);
 }
 
 /* Move the arrays of a finished DFA into *p (source still NULL). */
@@ -519,7 +519,7 @@ static int set_source(struct pathexpr *p, char *s, struct err *e)
 {
     if (!s) {
         pathexpr_free(p);
-        return err_set(e, NULL, 0, "path expression: out of memory");
+        return err_oom(e, NULL, 0, "a path expression", 0);
     }
     p->source = s;
     return 0;

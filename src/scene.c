@@ -33,7 +33,7 @@ static int grow(void **arr, int n, int *cap, size_t sz, struct err *e)
     nc = *cap ? *cap * 2 : 16;
     p = realloc(*arr, (size_t)nc * sz);
     if (!p)
-        return err_set(e, NULL, 0, "out of memory");
+        return err_oom(e, NULL, 0, "the scene", (size_t)nc * sz);
     *arr = p;
     *cap = nc;
     return 0;

@@ -401,6 +401,38 @@ static void test_option_messages(void)
 }
 /* ---- end of issue 8 item 5 ---- */
 
+/* Out of memory is a runtime failure, not bad input: exit 1 with the
+ * message naming the allocation, and no output file.  The address space
+ * is limited to 300 MB with ulimit -v, so the 4096x4096 render buffers
+ * (about 2 GB) cannot be had.  Not under AddressSanitizer, which reserves
+ * terabytes of shadow memory and cannot start under such a limit. */
+static void test_out_of_memory(void)
+{
+#if defined(__SANITIZE_ADDRESS__)
+    printf("out of memory: skipped under AddressSanitizer\n");
+#else
+    char cmd[4096], errf[1024], out[1024], buf[4096];
+    int st, algo;
+    static const char *algos[] = {"pt", "hybrid"};
+    snprintf(errf, sizeof errf, "%s/oom_err.txt", tmp);
+    snprintf(out, sizeof out, "%s/oom.pfm", tmp);
+    for (algo = 0; algo < 2; algo++) {
+        remove(out);
+        snprintf(cmd, sizeof cmd,
+                 "ulimit -v 300000 && exec %s --quiet --algo %s --size 4096x4096 --iterations 1 "
+                 "--threads 1 -o %s scenes/cornell.scene 2>%s",
+                 bin, algos[algo], out, errf);
+        st = system(cmd);
+        buf[0] = '\0';
+        slurp(errf, buf, sizeof buf);
+        TEST_ASSERT(WIFEXITED(st) && WEXITSTATUS(st) == 1 && strstr(buf, "out of memory") != NULL,
+                    "--algo %s out of memory: exit %d (want 1), said: %.200s", algos[algo],
+                    WIFEXITED(st) ? WEXITSTATUS(st) : -1, buf);
+        TEST_ASSERT(!exists(out), "--algo %s out of memory: no output file", algos[algo]);
+    }
+#endif
+}
+
 int main(void)
 {
     bin = getenv("MCPM_BIN") ? getenv("MCPM_BIN") : "build/mcpm";
@@ -417,5 +449,6 @@ int main(void)
     test_sigint();
     test_preview();
     test_option_messages();
+    test_out_of_memory();
     return TEST_REPORT("cli");
 }
