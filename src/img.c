@@ -431,3 +431,29 @@ int img_read_pfm(const char *path, struct img *im, struct err *e)
     free(buf);
     return rc;
 }
+
+int img_difference(const struct img *a, const struct img *b, struct img_diff *d, struct err *e)
+{
+    size_t i, n = (size_t)a->w * (size_t)a->h * 3;
+    double se = 0, ma = 0, mb = 0, mx = 0;
+    if (a->w != b->w || a->h != b->h)
+        return err_set(e, NULL, 0, "image sizes differ: %dx%d vs %dx%d", a->w, a->h, b->w, b->h);
+    for (i = 0; i < n; i++) {
+        double x = (double)a->rgb[i] - (double)b->rgb[i];
+        se += x * x;
+        ma += (double)a->rgb[i];
+        mb += (double)b->rgb[i];
+        if (fabs(x) > mx || x != x) /* a NaN stays */
+            mx = fabs(x);
+    }
+    d->rmse = n ? sqrt(se / (double)n) : 0;
+    d->mean_a = n ? ma / (double)n : 0;
+    d->mean_b = n ? mb / (double)n : 0;
+    d->max_abs = mx;
+    /* relative to the reference's mean: a black reference makes any
+     * non-black image infinitely far; NaN anywhere stays NaN */
+    d->rel_rmse = d->mean_b > 0 ? d->rmse / d->mean_b
+                  : se > 0      ? (double)INFINITY
+                                : (se == 0 ? 0.0 : se);
+    return 0;
+}

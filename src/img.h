@@ -74,6 +74,16 @@ int img_write_to(const struct img *im, struct io_out *o, struct err *e);
  * bad sizes, zero/non-finite scales and truncated data fail with a message.
  * Bytes after the pixel data are ignored.  On failure *im is left empty. */
 int img_read_pfm(const char *path, struct img *im, struct err *e);
+
+/* How far image a is from image b (over every channel of every pixel, in
+ * double): the RMSE, the RMSE relative to b's mean (b is the reference:
+ * +Inf if b is black and a is not, NaN if either holds a NaN), both means
+ * and the largest absolute difference.  The one place mcpm's tools
+ * measure an image error (tools/rmse, tools/convergence). */
+struct img_diff {
+    double rmse, rel_rmse, mean_a, mean_b, max_abs;
+};
+int img_difference(const struct img *a, const struct img *b, struct img_diff *d, struct err *e);
 int img_read_pfm_mem(const void *data, size_t n, struct img *im, struct err *e);
 
 /* The sRGB transfer curve [IEC 61966-2-1]: linear value -> 8-bit code,

@@ -683,9 +683,46 @@ static void test_alloc_and_sinks(void)
     TEST_ASSERT(img_write_png(&im, limited_sink, &l) == -1, "empty image rejected");
 }
 
+/* img_difference against numbers worked by hand. */
+static void test_difference(void)
+{
+    struct img a, b;
+    struct img_diff d;
+    struct err e;
+    int i;
+    TEST_ASSERT(img_alloc(&a, 2, 1, &e) == 0 && img_alloc(&b, 2, 1, &e) == 0, "alloc");
+    for (i = 0; i < 6; i++)
+        a.rgb[i] = b.rgb[i] = 2;
+    TEST_ASSERT(img_difference(&a, &b, &d, &e) == 0 && d.rmse == 0 && d.rel_rmse == 0 &&
+                    d.mean_a == 2 && d.max_abs == 0,
+                "equal images: rmse %g", d.rmse);
+    a.rgb[4] = 5; /* one channel off by 3: se = 9 over 6 values */
+    img_difference(&a, &b, &d, &e);
+    TEST_NEAR(d.rmse, sqrt(1.5), 1e-15, "rmse = sqrt(9/6)");
+    TEST_NEAR(d.rel_rmse, sqrt(1.5) / 2, 1e-15, "relative to the second image's mean");
+    TEST_NEAR(d.mean_a, 2.5, 1e-15, "mean of a");
+    TEST_ASSERT(d.max_abs == 3, "max |a - b| = %g", d.max_abs);
+    for (i = 0; i < 6; i++)
+        b.rgb[i] = 0;
+    img_difference(&a, &b, &d, &e);
+    TEST_ASSERT(isinf(d.rel_rmse), "black reference: relative RMSE %g (want inf)", d.rel_rmse);
+    a.rgb[0] = (float)NAN;
+    b.rgb[0] = 1;
+    img_difference(&a, &b, &d, &e);
+    TEST_ASSERT(isnan(d.rmse) && isnan(d.rel_rmse) && isnan(d.max_abs),
+                "a NaN is never hidden: rmse %g, rel %g, max %g", d.rmse, d.rel_rmse, d.max_abs);
+    img_free(&b);
+    TEST_ASSERT(img_alloc(&b, 1, 2, &e) == 0 && img_difference(&a, &b, &d, &e) != 0 &&
+                    strstr(e.msg, "sizes differ") != NULL,
+                "different sizes refused: %s", e.msg);
+    img_free(&a);
+    img_free(&b);
+}
+
 int main(void)
 {
     test_srgb();
+    test_difference();
     test_pfm_roundtrip(1, 1);
     test_pfm_roundtrip(7, 3);
     test_pfm_roundtrip(2, 5);

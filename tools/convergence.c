@@ -35,13 +35,9 @@
 
 static double rmse(const struct img *a, const struct img *b)
 {
-    size_t i, n = (size_t)a->w * (size_t)a->h * 3;
-    double se = 0;
-    for (i = 0; i < n; i++) {
-        double d = (double)a->rgb[i] - (double)b->rgb[i];
-        se += d * d;
-    }
-    return sqrt(se / (double)n);
+    struct img_diff d;
+    struct err e;
+    return img_difference(a, b, &d, &e) ? (double)NAN : d.rmse;
 }
 
 static int cmp_double(const void *a, const void *b)
