@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bsdf.h"
+#include "path.h"
 #include "photon.h"
 #include "rng.h"
 
@@ -20,19 +20,13 @@ struct photon_batch {
     long *owner; /* photon index of each stored photon */
     long n, cap;
     uint64_t rays, nonfinite;
-    int failed;  /* out of memory */
+    size_t failed; /* > 0: an allocation of this many bytes failed */
     /* the round's inputs, set before the parallel loop */
     long first;  /* index of the batch's first photon */
 };
 
 struct pass_ctx {
-    struct photon_map *pm;
-    const struct scene *s;
-    const struct bvh *b;
-    const struct light_set *ls;
-    const struct pathexpr *store;
-    const struct photon_opts *o;
-    uint64_t seed;
+    const struct photon_pass *pp;
     int iteration;
 };
 
@@ -54,61 +48,43 @@ void photon_map_free(struct photon_map *pm)
 }
 
 /* Follow photon q; call fn for every stored vertex. */
-int photon_trace_one(const struct scene *s, const struct bvh *b, const struct light_set *ls,
-                     const struct pathexpr *store, const struct photon_opts *o, uint64_t seed,
-                     int iteration, long q, void (*fn)(void *ctx, const struct photon *p),
-                     void *ctx, uint64_t *rays)
+int photon_trace_one(const struct photon_pass *pp, int iteration, long q,
+                     void (*fn)(void *ctx, const struct photon *p), void *ctx, uint64_t *rays)
 {
-    struct rng r = rng_make(seed, RNG_STREAM_PHOTON, (uint64_t)iteration, (uint64_t)q);
+    struct rng r = rng_make(pp->seed, RNG_STREAM_PHOTON, (uint64_t)iteration, (uint64_t)q);
     struct ray ray;
-    vec3 flux;
+    struct path pa;
+    struct path_vertex v;
+    vec3 flux0;
     real u[4];
     double u_light = rng_uniform_d(&r);
-    int i, depth, state, stored = 0;
+    int i, state, stored = 0;
     for (i = 0; i < 4; i++)
         u[i] = rng_uniform(&r);
-    if (!light_emit(s, ls, u_light, u, &ray, &flux))
+    if (!light_emit(pp->scene, pp->lights, u_light, u, &ray, &flux0))
         return 0;
-    state = pathexpr_step(store, store->start, PATH_L);
-    for (depth = 0; depth < o->max_depth; depth++) {
-        struct bvh_hit h;
-        struct bsdf_sample bs;
-        const struct scene_material *m;
-        vec3 p, n, wo;
-        real u0, u1, u2, perr;
+    path_start(&pa, ray, BSDF_IMPORTANCE, pp->rr_depth);
+    state = pathexpr_step(pp->store, pp->store->start, PATH_L);
+    while (pa.depth < pp->max_depth) {
         (*rays)++;
-        if (!bvh_intersect(b, &ray, REAL_MAX, &h))
+        if (!path_next(pp->scene, pp->bvh, &pa, &v))
             break;
-        bvh_surface(s, &ray, &h, &p, &n, &perr);
-        m = &s->mats[scene_prim_mat(s, h.prim)];
-        wo = v3_neg(ray.d);
-        state = pathexpr_step(store, state, bsdf_is_specular(m) ? PATH_S : PATH_D);
+        state = pathexpr_step(pp->store, state, v.letter);
         /* A black diffuse surface reflects nothing: a photon stored there
          * would be gathered with f = 0, so it is not stored at all. */
-        if (pathexpr_accepts(store, state) && !bsdf_is_specular(m) && !v3_is_zero(m->color)) {
+        if (pathexpr_accepts(pp->store, state) && v.letter == PATH_D && !v3_is_zero(v.m->color)) {
             struct photon ph;
-            ph.pos = p;
-            ph.wi = wo;
-            ph.n = v3_dot(n, wo) < 0 ? v3_neg(n) : n;
-            ph.flux = flux;
+            ph.pos = v.p;
+            ph.wi = v.wo;
+            ph.n = v.nf;
+            ph.flux = v3_mul(flux0, pa.beta);
             fn(ctx, &ph);
             stored++;
         }
-        if (!pathexpr_live(store, state))
+        if (!pathexpr_live(pp->store, state))
             break; /* no continuation can be stored: terminate at once */
-        u0 = rng_uniform(&r);
-        u1 = rng_uniform(&r);
-        u2 = rng_uniform(&r);
-        if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_IMPORTANCE, &bs))
+        if (!path_scatter(&pa, &v, &r))
             break;
-        u0 = rng_uniform(&r);
-        /* Russian roulette on the flux ratio: survivors are divided by the
-         * survival probability [docs/algorithm.md, "Pitfalls"]. */
-        if (depth >= o->rr_depth && !bsdf_roulette(v3_max_comp(bs.weight), depth - o->rr_depth, u0, &bs.weight))
-            break;
-        flux = v3_mul(flux, bs.weight);
-        ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
-        ray.d = bs.wi;
     }
     return stored;
 }
@@ -131,13 +107,13 @@ static void batch_store(void *ctx, const struct photon *p)
         struct photon *np = realloc(bt->ph, (size_t)nc * sizeof *np);
         long *no;
         if (!np) {
-            bt->failed = 1;
+            bt->failed = (size_t)nc * sizeof *np;
             return;
         }
         bt->ph = np;
         no = realloc(bt->owner, (size_t)nc * sizeof *no);
         if (!no) {
-            bt->failed = 1;
+            bt->failed = (size_t)nc * sizeof *no;
             return;
         }
         bt->owner = no;
@@ -151,7 +127,7 @@ static void batch_store(void *ctx, const struct photon *p)
 static void batch_job(void *vctx, int job, int worker)
 {
     struct pass_ctx *c = vctx;
-    struct photon_batch *bt = &c->pm->batch[job];
+    struct photon_batch *bt = &c->pp->pm->batch[job];
     struct batch_sink k;
     long q, end = bt->first + PHOTON_BATCH;
     (void)worker;
@@ -159,13 +135,12 @@ static void batch_job(void *vctx, int job, int worker)
     bt->rays = 0;
     bt->nonfinite = 0;
     bt->failed = 0;
-    if (end > c->o->emit_max)
-        end = c->o->emit_max;
+    if (end > c->pp->emit_max)
+        end = c->pp->emit_max;
     k.bt = bt;
     for (q = bt->first; q < end; q++) {
         k.q = q;
-        photon_trace_one(c->s, c->b, c->ls, c->store, c->o, c->seed, c->iteration, q, batch_store,
-                         &k, &bt->rays);
+        photon_trace_one(c->pp, c->iteration, q, batch_store, &k, &bt->rays);
     }
 }
 
@@ -175,7 +150,7 @@ static int append(struct photon_map *pm, const struct photon *p, struct err *e)
         long nc = pm->cap ? pm->cap * 2 : 4096;
         struct photon *np = realloc(pm->ph, (size_t)nc * sizeof *np);
         if (!np)
-            return err_set(e, NULL, 0, "out of memory storing photons");
+            return err_oom(e, NULL, 0, "the photon map", (size_t)nc * sizeof *np);
         pm->ph = np;
         pm->cap = nc;
     }
@@ -185,7 +160,7 @@ static int append(struct photon_map *pm, const struct photon *p, struct err *e)
 
 /* Scan one round's batches in photon order; returns 1 when the budget is
  * reached (pm->emitted then says where the pass ended). */
-static int collect_round(struct photon_map *pm, int nb, const struct photon_opts *o,
+static int collect_round(struct photon_map *pm, int nb, const struct photon_pass *o,
                          struct err *e, int *status)
 {
     int bi;
@@ -197,7 +172,7 @@ static int collect_round(struct photon_map *pm, int nb, const struct photon_opts
         pm->rays += bt->rays;
         pm->nonfinite += bt->nonfinite;
         if (bt->failed) {
-            *status = err_set(e, NULL, 0, "out of memory tracing photons");
+            *status = err_oom(e, NULL, 0, "a photon batch", bt->failed);
             return 1;
         }
         for (i = 0; i < bt->n; i++) {
@@ -224,42 +199,35 @@ static int collect_round(struct photon_map *pm, int nb, const struct photon_opts
     return 0;
 }
 
-int photon_pass(struct photon_map *pm, const struct scene *s, const struct bvh *b,
-                const struct light_set *ls, const struct pathexpr *store, const struct photon_opts *o,
-                uint64_t seed, int iteration, struct sched *pool, struct err *e)
+int photon_run(const struct photon_pass *pp, int iteration, struct sched *pool, struct err *e)
 {
+    struct photon_map *pm = pp->pm;
     struct pass_ctx c;
     long next = 0;
     int status = 0;
     if (!pm->batch) {
         pm->batch = calloc(PHOTON_BATCHES, sizeof *pm->batch);
         if (!pm->batch)
-            return err_set(e, NULL, 0, "out of memory");
+            return err_oom(e, NULL, 0, "the photon batches", PHOTON_BATCHES * sizeof *pm->batch);
         pm->nbatch = PHOTON_BATCHES;
     }
     pm->n = 0;
     pm->emitted = 0;
     pm->rays = 0;
     pm->nonfinite = 0;
-    if (ls->n == 0 || o->emit_max <= 0 || o->deposit_max <= 0)
+    if (pp->lights->n == 0 || pp->emit_max <= 0 || pp->deposit_max <= 0)
         return 0;
-    c.pm = pm;
-    c.s = s;
-    c.b = b;
-    c.ls = ls;
-    c.store = store;
-    c.o = o;
-    c.seed = seed;
+    c.pp = pp;
     c.iteration = iteration;
     for (;;) {
         int nb = 0;
-        while (nb < PHOTON_BATCHES && next < o->emit_max) {
+        while (nb < PHOTON_BATCHES && next < pp->emit_max) {
             pm->batch[nb].first = next;
             next += PHOTON_BATCH;
             nb++;
         }
         sched_for(pool, nb, batch_job, &c);
-        if (collect_round(pm, nb, o, e, &status))
+        if (collect_round(pm, nb, pp, e, &status))
             break;
     }
     return status;

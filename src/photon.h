@@ -20,6 +20,10 @@
  * Everything after that photon is discarded, so the stored set and the
  * emitted count are the same for every thread count.
  *
+ * The tracer is a loop over path_next() and path_scatter() (path.h), the
+ * same two calls the path tracer makes; photons scatter in BSDF_IMPORTANCE
+ * mode.
+ *
  * Owns: the photon array and per-batch scratch (reused every pass, so
  * memory does not grow with iterations).  Not thread-safe itself; it runs
  * its batches on a sched pool.
@@ -41,13 +45,6 @@ struct photon {
 
 struct photon_batch; /* per-batch scratch, private to photon.c */
 
-struct photon_opts {
-    long deposit_max; /* stop after this many stored photons (--photons-deposit) */
-    long emit_max;    /* ... or this many emitted (--photons-emit) */
-    int max_depth;    /* safety cap on bounces */
-    int rr_depth;     /* Russian roulette from this bounce on */
-};
-
 struct photon_map {
     struct photon *ph;
     long n, cap;
@@ -61,17 +58,31 @@ struct photon_map {
 void photon_map_init(struct photon_map *pm);
 void photon_map_free(struct photon_map *pm);
 
-/* One photon pass of iteration `iteration`: replaces pm's photons. */
-int photon_pass(struct photon_map *pm, const struct scene *s, const struct bvh *b,
-                const struct light_set *ls, const struct pathexpr *store, const struct photon_opts *o,
-                uint64_t seed, int iteration, struct sched *pool, struct err *e);
+/* The photon pass, set up once per render and only read by photon_run. */
+struct photon_pass {
+    /* inputs (not owned) */
+    const struct scene *scene;
+    const struct bvh *bvh;
+    const struct light_set *lights;
+    const struct pathexpr *store; /* light-first store/terminate filter */
+    uint64_t seed;
+    long deposit_max; /* stop after this many stored photons (--photons-deposit) */
+    long emit_max;    /* ... or this many emitted (--photons-emit) */
+    int max_depth;    /* safety cap on bounces */
+    int rr_depth;     /* Russian roulette from this bounce on */
+    /* output (owned by the caller) */
+    struct photon_map *pm;
+};
 
-/* Trace photon q alone into the caller's buffer (tests): calls
- * fn(ctx, &photon) for each stored photon; returns the number stored. */
-int photon_trace_one(const struct scene *s, const struct bvh *b, const struct light_set *ls,
-                     const struct pathexpr *store, const struct photon_opts *o, uint64_t seed,
-                     int iteration, long q, void (*fn)(void *ctx, const struct photon *p),
-                     void *ctx, uint64_t *rays);
+/* The photon pass of iteration `iteration` (-1 and below: numbers no
+ * render pass uses): replaces pm's photons. */
+int photon_run(const struct photon_pass *pp, int iteration, struct sched *pool, struct err *e);
+
+/* Trace photon q of iteration `iteration` alone [paper §3.3]: calls
+ * fn(ctx, &photon) for each stored photon; returns the number stored and
+ * adds the rays traced to *rays.  (pp->pm is not used.) */
+int photon_trace_one(const struct photon_pass *pp, int iteration, long q,
+                     void (*fn)(void *ctx, const struct photon *p), void *ctx, uint64_t *rays);
 
 size_t photon_memory_bytes(const struct photon_map *pm);
 

@@ -1,28 +1,29 @@
 /* ppm.c -- see ppm.h. */
 #include <stdlib.h>
+#include <string.h>
 
 #include "bsdf.h"
 #include "ppm.h"
 
-int ppm_init(struct ppm_state *st, int w, int h, double alpha, double radius_scale,
-             double radius_max, struct err *e)
+int ppm_init(struct ppm_state *st, int w, int h, struct err *e)
 {
+    size_t n = (size_t)w * (size_t)h;
+    memset(st, 0, sizeof *st);
     st->w = w;
     st->h = h;
-    st->alpha = alpha;
-    st->radius_scale = radius_scale;
-    st->radius_max = radius_max;
-    st->emitted = 0;
-    st->px = calloc((size_t)w * (size_t)h, sizeof *st->px);
+    kd_init(&st->kd);
+    st->px = calloc(n ? n : 1, sizeof *st->px);
     if (!st->px)
-        return err_set(e, NULL, 0, "out of memory (photon statistics)");
+        return err_oom(e, NULL, 0, "the photon statistics", n * sizeof *st->px);
     return 0;
 }
 
 void ppm_free(struct ppm_state *st)
 {
     free(st->px);
-    st->px = NULL;
+    free(st->pos);
+    kd_free(&st->kd);
+    memset(st, 0, sizeof *st);
 }
 
 void ppm_update(struct ppm_pixel *px, double M, const double phi[3], double alpha)
@@ -50,18 +51,6 @@ void ppm_radiance(const struct ppm_pixel *px, double emitted, double out[3])
         out[c] = den > 0 ? px->tau[c] / den : 0;
 }
 
-struct gather_ctx {
-    struct ppm_state *st;
-    const struct scene *s;
-    const struct camera *cam;
-    const struct pt_hitpoint *hit;
-    const double *hit_dist;
-    const struct photon_map *pm;
-    const struct kd *kd;
-    int tile;
-    struct ppm_counters *cnt;
-};
-
 /* Accumulator of one query (Eq. 4). */
 struct gather_acc {
     const struct photon *ph;
@@ -86,60 +75,84 @@ static void visit(void *ctx, int i, real d2)
     a->phi[2] += (double)f.z * (double)p->flux.z;
 }
 
-static void gather_pixel(struct gather_ctx *g, size_t pix, struct ppm_counters *cnt)
+static void gather_pixel(const struct ppm_pass *g, size_t pix, struct ppm_counters *cnt)
 {
     const struct pt_hitpoint *hp = &g->hit[pix];
     struct ppm_pixel *px = &g->st->px[pix];
     struct gather_acc a;
     if (!hp->valid)
         return;
-    if (px->R2 <= 0) { /* initial radius from the pixel footprint */
-        double d = g->hit_dist[2 * pix + 1] > 0 ? g->hit_dist[2 * pix] / g->hit_dist[2 * pix + 1] : 0;
-        double r = g->st->radius_scale * (double)camera_footprint(g->cam, (real)d);
-        if (r > g->st->radius_max)
-            r = g->st->radius_max;
+    if (px->R2 <= 0) { /* the first hitpoint: R_0 (radius.h) */
+        double r = radius_initial(g->radius, g->hit_dist[2 * pix], g->hit_dist[2 * pix + 1]);
         if (!(r > 0))
             return;
         px->R2 = r * r;
     }
     a.ph = g->pm->ph;
-    a.m = &g->s->mats[hp->mat];
+    a.m = &g->scene->mats[hp->mat];
     a.hp = hp;
     a.phi[0] = a.phi[1] = a.phi[2] = 0;
     a.M = 0;
-    kd_query(g->kd, hp->p, (real)px->R2, visit, &a);
+    kd_query(&g->st->kd, hp->p, (real)px->R2, visit, &a);
     a.phi[0] *= (double)hp->weight.x;
     a.phi[1] *= (double)hp->weight.y;
     a.phi[2] *= (double)hp->weight.z;
-    ppm_update(px, a.M, a.phi, g->st->alpha);
+    ppm_update(px, a.M, a.phi, g->alpha);
     cnt->hitpoints++;
     cnt->photons_found += (uint64_t)a.M;
 }
 
 static void gather_job(void *ctx, int job, int worker)
 {
-    struct gather_ctx *g = ctx;
+    const struct ppm_pass *g = ctx;
     struct sched_tile t = sched_tile_rect(g->st->w, g->st->h, g->tile, job);
     int x, y;
     for (y = t.y0; y < t.y1; y++)
         for (x = t.x0; x < t.x1; x++)
-            gather_pixel(g, (size_t)y * (size_t)g->st->w + (size_t)x, &g->cnt[worker]);
+            gather_pixel(g, (size_t)y * (size_t)g->st->w + (size_t)x, &g->counters[worker]);
 }
 
-void ppm_gather(struct ppm_state *st, const struct scene *s, const struct camera *cam,
-                const struct pt_hitpoint *hit, const double *hit_dist, const struct photon_map *pm,
-                const struct kd *kd, int tile, struct ppm_counters *cnt, struct sched *pool)
+/* Copy the photons' positions into the array the kd-tree indexes. */
+static int copy_positions(struct ppm_state *st, const struct photon_map *pm, struct err *e)
 {
-    struct gather_ctx g;
-    g.st = st;
-    g.s = s;
-    g.cam = cam;
-    g.hit = hit;
-    g.hit_dist = hit_dist;
-    g.pm = pm;
-    g.kd = kd;
-    g.tile = tile;
-    g.cnt = cnt;
-    st->emitted += (double)pm->emitted;
-    sched_for(pool, sched_tile_count(st->w, st->h, tile), gather_job, &g);
+    long i;
+    if (pm->n > st->pos_cap) {
+        /* 1/8 headroom: passes stop at slightly different counts (the last
+         * photon keeps all its deposits), memory must not creep upward */
+        long cap = pm->n + pm->n / 8;
+        vec3 *np = realloc(st->pos, (size_t)cap * sizeof *np);
+        if (!np)
+            return err_oom(e, NULL, 0, "the photon positions", (size_t)cap * sizeof *np);
+        st->pos = np;
+        st->pos_cap = cap;
+    }
+    for (i = 0; i < pm->n; i++)
+        st->pos[i] = pm->ph[i].pos;
+    return 0;
+}
+
+int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e)
+{
+    struct ppm_state *st = gp->st;
+    if (copy_positions(st, gp->pm, e) || kd_build(&st->kd, st->pos, (int)gp->pm->n, e))
+        return -1;
+    st->emitted += (double)gp->pm->emitted;
+    sched_for(pool, sched_tile_count(st->w, st->h, gp->tile), gather_job, (void *)gp);
+    return 0;
+}
+
+void ppm_counters_collect(struct ppm_counters *total, struct ppm_counters *worker, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        total->hitpoints += worker[i].hitpoints;
+        total->photons_found += worker[i].photons_found;
+        memset(&worker[i], 0, sizeof worker[i]);
+    }
+}
+
+size_t ppm_memory_bytes(const struct ppm_state *st)
+{
+    return (size_t)st->w * (size_t)st->h * sizeof *st->px + kd_memory_bytes(&st->kd) +
+           (size_t)st->pos_cap * sizeof *st->pos;
 }

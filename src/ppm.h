@@ -18,16 +18,14 @@
  * agrees with the hitpoint's), so light on the back of a thin wall never
  * leaks through [docs/algorithm.md, "Pitfalls"].
  *
- * Initial radius (choice, docs/paper-to-code.md): at the first iteration in
- * which a pixel has a hitpoint, R_0 = k * w(d), with w(d) the pixel
- * footprint (camera_footprint) at the mean distance d to the first diffuse
- * vertex over all of the pixel's samples so far -- each sample's specular
- * chain length, but at most the camera's distance to the far end of the
- * scene's box (pt.c record_dist) -- k = --radius (default 2), clamped to a
- * quarter of the scene's bounding diagonal.
+ * Initial radius: at the first iteration in which a pixel has a hitpoint,
+ * R_0 = radius_initial() (radius.h, the whole rule).
  *
- * Owns: the per-pixel array.  Thread-safety: ppm_gather runs tiles on a
- * pool; each pixel is written by one worker only.
+ * Owns: the per-pixel array, the kd-tree over the photons of the current
+ * pass and the copy of their positions it indexes (ppm_free).  Only the
+ * counters and the per-pixel statistics are read by others.
+ * Thread-safety: ppm_run builds the tree, then runs tiles on a pool; each
+ * pixel is written by one worker only.
  */
 #ifndef MCPM_PPM_H
 #define MCPM_PPM_H
@@ -36,6 +34,7 @@
 #include "kd.h"
 #include "photon.h"
 #include "pt.h"
+#include "radius.h"
 
 struct ppm_pixel {
     double N;      /* accumulated (alpha-weighted) photon count, Eq. 1 */
@@ -46,14 +45,13 @@ struct ppm_pixel {
 struct ppm_state {
     int w, h;
     struct ppm_pixel *px;
-    double alpha;        /* --alpha, in (0, 1) */
-    double radius_scale; /* k of the initial radius */
-    double radius_max;   /* clamp of the initial radius */
-    double emitted;      /* N_e: photons emitted in all passes */
+    double emitted; /* N_e: photons emitted in all passes gathered so far */
+    struct kd kd;   /* over pos[0 .. n) of the last pass's photons */
+    vec3 *pos;
+    long pos_cap;
 };
 
-int ppm_init(struct ppm_state *st, int w, int h, double alpha, double radius_scale,
-             double radius_max, struct err *e);
+int ppm_init(struct ppm_state *st, int w, int h, struct err *e);
 void ppm_free(struct ppm_state *st);
 
 /* Eq. 1, 2 and 5 for one pixel: M photons found, total weighted flux phi. */
@@ -67,10 +65,29 @@ struct ppm_counters {
     uint64_t hitpoints, photons_found;
 };
 
-/* Gather the photons of `pm` (indexed by `kd`) at each pixel's hitpoint and
- * apply the updates; adds pm->emitted to st->emitted. */
-void ppm_gather(struct ppm_state *st, const struct scene *s, const struct camera *cam,
-                const struct pt_hitpoint *hit, const double *hit_dist, const struct photon_map *pm,
-                const struct kd *kd, int tile, struct ppm_counters *cnt, struct sched *pool);
+/* The gather, set up once per render and only read by ppm_run. */
+struct ppm_pass {
+    /* inputs (not owned) */
+    const struct scene *scene;
+    const struct pt_hitpoint *hit;    /* w*h: this iteration's hitpoints (pt.h) */
+    const double *hit_dist;           /* w*h*2: eye-path length sums (pt.h) */
+    const struct radius_rule *radius; /* R_0 */
+    const struct photon_map *pm;      /* this iteration's photons */
+    double alpha;                     /* --alpha, in (0, 1): Eq. 1, 2 */
+    int tile;                         /* tile edge in pixels */
+    /* outputs (owned by the caller) */
+    struct ppm_state *st;
+    struct ppm_counters *counters;    /* one per worker */
+};
+
+/* Index pm's photons in the kd-tree, gather them at each pixel's hitpoint
+ * and apply Eq. 1, 2, 5; adds pm->emitted to N_e. */
+int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e);
+
+/* Bytes held: the per-pixel array, the kd-tree and the positions. */
+size_t ppm_memory_bytes(const struct ppm_state *st);
+
+/* Add the `n` per-worker counters to *total and zero them. */
+void ppm_counters_collect(struct ppm_counters *total, struct ppm_counters *worker, int n);
 
 #endif

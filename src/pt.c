@@ -1,15 +1,17 @@
 /* pt.c -- see pt.h.
  *
- * One eye path carries its throughput `beta` and one automaton state per
- * filter (keep, each AOV, the two Table 1 counters).  At a surface vertex
- * the order is:
+ * One eye path (struct path, path.h) carries its throughput `beta`; the
+ * pass adds one automaton state per filter (keep, each AOV, the two
+ * Table 1 counters).  At a surface vertex (struct path_vertex) the order
+ * is:
  *   1. emission found by the ray that arrived here (BSDF half of MIS):
  *      completes prefix + L;
  *   2. the vertex's own letter (D or S) is appended to every state;
  *   3. at a D vertex, next-event estimation (light half of MIS): completes
  *      prefix + D + L -- the same string the BSDF half of this vertex will
  *      complete if its sampled ray hits that light;
- *   4. Russian roulette, BSDF sampling, next ray.
+ *   4. BSDF sampling, Russian roulette, next ray (path_scatter, shared
+ *      with the photon tracer).
  * The filters only decide where a finished contribution goes (step 1 and
  * 3); nothing they say feeds back into beta, the random numbers or the
  * termination -- except that a path which no filter can ever accept again
@@ -19,6 +21,7 @@
 #include <string.h>
 
 #include "bsdf.h"
+#include "path.h"
 #include "pt.h"
 #include "rng.h"
 
@@ -120,10 +123,10 @@ static real light_pdf_sa(const struct pt_pass *pp, int prim, vec3 ny, vec3 d, re
     return pp->lights->lights[l].prob / pp->lights->lights[l].area * t * t / cos_y;
 }
 
-/* Next-event estimation at diffuse vertex p: one light point, one shadow
+/* Next-event estimation at diffuse vertex v: one light point, one shadow
  * ray, weighted against BSDF sampling by MIS (area lights) [paper §3.2]. */
-static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p, real perr, vec3 n,
-                vec3 wo, struct rng *r, struct pt_counters *cnt)
+static vec3 nee(const struct pt_pass *pp, const struct path_vertex *v, struct rng *r,
+                struct pt_counters *cnt)
 {
     struct light_sample ls;
     struct ray sr;
@@ -135,13 +138,13 @@ static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p
         return v3(0, 0, 0);
     prob = pp->lights->lights[l].prob;
     light_sample_point(pp->scene, pp->lights, l, u1, u2, &ls);
-    d = v3_sub(ls.p, p);
+    d = v3_sub(ls.p, v->p);
     dist2 = v3_dot(d, d);
     if (!(dist2 > 0))
         return v3(0, 0, 0);
     dist = r_sqrt(dist2);
     d = v3_scale(d, 1 / dist);
-    f = bsdf_eval(m, n, wo, d); /* f |cos_x| */
+    f = bsdf_eval(v->m, v->n, v->wo, d); /* f |cos_x| */
     if (v3_is_zero(f))
         return v3(0, 0, 0);
     if (ls.delta) {
@@ -156,7 +159,7 @@ static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p
         if (v3_is_zero(Le) || cos_y <= 0)
             return v3(0, 0, 0);
         pdf_light = prob * ls.pdf_area * dist2 / cos_y;
-        pdf_bsdf = bsdf_pdf(m, n, wo, d);
+        pdf_bsdf = bsdf_pdf(v->m, v->n, v->wo, d);
         Le = v3_scale(Le, pt_mis_power(pdf_light, pdf_bsdf) / pdf_light);
         /* leave the light's surface toward p by its own error bound, so
          * the shadow ray ends just off the light: an occluder near the
@@ -165,7 +168,7 @@ static vec3 nee(const struct pt_pass *pp, const struct scene_material *m, vec3 p
          * bvh_tri_too_close) */
         target = v3_offset_origin(ls.p, ls.perr, v3_dot(ls.n, d) < 0 ? ls.n : v3_neg(ls.n));
     }
-    sr.o = v3_offset_origin(p, perr, v3_dot(n, d) > 0 ? n : v3_neg(n));
+    sr.o = v3_offset_origin(v->p, v->perr, v3_dot(v->n, d) > 0 ? v->n : v3_neg(v->n));
     sr.d = v3_sub(target, sr.o);
     dist = v3_len(sr.d);
     if (!(dist > 0))
@@ -191,121 +194,70 @@ static void states_start(const struct pt_pass *pp, struct pt_states *s)
 
 /* The pixel's hitpoint for the gather [paper §3.3]: the first diffuse
  * vertex, with the throughput of the specular chain E S* before it. */
-static void record_hitpoint(const struct pt_pass *pp, size_t pix, vec3 p, vec3 n, vec3 wo, vec3 beta,
-                            int mat)
+static void record_hitpoint(const struct pt_pass *pp, size_t pix, const struct path_vertex *v,
+                            vec3 beta)
 {
     struct pt_hitpoint *hp = &pp->hit[pix];
-    hp->p = p;
-    hp->n = v3_dot(n, wo) < 0 ? v3_neg(n) : n;
-    hp->wo = wo;
+    hp->p = v->p;
+    hp->n = v->nf;
+    hp->wo = v->wo;
     hp->weight = beta;
-    hp->mat = mat;
+    hp->mat = v->mat;
     hp->valid = v3_isfinite(beta);
 }
 
-/* The eye-path length to the first diffuse vertex, for the initial
- * radius.  The footprint grows with the length of the specular chain
- * (right for flat mirrors, whose image lies that far away), but a chain
- * trapped by total internal reflection can be far longer than the scene:
- * never use more than the distance from the camera to the far end of the
- * scene's box, so R0 stays within k footprints there (tests/test_bias.c). */
-static void record_dist(const struct pt_pass *pp, size_t pix, real chain_dist)
+/* Step 1 at vertex v: the emission the last ray found, weighted by MIS
+ * against the light sample the previous vertex's NEE could have drawn
+ * (the BSDF half; a specular or eye vertex has no NEE to share with). */
+static vec3 emission_found(const struct pt_pass *pp, const struct path *pa,
+                           const struct path_vertex *v)
 {
-    pp->hit_dist[2 * pix] += (double)(chain_dist < pp->dist_max ? chain_dist : pp->dist_max);
-    pp->hit_dist[2 * pix + 1] += 1;
+    vec3 Le = light_emitted(v->m, v->n, v->wo);
+    real w;
+    if (v3_is_zero(Le))
+        return Le;
+    w = pa->delta ? 1 : pt_mis_power(pa->pdf, light_pdf_sa(pp, v->prim, v->n, pa->ray.d, v->t));
+    return v3_scale(v3_mul(pa->beta, Le), w);
 }
 
-/* What an eye path carries from vertex to vertex. */
-struct pt_path {
-    struct ray ray; /* the next ray */
-    vec3 beta;      /* throughput */
-    real eta2;      /* the product of the eta^2 factors in beta */
-    real prev_pdf;  /* solid-angle pdf of the last BSDF sample (MIS) */
-    int prev_delta; /* the last vertex was specular (or the eye) */
-};
-
-/* Step 4 at the vertex p (error bound perr, normal n, wo toward the
- * previous vertex): Russian roulette, then BSDF sampling and the next ray.
- * Returns 0 when the path ends. */
-static int scatter(const struct pt_pass *pp, struct pt_path *pa, const struct scene_material *m,
-                   vec3 p, real perr, vec3 n, vec3 wo, int depth, struct rng *r)
-{
-    struct bsdf_sample bs;
-    real u0 = rng_uniform(r), u1, u2;
-    if (depth >= pp->rr_depth &&
-        !bsdf_roulette(v3_max_comp(pa->beta) / pa->eta2, depth - pp->rr_depth, u0, &pa->beta))
-        return 0;
-    u0 = rng_uniform(r);
-    u1 = rng_uniform(r);
-    u2 = rng_uniform(r);
-    if (!bsdf_sample(m, n, wo, u0, u1, u2, BSDF_RADIANCE, &bs))
-        return 0;
-    pa->beta = v3_mul(pa->beta, bs.weight);
-    pa->eta2 *= bs.eta2;
-    pa->prev_delta = bs.delta;
-    pa->prev_pdf = bs.pdf;
-    pa->ray.o = v3_offset_origin(p, perr, v3_dot(n, bs.wi) > 0 ? n : v3_neg(n));
-    pa->ray.d = bs.wi;
-    return 1;
-}
-
-/* Trace one eye path starting with `ray`; record_hit: this sample gives
- * the pixel's hitpoint. */
+/* Trace one eye path starting with `ray` [paper §3.2]; record_hit: this
+ * sample gives the pixel's hitpoint. */
 static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int record_hit,
                        struct rng *r, struct pt_counters *cnt)
 {
     struct pt_states st;
-    struct pt_path pa;
-    real chain_dist = 0;
-    int depth, seen_diffuse = 0, need_hit = pp->hit && record_hit;
+    struct path pa;
+    struct path_vertex v;
+    real chain = 0; /* length of E S* so far (the initial radius, radius.h) */
+    int seen_diffuse = 0, need_hit = pp->hit && record_hit;
 
-    pa.ray = ray;
-    pa.beta = v3(1, 1, 1);
-    pa.eta2 = 1;
-    pa.prev_pdf = 0;
-    pa.prev_delta = 1;
+    path_start(&pa, ray, BSDF_RADIANCE, pp->rr_depth);
     states_start(pp, &st);
     cnt->rays_primary++;
-    for (depth = 0; depth < pp->max_depth; depth++) {
-        struct bvh_hit h;
-        const struct scene_material *m;
-        vec3 p, n, wo, Le;
-        real perr;
-        if (!bvh_intersect(pp->bvh, &pa.ray, REAL_MAX, &h))
-            break; /* no environment light */
-        bvh_surface(pp->scene, &pa.ray, &h, &p, &n, &perr);
-        m = &pp->scene->mats[scene_prim_mat(pp->scene, h.prim)];
-        wo = v3_neg(pa.ray.d);
+    while (pa.depth < pp->max_depth && path_next(pp->scene, pp->bvh, &pa, &v)) {
         if (!seen_diffuse)
-            chain_dist += h.t;
-
-        /* 1. emission reached by the last ray: the BSDF half of MIS */
-        Le = light_emitted(m, n, wo);
-        if (!v3_is_zero(Le)) {
-            real w = pa.prev_delta ? 1
-                                   : pt_mis_power(pa.prev_pdf, light_pdf_sa(pp, h.prim, n, pa.ray.d, h.t));
-            contribute(pp, &st, v3_scale(v3_mul(pa.beta, Le), w), pix, cnt);
-        }
-
+            chain += v.t;
+        /* 1. emission reached by the last ray: completes prefix + L */
+        contribute(pp, &st, emission_found(pp, &pa, &v), pix, cnt);
         /* 2. the vertex's own letter */
-        states_step(pp, &st, bsdf_is_specular(m) ? PATH_S : PATH_D);
-        if (!bsdf_is_specular(m) && !seen_diffuse) {
+        states_step(pp, &st, v.letter);
+        if (v.letter == PATH_D && !seen_diffuse) {
             seen_diffuse = 1;
             if (need_hit)
-                record_hitpoint(pp, pix, p, n, wo, pa.beta, scene_prim_mat(pp->scene, h.prim));
-            if (pp->hit_dist)
-                record_dist(pp, pix, chain_dist);
+                record_hitpoint(pp, pix, &v, pa.beta);
+            if (pp->hit_dist) {
+                pp->hit_dist[2 * pix] += (double)radius_sample(pp->radius, chain);
+                pp->hit_dist[2 * pix + 1] += 1;
+            }
             need_hit = 0;
         }
         if (!need_hit && !states_any_live(pp, &st))
             break; /* nothing can be kept any more: stopping changes no kept value */
-
-        /* 3. next-event estimation at a diffuse vertex */
-        if (!bsdf_is_specular(m) && pp->lights->n > 0)
-            contribute(pp, &st, v3_mul(pa.beta, nee(pp, m, p, perr, n, wo, r, cnt)), pix, cnt);
-
-        /* 4. Russian roulette, BSDF sampling, the next ray */
-        if (!scatter(pp, &pa, m, p, perr, n, wo, depth, r))
+        /* 3. next-event estimation at a diffuse vertex: prefix + D + L */
+        if (v.letter == PATH_D && pp->lights->n > 0)
+            contribute(pp, &st, v3_mul(pa.beta, nee(pp, &v, r, cnt)), pix, cnt);
+        /* 4. BSDF sampling, Russian roulette, the next ray */
+        if (!path_scatter(&pa, &v, r))
             break;
         cnt->rays_bounce++;
     }
@@ -318,24 +270,24 @@ static void trace_path(const struct pt_pass *pp, struct ray ray, size_t pix, int
  * photon estimate would converge to the average over that part only.
  * Drawn uniformly, the hitpoint's position is distributed like the whole
  * sequence, i.e. uniformly over the pixel, as PT's samples are. */
-static int hitpoint_sample(const struct pt_pass *pp, size_t pix)
+static int hitpoint_sample(const struct pt_pass *pp, int iteration, size_t pix)
 {
-    struct rng r = rng_make(pp->seed, RNG_STREAM_HITPOINT, (uint64_t)pp->iteration, (uint64_t)pix);
+    struct rng r = rng_make(pp->seed, RNG_STREAM_HITPOINT, (uint64_t)iteration, (uint64_t)pix);
     return (int)(rng_bits(&r) % (uint64_t)pp->spp);
 }
 
-void pt_pixel(const struct pt_pass *pp, int x, int y, struct pt_counters *c)
+void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_counters *c)
 {
     int k, w = pp->cam->w, khit = 0;
     size_t pix = (size_t)y * (size_t)w + (size_t)x;
     uint64_t scramble = rng_mix64(rng_mix64(pp->seed ^ UINT64_C(0x5ca1ab1e)) ^ (uint64_t)pix);
     if (pp->hit) {
         pp->hit[pix].valid = 0;
-        khit = hitpoint_sample(pp, pix);
+        khit = hitpoint_sample(pp, iteration, pix);
     }
     for (k = 0; k < pp->spp; k++) {
-        uint64_t n = (uint64_t)pp->iteration * (uint64_t)pp->spp + (uint64_t)k;
-        struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)pp->iteration,
+        uint64_t n = (uint64_t)iteration * (uint64_t)pp->spp + (uint64_t)k;
+        struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)iteration,
                                 (uint64_t)pix * (uint64_t)pp->spp + (uint64_t)k);
         real u, v;
         camera_sample_2d((uint32_t)n, scramble, &u, &v);
@@ -343,17 +295,42 @@ void pt_pixel(const struct pt_pass *pp, int x, int y, struct pt_counters *c)
     }
 }
 
+struct pt_job {
+    const struct pt_pass *pp;
+    int iteration;
+};
+
 static void tile_job(void *ctx, int job, int worker)
 {
-    const struct pt_pass *pp = ctx;
+    const struct pt_job *j = ctx;
+    const struct pt_pass *pp = j->pp;
     struct sched_tile t = sched_tile_rect(pp->cam->w, pp->cam->h, pp->tile, job);
     int x, y;
     for (y = t.y0; y < t.y1; y++)
         for (x = t.x0; x < t.x1; x++)
-            pt_pixel(pp, x, y, &pp->counters[worker]);
+            pt_pixel(pp, j->iteration, x, y, &pp->counters[worker]);
 }
 
-void pt_run(struct pt_pass *pp, struct sched *pool)
+void pt_run(const struct pt_pass *pp, int iteration, struct sched *pool)
 {
-    sched_for(pool, sched_tile_count(pp->cam->w, pp->cam->h, pp->tile), tile_job, pp);
+    struct pt_job j;
+    j.pp = pp;
+    j.iteration = iteration;
+    sched_for(pool, sched_tile_count(pp->cam->w, pp->cam->h, pp->tile), tile_job, &j);
+}
+
+void pt_counters_collect(struct pt_counters *total, struct pt_counters *worker, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        struct pt_counters *c = &worker[i];
+        total->rays_primary += c->rays_primary;
+        total->rays_bounce += c->rays_bounce;
+        total->rays_shadow += c->rays_shadow;
+        total->contributions += c->contributions;
+        total->nonfinite += c->nonfinite;
+        total->excluded_direct_caustic += c->excluded_direct_caustic;
+        total->excluded_indirect_caustic += c->excluded_indirect_caustic;
+        memset(c, 0, sizeof *c);
+    }
 }

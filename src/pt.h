@@ -33,6 +33,7 @@
 #include "camera.h"
 #include "light.h"
 #include "pathexpr.h"
+#include "radius.h"
 #include "sched.h"
 
 #define PT_MAX_AOV 16
@@ -67,13 +68,11 @@ struct pt_pass {
     const struct pathexpr *ends_direct;        /* E(S|D)*DS+L  (Table 1 counter) */
     const struct pathexpr *ends_indirect;      /* E(S|D)*DS+DL (Table 1 counter) */
     uint64_t seed;
-    int iteration; /* 0-based */
     int spp;
     int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
     int rr_depth;  /* Russian roulette from this depth on */
     int tile;      /* tile edge in pixels */
-    real dist_max; /* distance from the camera to the far end of the scene's box:
-                      caps the path lengths in hit_dist */
+    const struct radius_rule *radius; /* what a sample adds to hit_dist (radius.h) */
     /* outputs (owned by the caller, w*h entries; NULL = not wanted) */
     double *sum;                /* 3 per pixel: sum of kept contributions */
     double *aov_sum[PT_MAX_AOV];
@@ -82,9 +81,15 @@ struct pt_pass {
     struct pt_counters *counters; /* one per worker */
 };
 
-/* Run one PT pass over the whole image on the pool.  Adds into sum and
- * aov_sum, overwrites hit[] and adds into hit_dist[]. */
-void pt_run(struct pt_pass *pp, struct sched *pool);
+/* Run the PT pass of iteration `iteration` (0-based) over the whole image
+ * on the pool.  Adds into sum and aov_sum, overwrites hit[] and adds into
+ * hit_dist[] and the counters.  The pass is set up once per render and
+ * only read here. */
+void pt_run(const struct pt_pass *pp, int iteration, struct sched *pool);
+
+/* Add the `n` per-worker counters to *total and zero them (in worker
+ * order: the totals are exact integers for any thread count). */
+void pt_counters_collect(struct pt_counters *total, struct pt_counters *worker, int n);
 
 /* MIS weight of a sample drawn with pdf pa against a technique with pdf pb:
  * the power heuristic pa^2 / (pa^2 + pb^2) [Veach & Guibas 1995], finite
@@ -92,6 +97,6 @@ void pt_run(struct pt_pass *pp, struct sched *pool);
 real pt_mis_power(real pa, real pb);
 
 /* Trace the `spp` samples of one pixel (exposed for tests and tools). */
-void pt_pixel(const struct pt_pass *pp, int x, int y, struct pt_counters *c);
+void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_counters *c);
 
 #endif

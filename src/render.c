@@ -281,47 +281,109 @@ static void check_point_lights(struct render *r)
 
 static int pilot_photons(struct render *r, struct err *e)
 {
-    struct photon_opts po;
+    struct photon_pass pilot;
+    struct photon_map pm;
     struct pathexpr store;
     int rc;
-    po.deposit_max = 1;
-    po.emit_max = RENDER_PILOT_PHOTONS;
-    po.max_depth = r->opt.max_depth;
-    po.rr_depth = r->opt.rr_depth;
     if (pathexpr_compile(store_expr(r), &store, e))
         return -1;
-    /* iteration -1: numbers no real pass uses */
-    rc = photon_pass(&r->pm, r->scene, r->bvh, &r->lights, &store, &po, r->opt.seed, -1, r->pool, e);
+    photon_map_init(&pm);
+    memset(&pilot, 0, sizeof pilot);
+    pilot.scene = r->scene;
+    pilot.bvh = r->bvh;
+    pilot.lights = &r->lights;
+    pilot.store = &store;
+    pilot.seed = r->opt.seed;
+    pilot.deposit_max = 1;
+    pilot.emit_max = RENDER_PILOT_PHOTONS;
+    pilot.max_depth = r->opt.max_depth;
+    pilot.rr_depth = r->opt.rr_depth;
+    pilot.pm = &pm;
+    rc = photon_run(&pilot, -1, r->pool, e); /* iteration -1: numbers no real pass uses */
     pathexpr_free(&store);
-    if (rc)
-        return -1;
-    r->an.pilot_emitted = r->pm.emitted;
-    if (r->pm.n == 0) {
+    r->an.pilot_emitted = pm.emitted;
+    if (rc == 0 && pm.n == 0) {
         r->an.run_photons = 0;
         strcpy(r->an.passes, "pt");
         snprintf(r->an.why, sizeof r->an.why,
                  "a pilot photon pass stored none of %ld photons: no light reaches the "
                  "photons' paths, photon pass skipped, every path by PT",
-                 r->pm.emitted);
+                 pm.emitted);
     }
-    return 0;
+    photon_map_free(&pm);
+    return rc;
+}
+
+/* The PT pass, built once: what every iteration's pt_run reads. */
+static void setup_pt(struct render *r)
+{
+    struct pt_pass *pp = &r->pt;
+    int i;
+    memset(pp, 0, sizeof *pp);
+    pp->scene = r->scene;
+    pp->bvh = r->bvh;
+    pp->lights = &r->lights;
+    pp->cam = &r->cam;
+    pp->keep = &r->keep;
+    pp->naov = r->opt.naov;
+    for (i = 0; i < pp->naov; i++) {
+        pp->aov[i] = &r->aov[i];
+        pp->aov_sum[i] = r->aov_sum[i];
+    }
+    pp->ends_direct = &r->ends_direct;
+    pp->ends_indirect = &r->ends_indirect;
+    pp->seed = r->opt.seed;
+    pp->spp = r->opt.spp;
+    pp->max_depth = r->opt.max_depth;
+    pp->rr_depth = r->opt.rr_depth;
+    pp->tile = r->opt.tile;
+    pp->radius = &r->radius;
+    pp->sum = r->sum;
+    pp->hit = r->an.run_photons ? r->hit : NULL;
+    pp->hit_dist = r->an.run_photons ? r->hit_dist : NULL;
+    pp->counters = r->pt_cnt;
+}
+
+/* The photon pass and the gather, built once (when photons run). */
+static void setup_photons(struct render *r)
+{
+    struct photon_pass *ph = &r->photons;
+    struct ppm_pass *g = &r->gather;
+    ph->scene = r->scene;
+    ph->bvh = r->bvh;
+    ph->lights = &r->lights;
+    ph->store = &r->store;
+    ph->seed = r->opt.seed;
+    ph->deposit_max = r->opt.photons_deposit;
+    ph->emit_max = r->opt.photons_emit;
+    ph->max_depth = r->opt.max_depth;
+    ph->rr_depth = r->opt.rr_depth;
+    ph->pm = &r->pm;
+    g->scene = r->scene;
+    g->hit = r->hit;
+    g->hit_dist = r->hit_dist;
+    g->radius = &r->radius;
+    g->pm = &r->pm;
+    g->alpha = r->opt.alpha;
+    g->tile = r->opt.tile;
+    g->st = &r->ppm;
+    g->counters = r->ppm_cnt;
 }
 
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
                 struct err *e)
 {
-    vec3 lo, hi;
     memset(r, 0, sizeof *r);
     r->scene = s;
     r->opt = *o;
     r->w = s->width;
     r->h = s->height;
     photon_map_init(&r->pm);
-    kd_init(&r->kd);
     if (o->naov > PT_MAX_AOV)
         return err_set(e, NULL, 0, "at most %d --aov", PT_MAX_AOV);
     render_analyse(s, o->algo, &r->an);
     camera_init(&r->cam, &s->camera, r->w, r->h);
+    radius_init(&r->radius, s, &r->cam, o->radius_scale);
     if (bvh_build(s, &r->bvh, e) || light_build(s, &r->lights, e) ||
         sched_create(&r->pool, o->threads, e))
         return -1;
@@ -329,106 +391,37 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     check_emitters(r);
     if ((r->an.run_photons && pilot_photons(r, e)) || setup_filters(r, e) || alloc_buffers(r, e))
         return -1;
-    scene_bounds(s, &lo, &hi);
-    r->dist_max = v3_len(v3_max(v3_sub(hi, s->camera.eye), v3_sub(s->camera.eye, lo)));
-    if (r->an.run_photons &&
-        ppm_init(&r->ppm, r->w, r->h, o->alpha, o->radius_scale,
-                 0.25 * (double)v3_len(v3_sub(hi, lo)), e))
+    if (r->an.run_photons && ppm_init(&r->ppm, r->w, r->h, e))
         return -1;
+    setup_pt(r);
+    if (r->an.run_photons)
+        setup_photons(r);
     r->st.memory_bytes += bvh_memory_bytes(r->bvh);
     return 0;
 }
 
-static void sum_pt_counters(struct render *r)
-{
-    int i;
-    for (i = 0; i < r->opt.threads; i++) {
-        struct pt_counters *c = &r->pt_cnt[i];
-        r->st.rays_primary += c->rays_primary;
-        r->st.rays_bounce += c->rays_bounce;
-        r->st.rays_shadow += c->rays_shadow;
-        r->st.contributions += c->contributions;
-        r->st.nonfinite += c->nonfinite;
-        r->st.excluded_direct_caustic += c->excluded_direct_caustic;
-        r->st.excluded_indirect_caustic += c->excluded_indirect_caustic;
-        memset(c, 0, sizeof *c);
-    }
-}
-
 static void phase_pt(struct render *r, int iteration)
 {
-    struct pt_pass pp;
-    int i;
-    memset(&pp, 0, sizeof pp);
-    pp.scene = r->scene;
-    pp.bvh = r->bvh;
-    pp.lights = &r->lights;
-    pp.cam = &r->cam;
-    pp.keep = &r->keep;
-    pp.naov = r->opt.naov;
-    for (i = 0; i < pp.naov; i++) {
-        pp.aov[i] = &r->aov[i];
-        pp.aov_sum[i] = r->aov_sum[i];
-    }
-    pp.ends_direct = &r->ends_direct;
-    pp.ends_indirect = &r->ends_indirect;
-    pp.seed = r->opt.seed;
-    pp.iteration = iteration;
-    pp.spp = r->opt.spp;
-    pp.max_depth = r->opt.max_depth;
-    pp.rr_depth = r->opt.rr_depth;
-    pp.tile = r->opt.tile;
-    pp.dist_max = r->dist_max;
-    pp.sum = r->sum;
-    pp.hit = r->an.run_photons ? r->hit : NULL;
-    pp.hit_dist = r->an.run_photons ? r->hit_dist : NULL;
-    pp.counters = r->pt_cnt;
-    pt_run(&pp, r->pool);
-    sum_pt_counters(r);
+    pt_run(&r->pt, iteration, r->pool);
+    pt_counters_collect(&r->st.pt, r->pt_cnt, r->opt.threads);
 }
 
 static int phase_photons(struct render *r, int iteration, struct err *e)
 {
-    struct photon_opts po;
-    po.deposit_max = r->opt.photons_deposit;
-    po.emit_max = r->opt.photons_emit;
-    po.max_depth = r->opt.max_depth;
-    po.rr_depth = r->opt.rr_depth;
-    if (photon_pass(&r->pm, r->scene, r->bvh, &r->lights, &r->store, &po, r->opt.seed, iteration,
-                    r->pool, e))
+    if (photon_run(&r->photons, iteration, r->pool, e))
         return -1;
     r->st.rays_photon += r->pm.rays;
     r->st.photons_nonfinite += r->pm.nonfinite;
-    r->st.photons_emitted += (double)r->pm.emitted;
     r->st.photons_deposited += (double)r->pm.n;
     return 0;
 }
 
 static int phase_gather(struct render *r, struct err *e)
 {
-    long i;
-    int w;
-    if (r->pm.n > r->ppos_cap) {
-        /* 1/8 headroom: passes stop at slightly different counts (the last
-         * photon keeps all its deposits), memory must not creep upward */
-        long cap = r->pm.n + r->pm.n / 8;
-        vec3 *np = realloc(r->ppos, (size_t)cap * sizeof *np);
-        if (!np)
-            return err_set(e, NULL, 0, "out of memory");
-        r->ppos = np;
-        r->ppos_cap = cap;
-    }
-    for (i = 0; i < r->pm.n; i++)
-        r->ppos[i] = r->pm.ph[i].pos;
-    if (kd_build(&r->kd, r->ppos, (int)r->pm.n, e))
+    if (ppm_run(&r->gather, r->pool, e))
         return -1;
-    ppm_gather(&r->ppm, r->scene, &r->cam, r->hit, r->hit_dist, &r->pm, &r->kd, r->opt.tile,
-               r->ppm_cnt, r->pool);
-    for (w = 0; w < r->opt.threads; w++) {
-        r->st.hitpoints += r->ppm_cnt[w].hitpoints;
-        r->st.photons_found += r->ppm_cnt[w].photons_found;
-        memset(&r->ppm_cnt[w], 0, sizeof r->ppm_cnt[w]);
-    }
+    ppm_counters_collect(&r->st.gather, r->ppm_cnt, r->opt.threads);
+    r->st.photons_emitted = r->ppm.emitted;
     return 0;
 }
 
@@ -444,8 +437,7 @@ static void phase_compose(struct render *r)
 
 static void track_memory(struct render *r)
 {
-    size_t m = r->st.memory_bytes + photon_memory_bytes(&r->pm) + kd_memory_bytes(&r->kd) +
-               (size_t)r->ppos_cap * sizeof(vec3);
+    size_t m = r->st.memory_bytes + photon_memory_bytes(&r->pm) + ppm_memory_bytes(&r->ppm);
     if (m > r->st.memory_peak_bytes)
         r->st.memory_peak_bytes = m;
 }
@@ -494,8 +486,6 @@ void render_free(struct render *r)
     free(r->pt_cnt);
     free(r->ppm_cnt);
     photon_map_free(&r->pm);
-    free(r->ppos);
-    kd_free(&r->kd);
     ppm_free(&r->ppm);
     img_free(&r->image);
     memset(r, 0, sizeof *r);
@@ -536,23 +526,23 @@ int render_write_stats_to(const struct render *r, struct io_out *o, double secon
     fprintf(f, "seconds.gather=%.6f\n", s->seconds_gather);
     fprintf(f, "seconds.reconstruct=%.6f\n", s->seconds_reconstruct);
     fprintf(f, "rays.traced=%llu\n",
-            (unsigned long long)(s->rays_primary + s->rays_bounce + s->rays_shadow +
+            (unsigned long long)(s->pt.rays_primary + s->pt.rays_bounce + s->pt.rays_shadow +
                                  s->rays_photon));
     fprintf(f, "rays.primary=%llu\nrays.bounce=%llu\nrays.shadow=%llu\nrays.photon=%llu\n",
-            (unsigned long long)s->rays_primary, (unsigned long long)s->rays_bounce,
-            (unsigned long long)s->rays_shadow, (unsigned long long)s->rays_photon);
+            (unsigned long long)s->pt.rays_primary, (unsigned long long)s->pt.rays_bounce,
+            (unsigned long long)s->pt.rays_shadow, (unsigned long long)s->rays_photon);
     fprintf(f, "samples.nonfinite=%llu\nphotons.nonfinite=%llu\n",
-            (unsigned long long)s->nonfinite, (unsigned long long)s->photons_nonfinite);
-    fprintf(f, "contributions=%llu\n", (unsigned long long)s->contributions);
-    fprintf(f, "excluded.direct_caustic=%llu\n", (unsigned long long)s->excluded_direct_caustic);
+            (unsigned long long)s->pt.nonfinite, (unsigned long long)s->photons_nonfinite);
+    fprintf(f, "contributions=%llu\n", (unsigned long long)s->pt.contributions);
+    fprintf(f, "excluded.direct_caustic=%llu\n", (unsigned long long)s->pt.excluded_direct_caustic);
     fprintf(f, "excluded.indirect_caustic=%llu\n",
-            (unsigned long long)s->excluded_indirect_caustic);
+            (unsigned long long)s->pt.excluded_indirect_caustic);
     fprintf(f, "photons.emitted=%.0f\nphotons.deposited=%.0f\n", s->photons_emitted,
             s->photons_deposited);
     fprintf(f, "photons.budget_deposit=%ld\nphotons.budget_emit=%ld\n", r->opt.photons_deposit,
             r->opt.photons_emit);
     fprintf(f, "gather.hitpoints=%llu\ngather.photons_found=%llu\n",
-            (unsigned long long)s->hitpoints, (unsigned long long)s->photons_found);
+            (unsigned long long)s->gather.hitpoints, (unsigned long long)s->gather.photons_found);
     fprintf(f, "ppm.alpha=%g\nppm.radius_scale=%g\n", r->opt.alpha, r->opt.radius_scale);
     fprintf(f, "pt.max_depth=%d\npt.rr_depth=%d\n", r->opt.max_depth, r->opt.rr_depth);
     fprintf(f, "bias.clamp=none\n");

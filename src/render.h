@@ -69,14 +69,17 @@ struct render_analysis {
 struct render_stats {
     int iterations;
     double seconds_pt, seconds_photon_trace, seconds_gather, seconds_reconstruct;
-    uint64_t rays_primary, rays_bounce, rays_shadow, rays_photon;
-    uint64_t contributions, nonfinite, photons_nonfinite;
-    uint64_t excluded_direct_caustic, excluded_indirect_caustic;
-    double photons_emitted, photons_deposited; /* totals over all passes */
-    uint64_t hitpoints, photons_found;
+    struct pt_counters pt;        /* the PT passes' totals */
+    struct ppm_counters gather;   /* the gathers' totals */
+    uint64_t rays_photon, photons_nonfinite;
+    double photons_emitted;       /* N_e (the gather's count, ppm.h) */
+    double photons_deposited;     /* stored, over all passes */
     size_t memory_bytes, memory_peak_bytes;
 };
 
+/* The render: the scene's acceleration structures, the three passes set
+ * up once in render_init (each a struct of inputs and output pointers,
+ * run by pt_run, photon_run and ppm_run), their buffers and the image. */
 struct render {
     const struct scene *scene;
     struct render_opts opt;
@@ -84,22 +87,22 @@ struct render {
     struct bvh *bvh;
     struct light_set lights;
     struct camera cam;
+    struct radius_rule radius;
     struct sched *pool;
     int w, h;
-    real dist_max; /* camera to the far end of the scene's box (initial radius) */
     /* classifier automata */
     struct pathexpr keep, aov[PT_MAX_AOV], ends_direct, ends_indirect, store;
     int aov_photons[PT_MAX_AOV]; /* the AOV contains the photon subspace */
-    /* PT state */
+    /* the passes */
+    struct pt_pass pt;
+    struct photon_pass photons;
+    struct ppm_pass gather;
+    /* their buffers */
     double *sum, *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;
     double *hit_dist;
     struct pt_counters *pt_cnt;
-    /* photon state */
     struct photon_map pm;
-    vec3 *ppos;
-    long ppos_cap;
-    struct kd kd;
     struct ppm_state ppm;
     struct ppm_counters *ppm_cnt;
     /* output */

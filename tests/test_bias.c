@@ -135,11 +135,11 @@ static void test_half_pixel(void)
                     TEST_ASSERT(0, "render spp %d seed %d", spp, seed);
                     continue;
                 }
-                TEST_ASSERT(which == 2 ? st.hitpoints >= 36 && st.hitpoints <= 92
-                                       : st.hitpoints >= 96 && st.hitpoints <= 160,
+                TEST_ASSERT(which == 2 ? st.gather.hitpoints >= 36 && st.gather.hitpoints <= 92
+                                       : st.gather.hitpoints >= 96 && st.gather.hitpoints <= 160,
                             "%s wall, spp %d seed %d: %llu of 256 hitpoints on the wall",
                             which == 0 ? "left-half" : which == 1 ? "upper-half" : "quarter", spp,
-                            seed, (unsigned long long)st.hitpoints);
+                            seed, (unsigned long long)st.gather.hitpoints);
             }
 }
 
@@ -683,7 +683,7 @@ static void test_light_pick_precision(void)
     struct bvh *b = NULL;
     struct light_set ls;
     struct pathexpr store;
-    struct photon_opts po;
+    struct photon_pass po;
     struct stored_flux f = {0, 0};
     struct err e;
     uint64_t rays = 0;
@@ -708,6 +708,11 @@ static void test_light_pick_precision(void)
     scene_add_vert(&s, v3(-100, 0, 1000), NULL);
     scene_add_tri(&s, i, i + 2, i + 1, 0, NULL);
     scene_add_tri(&s, i, i + 3, i + 2, 0, NULL);
+    memset(&po, 0, sizeof po);
+    po.scene = &s;
+    po.lights = &ls;
+    po.store = &store;
+    po.seed = 3;
     po.deposit_max = po.emit_max = 1L << 30;
     po.max_depth = 4;
     po.rr_depth = 3;
@@ -717,8 +722,9 @@ static void test_light_pick_precision(void)
         return;
     }
     TEST_ASSERT(ls.n == 131072, "%d lights", ls.n);
+    po.bvh = b;
     for (q = 0; q < (1L << 18); q++)
-        photon_trace_one(&s, b, &ls, &store, &po, 3, 0, q, sum_stored, &f, &rays);
+        photon_trace_one(&po, 0, q, sum_stored, &f, &rays);
     TEST_ASSERT(f.all > 0 && fabs(f.tiny / f.all * 512 - 1) < 0.25,
                 "flux share of the tiny faces %.3g x 1/512 (want 1)", f.all > 0 ? f.tiny / f.all * 512 : 0);
     pathexpr_free(&store);

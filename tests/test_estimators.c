@@ -264,7 +264,7 @@ static void test_emitted_count(void)
     struct pathexpr store;
     struct sched *pool;
     struct photon_map pm;
-    struct photon_opts po;
+    struct photon_pass po;
     struct err e;
     double p = 4 * asin(0.8) / (4 * MCPM_PI), frac, sigma;
     if (load_text(&s, glass_text) || bvh_build(&s, &b, &e) || light_build(&s, &ls, &e) ||
@@ -273,17 +273,24 @@ static void test_emitted_count(void)
         return;
     }
     photon_map_init(&pm);
+    memset(&po, 0, sizeof po);
+    po.scene = &s;
+    po.bvh = b;
+    po.lights = &ls;
+    po.store = &store;
+    po.seed = 3;
+    po.pm = &pm;
     po.max_depth = 1024;
     po.rr_depth = 3;
     po.deposit_max = 1 << 30;
     po.emit_max = 60000;
-    photon_pass(&pm, &s, b, &ls, &store, &po, 3, 0, pool, &e);
+    photon_run(&po, 0, pool, &e);
     TEST_ASSERT(pm.emitted == 60000, "N_e at the emit cap: %ld of 60000", pm.emitted);
     frac = (double)pm.n / (double)pm.emitted;
     sigma = sqrt(p * (1 - p) / (double)pm.emitted); /* binomial: 0.6 % of p */
     TEST_NEAR(frac, p, 4 * sigma, "stored / N_e = the floor's solid angle (emit cap)");
     po.deposit_max = 5000;
-    photon_pass(&pm, &s, b, &ls, &store, &po, 3, 1, pool, &e);
+    photon_run(&po, 1, pool, &e);
     frac = (double)pm.n / (double)pm.emitted;
     sigma = sqrt(p * (1 - p) / (double)pm.emitted);
     TEST_NEAR(frac, p, 4 * sigma, "stored / N_e = the floor's solid angle (deposit cap)");
@@ -356,7 +363,9 @@ static void test_bias_schedule(void)
         scene_free(&s);
         return;
     }
-    for (it = 1; it <= at[2]; it++) {
+    /* without it there are no per-pixel statistics to read */
+    TEST_ASSERT(r.an.run_photons, "bias schedule: the photon pass runs (%s)", r.an.why);
+    for (it = 1; r.an.run_photons && it <= at[2]; it++) {
         for (i = 0; i < n; i++)
             before[i] = r.ppm.px[i].R2;
         if (render_iterate(&r, &e))

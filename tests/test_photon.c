@@ -34,9 +34,10 @@ static int setup(const char *text, const char *path, struct scene *s, struct bvh
     return 0;
 }
 
-static struct photon_opts popts(long dep, long emit)
+static struct photon_pass popts(long dep, long emit)
 {
-    struct photon_opts o;
+    struct photon_pass o;
+    memset(&o, 0, sizeof o);
     o.deposit_max = dep;
     o.emit_max = emit;
     o.max_depth = 1024;
@@ -59,7 +60,7 @@ static void test_flux_through_glass(void)
     struct light_set ls;
     struct pathexpr first;
     struct err e;
-    struct photon_opts o = popts(1 << 30, 1 << 30);
+    struct photon_pass o = popts(1 << 30, 1 << 30);
     struct collect c;
     double sum = 0, power = 4 * MCPM_PI * 2;
     uint64_t rays = 0;
@@ -73,7 +74,12 @@ static void test_flux_through_glass(void)
     c.ph = malloc(4 * sizeof *c.ph);
     for (q = 0; q < N; q++) {
         c.n = 0;
-        photon_trace_one(&s, b, &ls, &first, &o, 5, 0, q, keep, &c, &rays);
+        o.scene = &s;
+        o.bvh = b;
+        o.lights = &ls;
+        o.store = &first;
+        o.seed = 5;
+        photon_trace_one(&o, 0, q, keep, &c, &rays);
         stored += c.n;
         if (c.n == 1)
             sum += (double)c.ph[0].flux.x;
@@ -99,7 +105,7 @@ static void test_filter(void)
     struct light_set ls;
     struct pathexpr all, caus;
     struct err e;
-    struct photon_opts o = popts(1 << 30, 1 << 30);
+    struct photon_pass o = popts(1 << 30, 1 << 30);
     struct collect ca, cc;
     long q;
     int bad = 0, ncaus = 0, nall = 0;
@@ -115,8 +121,18 @@ static void test_filter(void)
         int i, j = 0;
         uint64_t rays = 0;
         ca.n = cc.n = 0;
-        photon_trace_one(&s, b, &ls, &all, &o, 3, 1, q, keep, &ca, &rays);
-        photon_trace_one(&s, b, &ls, &caus, &o, 3, 1, q, keep, &cc, &rays);
+        o.scene = &s;
+        o.bvh = b;
+        o.lights = &ls;
+        o.store = &all;
+        o.seed = 3;
+        photon_trace_one(&o, 1, q, keep, &ca, &rays);
+        o.scene = &s;
+        o.bvh = b;
+        o.lights = &ls;
+        o.store = &caus;
+        o.seed = 3;
+        photon_trace_one(&o, 1, q, keep, &cc, &rays);
         for (i = 0; i < cc.n; i++) {
             while (j < ca.n && memcmp(&ca.ph[j], &cc.ph[i], sizeof(struct photon)) != 0)
                 j++;
@@ -147,7 +163,7 @@ static void test_budget(void)
     struct err e;
     struct photon_map m1, m2;
     struct sched *p1, *p2;
-    struct photon_opts o = popts(5000, 1000000);
+    struct photon_pass o = popts(5000, 1000000);
     scene_init(&s);
     if (setup(NULL, "scenes/cornell.scene", &s, &b, &ls))
         return;
@@ -156,14 +172,32 @@ static void test_budget(void)
     sched_create(&p2, 2, &e);
     photon_map_init(&m1);
     photon_map_init(&m2);
-    photon_pass(&m1, &s, b, &ls, &caus, &o, 9, 2, p1, &e);
-    photon_pass(&m2, &s, b, &ls, &caus, &o, 9, 2, p2, &e);
+    o.scene = &s;
+    o.bvh = b;
+    o.lights = &ls;
+    o.store = &caus;
+    o.seed = 9;
+    o.pm = &m1;
+    photon_run(&o, 2, p1, &e);
+    o.scene = &s;
+    o.bvh = b;
+    o.lights = &ls;
+    o.store = &caus;
+    o.seed = 9;
+    o.pm = &m2;
+    photon_run(&o, 2, p2, &e);
     TEST_ASSERT(m1.n >= 5000 && m1.n < 5010, "deposit cap: %ld stored", m1.n);
     TEST_ASSERT(m1.n == m2.n && m1.emitted == m2.emitted &&
                     memcmp(m1.ph, m2.ph, (size_t)m1.n * sizeof *m1.ph) == 0,
                 "same photons for 1 and 2 threads (%ld/%ld emitted)", m1.emitted, m2.emitted);
     o = popts(1 << 30, 3000);
-    photon_pass(&m1, &s, b, &ls, &caus, &o, 9, 2, p2, &e);
+    o.scene = &s;
+    o.bvh = b;
+    o.lights = &ls;
+    o.store = &caus;
+    o.seed = 9;
+    o.pm = &m1;
+    photon_run(&o, 2, p2, &e);
     TEST_ASSERT(m1.emitted == 3000, "emit cap: %ld emitted", m1.emitted);
     photon_map_free(&m1);
     photon_map_free(&m2);

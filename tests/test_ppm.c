@@ -41,6 +41,27 @@ static void test_equations(void)
     }
 }
 
+/* The gather of one pixel over pm, with initial radius k footprints at
+ * the mean distance in dist (radius.h). */
+static struct ppm_pass gather_pass(const struct scene *s, const struct pt_hitpoint *hp,
+                                   const double *dist, const struct radius_rule *rr,
+                                   const struct photon_map *pm, struct ppm_state *st,
+                                   struct ppm_counters *cnt)
+{
+    struct ppm_pass gp;
+    memset(&gp, 0, sizeof gp);
+    gp.scene = s;
+    gp.hit = hp;
+    gp.hit_dist = dist;
+    gp.radius = rr;
+    gp.pm = pm;
+    gp.alpha = 0.7;
+    gp.tile = 16;
+    gp.st = st;
+    gp.counters = cnt;
+    return gp;
+}
+
 /* Gather over many iterations of fresh uniform photons. */
 static void test_convergence(void)
 {
@@ -51,13 +72,13 @@ static void test_convergence(void)
     struct scene_camera sc;
     struct pt_hitpoint hp;
     struct photon_map pm;
-    struct kd kd;
+    struct radius_rule rr;
+    struct ppm_pass gp;
     struct ppm_state st;
     struct ppm_counters cnt[2];
     struct sched *pool;
     double dist[2] = {1, 1}, rho = 0.5, P = 1000, expect, got[3], r2_first = 0;
     int it, i, n = 4000, iters = 400;
-    vec3 *pos = malloc((size_t)n * sizeof *pos);
     scene_init(&s);
     memset(&m, 0, sizeof m);
     m.kind = MAT_DIFFUSE;
@@ -77,12 +98,14 @@ static void test_convergence(void)
     photon_map_init(&pm);
     pm.ph = malloc((size_t)n * sizeof *pm.ph);
     pm.cap = pm.n = n;
-    kd_init(&kd);
     memset(cnt, 0, sizeof cnt);
     TEST_ASSERT(sched_create(&pool, 2, &e) == 0, "pool");
     /* a big initial radius (0.3 of the square): the bias of a large kernel is
      * zero here because the density is uniform */
-    ppm_init(&st, 1, 1, 0.7, 0.3 / (double)camera_footprint(&cam, 1), 10, &e);
+    radius_init(&rr, &s, &cam, 0.3 / (double)camera_footprint(&cam, 1));
+    rr.r_max = 10;
+    ppm_init(&st, 1, 1, &e);
+    gp = gather_pass(&s, &hp, dist, &rr, &pm, &st, cnt);
     for (it = 0; it < iters; it++) {
         struct rng r = rng_make(11, RNG_STREAM_TEST, (uint64_t)it, 0);
         for (i = 0; i < n; i++) {
@@ -94,11 +117,9 @@ static void test_convergence(void)
             /* every 4th photon arrived from below: it must not count */
             if (i % 4 == 3)
                 p->n = v3(0, 0, -1);
-            pos[i] = p->pos;
         }
         pm.emitted = n;
-        kd_build(&kd, pos, n, &e);
-        ppm_gather(&st, &s, &cam, &hp, dist, &pm, &kd, 16, cnt, pool);
+        TEST_ASSERT(ppm_run(&gp, pool, &e) == 0, "gather: %s", e.msg);
         if (it == 0)
             r2_first = st.px[0].R2;
     }
@@ -112,9 +133,7 @@ static void test_convergence(void)
      * photon pass's count meets the solid angle of a floor in
      * tests/test_estimators.c (test_emitted_count). */
     sched_destroy(pool);
-    kd_free(&kd);
     free(pm.ph);
-    free(pos);
     ppm_free(&st);
     scene_free(&s);
 }
@@ -134,12 +153,12 @@ static void test_counting_rule(void)
     struct scene_camera sc;
     struct pt_hitpoint hp;
     struct photon_map pm;
-    struct kd kd;
+    struct radius_rule rr;
+    struct ppm_pass gp;
     struct ppm_state st;
     struct ppm_counters cnt[1];
     struct sched *pool;
     double dist[2] = {1, 1}, want;
-    vec3 pos[6];
     int i;
     scene_init(&s);
     memset(&m, 0, sizeof m);
@@ -163,7 +182,7 @@ static void test_counting_rule(void)
     pm.emitted = 100;
     for (i = 0; i < 6; i++) {
         struct photon *p = &pm.ph[i];
-        p->pos = pos[i] = v3(R(0.01) * (real)i, 0, 0);
+        p->pos = v3(R(0.01) * (real)i, 0, 0);
         p->n = v3(0, 0, 1);
         p->flux = v3(1, 1, 1);
         /* 0-2 from above; 3-4 on the front, but from below the tangent
@@ -172,13 +191,13 @@ static void test_counting_rule(void)
         if (i == 5)
             p->n = v3(0, 0, -1);
     }
-    kd_init(&kd);
     memset(cnt, 0, sizeof cnt);
     TEST_ASSERT(sched_create(&pool, 1, &e) == 0, "pool");
-    ppm_init(&st, 1, 1, 0.7, 1.0 / (double)camera_footprint(&cam, 1), 10, &e);
-    kd_build(&kd, pos, 6, &e);
+    radius_init(&rr, &s, &cam, 1);
+    ppm_init(&st, 1, 1, &e);
     st.px[0].R2 = 1;
-    ppm_gather(&st, &s, &cam, &hp, dist, &pm, &kd, 16, cnt, pool);
+    gp = gather_pass(&s, &hp, dist, &rr, &pm, &st, cnt);
+    TEST_ASSERT(ppm_run(&gp, pool, &e) == 0, "gather: %s", e.msg);
     TEST_ASSERT(cnt[0].photons_found == 5, "M = %llu, want 5 (f_r = 0 counts, the back does not)",
                 (unsigned long long)cnt[0].photons_found);
     /* Eq. 1: N = alpha M = 3.5; Eq. 5: tau = 3 (0.5/pi) (3.5/5) */
@@ -186,7 +205,6 @@ static void test_counting_rule(void)
     TEST_NEAR(st.px[0].N, 3.5, 1e-9, "N after one gather");
     TEST_NEAR(st.px[0].tau[0], want, 1e-6 * want, "tau from the three photons with f_r > 0");
     sched_destroy(pool);
-    kd_free(&kd);
     free(pm.ph);
     ppm_free(&st);
     scene_free(&s);

@@ -230,7 +230,7 @@ static void test_threads(void)
                     "algo %d: images bit-identical for 1, 2, 3 threads", a);
         TEST_ASSERT(s1.photons_emitted == s2.photons_emitted &&
                         s1.photons_deposited == s2.photons_deposited &&
-                        s1.excluded_indirect_caustic == s2.excluded_indirect_caustic,
+                        s1.pt.excluded_indirect_caustic == s2.pt.excluded_indirect_caustic,
                     "algo %d: same photon set and counters for any thread count", a);
         img_free(&i1);
         img_free(&i2);

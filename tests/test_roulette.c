@@ -126,7 +126,7 @@ static void test_eye_paths(const char *text, const char *what, int max_depth, do
     o.spp = 8;
     o.max_depth = max_depth;
     TEST_ASSERT(run(text, &o, quick() ? 16 : 256, &ma, &a) == 0, "%s: render", what);
-    per_path = (double)(a.rays_bounce + a.rays_primary) / (double)a.rays_primary;
+    per_path = (double)(a.pt.rays_bounce + a.pt.rays_primary) / (double)a.pt.rays_primary;
     TEST_ASSERT(per_path < rays_max, "%s: %.1f rays per eye path", what, per_path);
     if (quick())
         return;
