@@ -13,6 +13,8 @@
 #   make onefile         build/mcpm-onefile.c, the whole program in one file
 #   make mutants         the tests must fail for every patch in tests/mutants/
 #   make fuzz SECONDS=N  fuzz the scene/OBJ/MTL readers (not part of test)
+#   make crosscheck      mcpm against Blender's Cycles (installs blender if missing;
+#                        CROSSCHECK_QUICK=1: the short version CI runs)
 #
 # Changing any of CC, THREADS, REAL, SAN or OPT rebuilds everything (the
 # flags are stamped into build/flags.*).
@@ -133,6 +135,13 @@ bench: all
 # (tools/mutants.sh, docs/verification.md); minutes on two cores.
 mutants:
 	sh tools/mutants.sh $(BUILD)
+
+# mcpm pt and hybrid against Cycles on named regions, and Cycles against a
+# closed form (tools/crosscheck.sh, docs/verification.md); about 10 minutes,
+# CROSSCHECK_QUICK=1 about 30 s.
+.PHONY: crosscheck
+crosscheck: all
+	sh tools/crosscheck.sh $(BUILD)
 
 onefile:
 	@mkdir -p $(BUILD)

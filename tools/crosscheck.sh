@@ -33,6 +33,7 @@
 # (which Debian's blender depends on) for the closed form.
 set -eu
 BUILD=${1:-build}
+SELF=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
 cd "$(dirname "$0")/.."
 # The quick version compares mcpm pt only: at 32 iterations the hybrid's
 # photon estimate still carries its progressive (kernel) bias, several per
@@ -44,7 +45,7 @@ else
 fi
 SCENES=${CROSSCHECK_SCENES:-calib diffuse diffuse_sublamp cornell ring shapes}
 [ "${CROSSCHECK_QUICK:-0}" = 1 ] && SCENES=${CROSSCHECK_SCENES:-calib diffuse cornell ring shapes}
-OUT=$BUILD/crosscheck
+OUT=$BUILD/crosscheck$([ "${CROSSCHECK_QUICK:-0}" = 1 ] && echo -quick)
 mkdir -p "$OUT"
 
 if ! command -v blender >/dev/null 2>&1; then
@@ -189,12 +190,70 @@ compare_scene() {
 }
 
 # tests/crosscheck/calib.scene against its closed form: rows for Cycles and
-# mcpm pt (channel mean, standard error from the two seeds).
+# mcpm pt (channel mean, standard error from the two seeds).  The script
+# runs in python3 where there is one, else in Blender's own Python (Debian's
+# blender does not pull in python3).
 calib_closed_form() {
-    regions | awk '$2 == "calib"' | python3 -c '
+    regions | awk '$2 == "calib"' >"$OUT/calib.regions"
+    sed -n '/^# ---- calib.py/,$p' "$SELF" | sed 1d >"$OUT/calib.py"
+    if command -v python3 >/dev/null 2>&1; then
+        python3 "$OUT/calib.py" "$OUT" "$SIG"
+    else
+        blender -b --factory-startup --python-exit-code 1 --python "$OUT/calib.py" -- "$OUT" "$SIG"
+    fi | sed -n 's/^ROW //p'
+}
+
+CALLS=0
+t0=$(date +%s)
+for s in $SCENES; do
+    render_scene "$s"
+done
+t1=$(date +%s)
+table=$OUT/table.txt
+grazing=$OUT/grazing.txt
+: >"$table"
+: >"$grazing"
+for s in $SCENES; do
+    if [ "$s" = calib ]; then
+        calib_closed_form >>"$table"
+        CALLS=$((CALLS + 1))
+    fi
+    for algo in $ALGOS; do
+        for cls in main calib caustic; do
+            [ "$cls" = caustic ] && [ "${CROSSCHECK_QUICK:-0}" = 1 ] && continue
+            compare_scene "$s" "$algo" "$cls" >>"$table"
+        done
+        compare_scene "$s" "$algo" grazing >>"$grazing"
+    done
+done
+hdr=$(printf '%-16s %-8s %-26s %-7s %10s %9s %7s  %s' scene class region mcpm \
+    "Cycles" "mcpm-Cyc" z verdict)
+echo
+echo "mcpm against Cycles ($(blender --version 2>/dev/null | head -n 1)), ${WIDTH} px wide, $SPP spp"
+echo "(calib rows: the closed form in the Cycles column, each renderer against it)"
+echo "$hdr"
+cat "$table"
+echo
+echo "grazing-angle regions (Cycles 3.4's spherical-triangle light sampling; not counted):"
+echo "$hdr"
+cat "$grazing"
+pass=$(grep -c ' ok$' "$table" || true)
+fail=$(grep -c 'INCONSISTENT$' "$table" || true)
+gbad=$(grep -c 'INCONSISTENT$' "$grazing" || true)
+echo
+echo "grazing: $gbad of $(wc -l <"$grazing") beyond noise"
+echo "renders $((t1 - t0)) s, total $(($(date +%s) - t0)) s; $CALLS comparisons at significance $SIG each:"
+echo "P(a counted verdict fails by noise alone) <= $(awk -v c="$CALLS" -v s="$SIG" 'BEGIN { print c * s }')"
+echo "crosscheck: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
+exit 0  # what follows is calib.py, which calib_closed_form() extracts
+
+# ---- calib.py: calib.scene's closed form, and each renderer against it
 import math, struct, sys
-out, sig = sys.argv[1], float(sys.argv[2])
-regs = [l.split() for l in sys.stdin if l.strip()]
+argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
+out, sig = argv[0], float(argv[1])
+with open(out + "/calib.regions") as f:
+    regs = [l.split() for l in f if l.strip()]
 W = H = 64
 SQ = [(-1.5, 1, -0.375), (-0.375, 1, -0.375), (-0.375, 1, 0.375), (-1.5, 1, 0.375)]
 C, R, LE_SQ, LE_B, RHO = (1.0, 1.0, 0.0), 0.3, 4.0, 3.0, 0.5
@@ -265,51 +324,6 @@ for reg in regs:
         z = (m - want) / se if se > 0 else (0.0 if m == want else float("inf"))
         rel = "%+.3f%%" % (100 * (m / want - 1)) if want else ("%+.2g" % m)
         ok = "ok" if abs(z) <= zc else "INCONSISTENT"
-        print("%-16s %-8s %-26s %-7s %10.5g %9s %+7.2f  %s" %
+        print("ROW %-16s %-8s %-26s %-7s %10.5g %9s %+7.2f  %s" %
               ("calib", "closed", reg[2], r, want, rel, z, ok))
-' "$OUT" "$SIG"
-}
 
-CALLS=0
-t0=$(date +%s)
-for s in $SCENES; do
-    render_scene "$s"
-done
-t1=$(date +%s)
-table=$OUT/table.txt
-grazing=$OUT/grazing.txt
-: >"$table"
-: >"$grazing"
-for s in $SCENES; do
-    if [ "$s" = calib ]; then
-        calib_closed_form >>"$table"
-        CALLS=$((CALLS + 1))
-    fi
-    for algo in $ALGOS; do
-        for cls in main calib caustic; do
-            [ "$cls" = caustic ] && [ "${CROSSCHECK_QUICK:-0}" = 1 ] && continue
-            compare_scene "$s" "$algo" "$cls" >>"$table"
-        done
-        compare_scene "$s" "$algo" grazing >>"$grazing"
-    done
-done
-hdr=$(printf '%-16s %-8s %-26s %-7s %10s %9s %7s  %s' scene class region mcpm \
-    "Cycles" "mcpm-Cyc" z verdict)
-echo
-echo "mcpm against Cycles ($(blender --version 2>/dev/null | head -n 1)), ${WIDTH} px wide, $SPP spp"
-echo "(calib rows: the closed form in the Cycles column, each renderer against it)"
-echo "$hdr"
-cat "$table"
-echo
-echo "grazing-angle regions (Cycles 3.4's spherical-triangle light sampling; not counted):"
-echo "$hdr"
-cat "$grazing"
-pass=$(grep -c ' ok$' "$table" || true)
-fail=$(grep -c 'INCONSISTENT$' "$table" || true)
-gbad=$(grep -c 'INCONSISTENT$' "$grazing" || true)
-echo
-echo "grazing: $gbad of $(wc -l <"$grazing") beyond noise"
-echo "renders $((t1 - t0)) s, total $(($(date +%s) - t0)) s; $CALLS comparisons at significance $SIG each:"
-echo "P(a counted verdict fails by noise alone) <= $(awk -v c="$CALLS" -v s="$SIG" 'BEGIN { print c * s }')"
-echo "crosscheck: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
