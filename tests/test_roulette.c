@@ -90,7 +90,8 @@ static void test_trapped_photons(void)
     o.photons_deposit = 5000;
     o.rr_depth = o.max_depth; /* roulette off: every photon runs to the cap */
     TEST_ASSERT(run(cube_text, &o, 16, &mb, &b) == 0, "render, roulette off");
-    printf("  glass cube: mean %.5g, roulette off %.5g\n", ma, mb);
+    printf("  glass cube: mean %.5g, roulette off %.5g; %.1f rays per photon, roulette off %.1f\n",
+           ma, mb, per_photon, (double)b.rays_photon / b.photons_emitted);
     /* roulette off: ~250 rays per photon; a bounded roulette: a few */
     TEST_ASSERT(per_photon < 20, "%.1f rays per photon (roulette off: %.1f)", per_photon,
                 (double)b.rays_photon / b.photons_emitted);
@@ -133,7 +134,7 @@ static void test_eye_paths(const char *text, const char *what, int max_depth, do
     o.max_depth = 1024;
     o.rr_depth = o.max_depth;
     TEST_ASSERT(run(text, &o, 32, &mb, &b) == 0, "%s: render, roulette off", what);
-    printf("  %s: mean %.5g, roulette off %.5g\n", what, ma, mb);
+    printf("  %s: mean %.5g, roulette off %.5g; %.1f rays per eye path\n", what, ma, mb, per_path);
     TEST_ASSERT(fabs(ma / mb - 1) < tol, "%s: mean %.5g, roulette off %.5g (tolerance %g)", what, ma,
                 mb, tol);
 }

@@ -1,0 +1,174 @@
+/* test_style.c -- the house rules that a reader relies on, checked on the
+ * source itself (docs/design.md): every file of src/ under 600 lines,
+ * every function under 60, and the include graph layered as the module
+ * table of docs/design.md says -- a module includes only modules of its
+ * own layer or below, and there is no include cycle.  A module missing
+ * from the table below fails too, so a new module is placed on purpose.
+ *
+ * Run from the repository root (like every test that reads scenes/). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "test.h"
+
+#define MAX_FILES 128
+#define MAX_INC 32
+
+/* docs/design.md, "Modules", bottom to top; a module's private files
+ * (NAME_impl.h, NAME_parse.c, bvh_build.c) belong to it. */
+static const struct {
+    const char *name;
+    int layer;
+} modules[] = {
+    {"port", 0}, {"err", 0}, {"vec", 0}, {"rng", 0}, {"rmath", 0}, {"sys", 0},
+    {"io", 1},
+    {"img", 2}, {"png", 2}, {"sched", 2},
+    {"scene", 3}, {"lex", 3}, {"obj", 3}, {"parse", 3},
+    {"bvh", 4}, {"kd", 4},
+    {"dfa", 5}, {"pathexpr", 5}, {"bsdf", 5}, {"light", 5}, {"camera", 5},
+    {"path", 6}, {"radius", 6},
+    {"pt", 7}, {"photon", 7}, {"ppm", 7}, {"compose", 7},
+    {"render", 8},
+    {"main", 9},
+};
+#define NMODULES ((int)(sizeof modules / sizeof modules[0]))
+
+struct file {
+    char name[64];     /* e.g. "bvh_build.c" */
+    int module;        /* index in modules[], -1 unknown */
+    int ninc;
+    char inc[MAX_INC][64]; /* local includes, e.g. "bvh_impl.h" */
+};
+
+/* The module a file name belongs to: NAME.c, NAME.h, NAME_impl.h,
+ * NAME_parse.c, NAME_build.c. */
+static int module_of(const char *file)
+{
+    char base[64];
+    size_t n = strcspn(file, ".");
+    int i;
+    if (n >= sizeof base)
+        return -1;
+    memcpy(base, file, n);
+    base[n] = '\0';
+    for (i = 0; i < NMODULES; i++) {
+        size_t k = strlen(modules[i].name);
+        if (strcmp(base, modules[i].name) == 0)
+            return i;
+        if (strncmp(base, modules[i].name, k) == 0 &&
+            (strcmp(base + k, "_impl") == 0 || strcmp(base + k, "_parse") == 0 ||
+             strcmp(base + k, "_build") == 0))
+            return i;
+    }
+    return -1;
+}
+
+/* Read src/NAME: count lines, check function lengths (a body opens with
+ * "{" and closes with "}" in column 0, the house layout), collect
+ * includes. */
+static void scan(struct file *f)
+{
+    char path[128], line[4096];
+    FILE *in;
+    int lineno = 0, open_at = 0;
+    snprintf(path, sizeof path, "src/%.63s", f->name);
+    in = fopen(path, "r");
+    TEST_ASSERT(in != NULL, "open %s", path);
+    if (!in)
+        return;
+    while (fgets(line, sizeof line, in)) {
+        char inc[64];
+        lineno++;
+        if (line[0] == '{')
+            open_at = lineno;
+        else if (line[0] == '}' && open_at) {
+            TEST_ASSERT(lineno - open_at - 1 <= 60, "%s:%d: a function of %d lines (at most 60)",
+                        path, open_at, lineno - open_at - 1);
+            open_at = 0;
+        }
+        if (sscanf(line, " # include \"%63[^\"]\"", inc) == 1 && f->ninc < MAX_INC)
+            strcpy(f->inc[f->ninc++], inc);
+    }
+    fclose(in);
+    TEST_ASSERT(lineno <= 600, "%s: %d lines (at most 600)", path, lineno);
+}
+
+static int find_file(const struct file *fs, int n, const char *name)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (strcmp(fs[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+/* Depth-first search for a cycle through file i (0 new, 1 on the path,
+ * 2 done). */
+static int cycle_from(const struct file *fs, int n, int i, int *mark)
+{
+    int k;
+    if (mark[i] == 1)
+        return 1;
+    if (mark[i] == 2)
+        return 0;
+    mark[i] = 1;
+    for (k = 0; k < fs[i].ninc; k++) {
+        int j = find_file(fs, n, fs[i].inc[k]);
+        if (j >= 0 && cycle_from(fs, n, j, mark)) {
+            printf("cycle: %s includes %s\n", fs[i].name, fs[j].name);
+            return 1;
+        }
+    }
+    mark[i] = 2;
+    return 0;
+}
+
+/* The source list: the .c and .h files of src/, from the shell (ISO C has no
+ * directory listing; the test runs on the build host). */
+static int list_sources(struct file *fs)
+{
+    FILE *p = popen("ls src", "r");
+    char name[256];
+    int n = 0;
+    TEST_ASSERT(p != NULL, "ls src");
+    if (!p)
+        return 0;
+    while (fscanf(p, "%255s", name) == 1 && n < MAX_FILES) {
+        size_t k = strlen(name);
+        if (k < 3 || k >= 64 || (strcmp(name + k - 2, ".c") && strcmp(name + k - 2, ".h")))
+            continue;
+        memset(&fs[n], 0, sizeof fs[n]);
+        strcpy(fs[n].name, name);
+        fs[n].module = module_of(name);
+        n++;
+    }
+    pclose(p);
+    return n;
+}
+
+int main(void)
+{
+    static struct file fs[MAX_FILES];
+    int mark[MAX_FILES] = {0};
+    int i, k, n = list_sources(fs), cyc = 0;
+    TEST_ASSERT(n > 40, "%d source files found (run from the repository root)", n);
+    for (i = 0; i < n; i++) {
+        TEST_ASSERT(fs[i].module >= 0, "src/%s: a module missing from docs/design.md's table "
+                                       "(and from tests/test_style.c)",
+                    fs[i].name);
+        scan(&fs[i]);
+    }
+    for (i = 0; i < n; i++)
+        for (k = 0; k < fs[i].ninc; k++) {
+            int m = module_of(fs[i].inc[k]), from = fs[i].module;
+            TEST_ASSERT(m >= 0 && from >= 0 && modules[m].layer <= modules[from].layer,
+                        "src/%s (layer %d) includes %s (layer %d): an arrow back up", fs[i].name,
+                        from >= 0 ? modules[from].layer : -1, fs[i].inc[k],
+                        m >= 0 ? modules[m].layer : -1);
+        }
+    for (i = 0; i < n; i++)
+        cyc += cycle_from(fs, n, i, mark);
+    TEST_ASSERT(cyc == 0, "no include cycle");
+    return TEST_REPORT("style");
+}
