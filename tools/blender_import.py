@@ -3,7 +3,11 @@
     blender -b --factory-startup --python tools/blender_import.py -- \\
         SCENE OUT.pfm SPP [--size WxH] [--seed N] [--threads N]
         [--max-bounces N] [--spheres points|mesh] [--emission twosided]
-        [--save FILE.blend] [--no-render]
+        [--filter box|gaussian|blackman_harris] [--save FILE.blend] [--no-render]
+
+--emission twosided and --filter (width 1.5 for the latter two: Cycles'
+defaults) undo a convention, to measure what it changes on the calibration
+scene; --max-bounces 0 renders direct light only (mcpm: --pt-paths 'EL|EDL').
 
 It reads the mcpm scene format itself (docs/scene-format.md; the reference
 readers are src/parse.c and src/obj.c) and builds the same scene in Blender:
@@ -427,8 +431,8 @@ def setup_render(bpy, sc, args):
     c.caustics_reflective = c.caustics_refractive = True
     c.blur_glossy = 0.0
     c.light_sampling_threshold = 0.0
-    c.pixel_filter_type = 'BOX'
-    c.filter_width = 1.0
+    c.pixel_filter_type = args.filter.upper()
+    c.filter_width = 1.0 if args.filter == 'box' else 1.5
     c.film_exposure = 1.0
     b = args.max_bounces
     c.max_bounces = c.diffuse_bounces = c.glossy_bounces = b
@@ -505,6 +509,7 @@ def parse_args(argv):
     p.add_argument('--max-bounces', type=int, default=1024)
     p.add_argument('--spheres', choices=('points', 'mesh'), default='points')
     p.add_argument('--emission', choices=('mcpm', 'twosided'), default='mcpm')
+    p.add_argument('--filter', choices=('box', 'gaussian', 'blackman_harris'), default='box')
     p.add_argument('--save')
     p.add_argument('--no-render', action='store_true')
     return p.parse_args(argv)

@@ -6,6 +6,7 @@
 #   CROSSCHECK_QUICK=1 sh tools/crosscheck.sh [BUILD]   CI: 32 px, 64 spp, pt only,
 #                                                       about 30 s
 #   CROSSCHECK_SCENES="calib cornell" ...               a subset
+#   BLENDER_ARGS="--emission twosided" ...              more blender_import.py options
 #
 # For each scene it renders Cycles (tools/blender_import.py), mcpm --algo pt
 # and mcpm --algo hybrid at the same budget (samples per pixel = 2 x mcpm's
@@ -33,7 +34,6 @@
 # (which Debian's blender depends on) for the closed form.
 set -eu
 BUILD=${1:-build}
-SELF=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
 cd "$(dirname "$0")/.."
 # The quick version compares mcpm pt only: at 32 iterations the hybrid's
 # photon estimate still carries its progressive (kernel) bias, several per
@@ -141,7 +141,7 @@ render_scene() {
     sz=$(image_size "$f")
     for seed in 1 2; do
         blender -b --factory-startup --python tools/blender_import.py -- "$f" \
-            "$OUT/$1.cycles.$seed.pfm" "$SPP" --size "$sz" --seed "$seed" \
+            "$OUT/$1.cycles.$seed.pfm" "$SPP" --size "$sz" --seed "$seed" ${BLENDER_ARGS:-} \
             >"$OUT/$1.cycles.$seed.log" 2>&1 || {
             echo "crosscheck: blender failed on $f (see $OUT/$1.cycles.$seed.log)"
             return 1
@@ -189,13 +189,98 @@ compare_scene() {
     CALLS=$((CALLS + 1))
 }
 
+# calib.py: calib.scene's closed form, and each renderer against it.
+calib_py() {
+    cat <<'PY'
+import math, struct, sys
+argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
+out, sig = argv[0], float(argv[1])
+with open(out + "/calib.regions") as f:
+    regs = [l.split() for l in f if l.strip()]
+W = H = 64
+SQ = [(-1.5, 1, -0.375), (-0.375, 1, -0.375), (-0.375, 1, 0.375), (-1.5, 1, 0.375)]
+C, R, LE_SQ, LE_B, RHO = (1.0, 1.0, 0.0), 0.3, 4.0, 3.0, 0.5
+PL, I_P = (0.0, 0.5, 1.0), 0.5  # the point light
+
+def lambert(q):  # E / Le at floor point q (normal +y), Lambert polygon formula
+    s = 0.0
+    for i in range(4):
+        a = [SQ[i][k] - q[k] for k in range(3)]
+        b = [SQ[(i + 1) % 4][k] - q[k] for k in range(3)]
+        la, lb = math.sqrt(sum(x * x for x in a)), math.sqrt(sum(x * x for x in b))
+        a, b = [x / la for x in a], [x / lb for x in b]
+        g = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+        lg = math.sqrt(sum(x * x for x in g))
+        s += math.atan2(lg, sum(a[k] * b[k] for k in range(3))) * g[1] / lg
+    return 0.5 * abs(s)
+
+def radiance(sx, sy):  # the ray (sx, -1, -sy) from (0, 4, 0)
+    d = (sx, -1.0, -sy)
+    oc = (0 - C[0], 4 - C[1], 0 - C[2])
+    bb = sum(d[k] * oc[k] for k in range(3))
+    cc = sum(x * x for x in oc) - R * R
+    aa = sum(x * x for x in d)
+    if bb * bb - aa * cc >= 0:
+        return LE_B
+    if -1.5 <= 3 * sx <= -0.375 and -0.375 <= -3 * sy <= 0.375:
+        return 0.0  # the square seen from its back
+    q = (4 * sx, 0.0, -4 * sy)
+    dd = math.sqrt(sum((C[k] - q[k]) ** 2 for k in range(3)))
+    dp = math.sqrt(sum((PL[k] - q[k]) ** 2 for k in range(3)))
+    e = LE_SQ * lambert(q) + LE_B * math.pi * (R / dd) ** 2 * (C[1] / dd) + I_P * PL[1] / dp ** 3
+    return RHO / math.pi * e
+
+def pixel(px, py, n=8):
+    s = 0.0
+    for j in range(n):
+        for i in range(n):
+            sx = (2 * (px + (i + 0.5) / n) / W - 1) * 0.5
+            sy = (1 - 2 * (py + (j + 0.5) / n) / H) * 0.5
+            s += radiance(sx, sy)
+    return s / (n * n)
+
+def pfm(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    head = data.split(b"\n", 3)
+    w, h = map(int, head[1].split())
+    px = struct.unpack("<%df" % (w * h * 3), head[3][:w * h * 12])
+    return lambda x, y: sum(px[3 * ((h - 1 - y) * w + x) + k] for k in range(3)) / 3
+
+def zcrit(p):
+    lo, hi = 0.0, 40.0
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if math.erfc(mid / math.sqrt(2)) > p else (lo, mid)
+    return (lo + hi) / 2
+
+zc = zcrit(sig / (2 * len(regs)))
+imgs = {r: (pfm("%s/calib.%s.1.pfm" % (out, r)), pfm("%s/calib.%s.2.pfm" % (out, r)))
+        for r in ("cycles", "pt")}
+for reg in regs:
+    f = [float(x) for x in reg[3:7]]
+    x0, y0, x1, y1 = [int(f[k] * (W if k % 2 == 0 else H) + 0.5) for k in range(4)]
+    cells = [(x, y) for y in range(y0, y1) for x in range(x0, x1)]
+    want = sum(pixel(x, y) for x, y in cells) / len(cells)
+    for r in ("cycles", "pt"):
+        a, b = imgs[r]
+        m = sum((a(x, y) + b(x, y)) / 2 for x, y in cells) / len(cells)
+        se = math.sqrt(sum(((a(x, y) - b(x, y)) / 2) ** 2 for x, y in cells)) / len(cells)
+        z = (m - want) / se if se > 0 else (0.0 if m == want else float("inf"))
+        rel = "%+.3f%%" % (100 * (m / want - 1)) if want else ("%+.2g" % m)
+        ok = "ok" if abs(z) <= zc else "INCONSISTENT"
+        print("ROW %-16s %-8s %-26s %-7s %10.5g %9s %+7.2f  %s" %
+              ("calib", "closed", reg[2], r, want, rel, z, ok))
+PY
+}
+
 # tests/crosscheck/calib.scene against its closed form: rows for Cycles and
 # mcpm pt (channel mean, standard error from the two seeds).  The script
 # runs in python3 where there is one, else in Blender's own Python (Debian's
 # blender does not pull in python3).
 calib_closed_form() {
     regions | awk '$2 == "calib"' >"$OUT/calib.regions"
-    sed -n '/^# ---- calib.py/,$p' "$SELF" | sed 1d >"$OUT/calib.py"
+    calib_py >"$OUT/calib.py"
     if command -v python3 >/dev/null 2>&1; then
         python3 "$OUT/calib.py" "$OUT" "$SIG"
     else
@@ -246,84 +331,3 @@ echo "renders $((t1 - t0)) s, total $(($(date +%s) - t0)) s; $CALLS comparisons 
 echo "P(a counted verdict fails by noise alone) <= $(awk -v c="$CALLS" -v s="$SIG" 'BEGIN { print c * s }')"
 echo "crosscheck: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
-exit 0  # what follows is calib.py, which calib_closed_form() extracts
-
-# ---- calib.py: calib.scene's closed form, and each renderer against it
-import math, struct, sys
-argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
-out, sig = argv[0], float(argv[1])
-with open(out + "/calib.regions") as f:
-    regs = [l.split() for l in f if l.strip()]
-W = H = 64
-SQ = [(-1.5, 1, -0.375), (-0.375, 1, -0.375), (-0.375, 1, 0.375), (-1.5, 1, 0.375)]
-C, R, LE_SQ, LE_B, RHO = (1.0, 1.0, 0.0), 0.3, 4.0, 3.0, 0.5
-
-def lambert(q):  # E / Le at floor point q (normal +y), Lambert polygon formula
-    s = 0.0
-    for i in range(4):
-        a = [SQ[i][k] - q[k] for k in range(3)]
-        b = [SQ[(i + 1) % 4][k] - q[k] for k in range(3)]
-        la, lb = math.sqrt(sum(x * x for x in a)), math.sqrt(sum(x * x for x in b))
-        a, b = [x / la for x in a], [x / lb for x in b]
-        g = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-        lg = math.sqrt(sum(x * x for x in g))
-        s += math.atan2(lg, sum(a[k] * b[k] for k in range(3))) * g[1] / lg
-    return 0.5 * abs(s)
-
-def radiance(sx, sy):  # the ray (sx, -1, -sy) from (0, 4, 0)
-    d = (sx, -1.0, -sy)
-    oc = (0 - C[0], 4 - C[1], 0 - C[2])
-    bb = sum(d[k] * oc[k] for k in range(3))
-    cc = sum(x * x for x in oc) - R * R
-    aa = sum(x * x for x in d)
-    if bb * bb - aa * cc >= 0:
-        return LE_B
-    if -1.5 <= 3 * sx <= -0.375 and -0.375 <= -3 * sy <= 0.375:
-        return 0.0  # the square seen from its back
-    q = (4 * sx, 0.0, -4 * sy)
-    dd = math.sqrt(sum((C[k] - q[k]) ** 2 for k in range(3)))
-    e = LE_SQ * lambert(q) + LE_B * math.pi * (R / dd) ** 2 * (C[1] / dd)
-    return RHO / math.pi * e
-
-def pixel(px, py, n=8):
-    s = 0.0
-    for j in range(n):
-        for i in range(n):
-            sx = (2 * (px + (i + 0.5) / n) / W - 1) * 0.5
-            sy = (1 - 2 * (py + (j + 0.5) / n) / H) * 0.5
-            s += radiance(sx, sy)
-    return s / (n * n)
-
-def pfm(path):
-    with open(path, "rb") as f:
-        data = f.read()
-    head = data.split(b"\n", 3)
-    w, h = map(int, head[1].split())
-    px = struct.unpack("<%df" % (w * h * 3), head[3][:w * h * 12])
-    return lambda x, y: sum(px[3 * ((h - 1 - y) * w + x) + k] for k in range(3)) / 3
-
-def zcrit(p):
-    lo, hi = 0.0, 40.0
-    for _ in range(200):
-        mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if math.erfc(mid / math.sqrt(2)) > p else (lo, mid)
-    return (lo + hi) / 2
-
-zc = zcrit(sig / (2 * len(regs)))
-imgs = {r: (pfm("%s/calib.%s.1.pfm" % (out, r)), pfm("%s/calib.%s.2.pfm" % (out, r)))
-        for r in ("cycles", "pt")}
-for reg in regs:
-    f = [float(x) for x in reg[3:7]]
-    x0, y0, x1, y1 = [int(f[k] * (W if k % 2 == 0 else H) + 0.5) for k in range(4)]
-    cells = [(x, y) for y in range(y0, y1) for x in range(x0, x1)]
-    want = sum(pixel(x, y) for x, y in cells) / len(cells)
-    for r in ("cycles", "pt"):
-        a, b = imgs[r]
-        m = sum((a(x, y) + b(x, y)) / 2 for x, y in cells) / len(cells)
-        se = math.sqrt(sum(((a(x, y) - b(x, y)) / 2) ** 2 for x, y in cells)) / len(cells)
-        z = (m - want) / se if se > 0 else (0.0 if m == want else float("inf"))
-        rel = "%+.3f%%" % (100 * (m / want - 1)) if want else ("%+.2g" % m)
-        ok = "ok" if abs(z) <= zc else "INCONSISTENT"
-        print("ROW %-16s %-8s %-26s %-7s %10.5g %9s %+7.2f  %s" %
-              ("calib", "closed", reg[2], r, want, rel, z, ok))
-
