@@ -39,13 +39,12 @@ cd "$(dirname "$0")/.."
 # photon estimate still carries its progressive (kernel) bias, several per
 # cent next to caustics, which is bias, not noise (README, "Limitations").
 if [ "${CROSSCHECK_QUICK:-0}" = 1 ]; then
-    WIDTH=32 SPP=64 SIG=1e-4 ALGOS=pt
+    WIDTH=32 SPP=64 SIG=1e-4 ALGOS=pt OUT=$BUILD/crosscheck-quick
+    SCENES=${CROSSCHECK_SCENES:-calib diffuse cornell ring shapes}
 else
-    WIDTH=128 SPP=512 SIG=1e-4 ALGOS="pt hybrid"
+    WIDTH=128 SPP=512 SIG=1e-4 ALGOS="pt hybrid" OUT=$BUILD/crosscheck
+    SCENES=${CROSSCHECK_SCENES:-calib diffuse diffuse_sublamp cornell ring shapes}
 fi
-SCENES=${CROSSCHECK_SCENES:-calib diffuse diffuse_sublamp cornell ring shapes}
-[ "${CROSSCHECK_QUICK:-0}" = 1 ] && SCENES=${CROSSCHECK_SCENES:-calib diffuse cornell ring shapes}
-OUT=$BUILD/crosscheck$([ "${CROSSCHECK_QUICK:-0}" = 1 ] && echo -quick)
 mkdir -p "$OUT"
 
 if ! command -v blender >/dev/null 2>&1; then
