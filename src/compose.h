@@ -22,6 +22,17 @@
 void compose_image(struct img *out, const double *pt_sum, double pt_samples,
                    const struct ppm_state *ppm);
 
+/* Per-pixel variance of compose_image's estimate into out.  PT part: the
+ * iterations are independent, so with n iterations of spp samples and d_i
+ * a pixel's sum in iteration i (sum = sum_i d_i, sum2 = sum_i d_i^2),
+ * Var(mean) = (sum2 - sum^2 / n) / (spp^2 n (n - 1)), the sample variance
+ * of the iterations' means over n.  Caustic part: ppm_variance.  The two
+ * are added as if independent (the hitpoint is one of the PT samples: the
+ * covariance is left out).  Needs n >= 2 (else +Inf); the progressive
+ * estimate's remaining bias is not in it. */
+void compose_variance(struct img *out, const double *pt_sum, const double *pt_sum2, int n,
+                      int spp, const struct ppm_state *ppm);
+
 /* Mean of all pixels and channels of an image, in double (tests, tools). */
 double compose_mean(const struct img *im);
 

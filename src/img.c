@@ -398,13 +398,6 @@ int img_read_pfm_mem(const void *data, size_t n, struct img *im, struct err *e)
     return 0;
 }
 
-/* Copy path into e->file so messages read "path: ...". */
-static void img_err_file(struct err *e, const char *path)
-{
-    if (e)
-        snprintf(e->file, sizeof e->file, "%s", path);
-}
-
 /* The largest PFM file worth reading: the biggest image plus a header
  * (capped to what size_t can count on a 32-bit host). */
 static size_t img_pfm_file_max(void)
@@ -426,8 +419,8 @@ int img_read_pfm(const char *path, struct img *im, struct err *e)
     if (io_read_file(path, img_pfm_file_max(), &buf, &len, e))
         return -1;
     rc = img_read_pfm_mem(buf, len, im, e);
-    if (rc)
-        img_err_file(e, path);
+    if (rc && e)
+        err_at(e, path, 0); /* messages read "path: ..." */
     free(buf);
     return rc;
 }

@@ -33,6 +33,8 @@ static const char usage_text[] =
     "  --seed N              random seed (default 1); image = f(scene, seed, iterations)\n"
     "  --size WxH            override the scene's image size\n"
     "  --stats FILE          write key=value statistics (timings, rays, photons, Table 1/2)\n"
+    "  --variance FILE       also write the estimated variance of each pixel (an error bar;\n"
+    "                        .pfm keeps it exact; docs/error-bars.md)\n"
     "  --pt-paths EXPR       (--algo pt) keep only contributions whose path matches EXPR,\n"
     "                        e.g. all, caustic, noncaustic, 'ES*DL' (docs/path-expressions.md)\n"
     "  --aov FILE=EXPR       also write an image of exactly the paths matching EXPR\n"
@@ -56,7 +58,7 @@ static const char usage_text[] =
 
 struct cli {
     struct render_opts ro;
-    const char *scene, *out, *stats;
+    const char *scene, *out, *stats, *variance;
     const char *aov_path[PT_MAX_AOV]; /* into argv: see parse_aov */
     int iterations, quiet, size_w, size_h;
     double time_limit, preview;
@@ -78,6 +80,7 @@ static const char *opt_wants(const char *opt)
 {
     static const char *const t[][2] = {{"-o", "a file ending in .png, .ppm or .pfm"},
                                        {"--stats", "a file name"},
+                                       {"--variance", "a file ending in .png, .ppm or .pfm"},
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--aov", OPT_AOV_WANTS}};
@@ -291,6 +294,11 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         c->out = v;
     } else if (strcmp(a, "--stats") == 0) {
         c->stats = v;
+    } else if (strcmp(a, "--variance") == 0) {
+        if (!img_ext_known(v))
+            return bad_value(a, v, "unknown image extension", opt_wants(a));
+        c->variance = v;
+        c->ro.variance = 1;
     } else if (strcmp(a, "--algo") == 0) {
         if (strcmp(v, "hybrid") == 0)
             c->ro.algo = RENDER_HYBRID;
@@ -391,9 +399,10 @@ static void print_warnings(const struct err_warnings *w)
         fprintf(stderr, "mcpm: warning: %d more warnings of other kinds\n", w->dropped);
 }
 
-/* The outputs of a run in a fixed order: -o, each --aov, --stats. */
+/* The outputs of a run in a fixed order: -o, each --aov, --variance,
+ * --stats. */
 struct outputs {
-    const char *opt[PT_MAX_AOV + 2], *path[PT_MAX_AOV + 2];
+    const char *opt[PT_MAX_AOV + 3], *path[PT_MAX_AOV + 3];
     int n;
 };
 
@@ -406,6 +415,10 @@ static void list_outputs(const struct cli *c, int with_stats, struct outputs *l)
     for (i = 0; i < c->ro.naov; i++) {
         l->opt[l->n] = "--aov";
         l->path[l->n++] = c->aov_path[i];
+    }
+    if (c->variance) {
+        l->opt[l->n] = "--variance";
+        l->path[l->n++] = c->variance;
     }
     if (with_stats && c->stats) {
         l->opt[l->n] = "--stats";
@@ -458,7 +471,7 @@ static int check_outputs(const struct cli *c)
 static int write_outputs(const struct cli *c, const struct render *r, double stats_seconds)
 {
     struct outputs l;
-    struct io_out o[PT_MAX_AOV + 2];
+    struct io_out o[PT_MAX_AOV + 3];
     struct err e;
     int i, k, bad = -1;
     list_outputs(c, stats_seconds >= 0, &l);
@@ -466,8 +479,9 @@ static int write_outputs(const struct cli *c, const struct render *r, double sta
     for (i = 0; i < l.n && bad < 0; i++) {
         if (io_out_open(&o[i], l.path[i], &e))
             bad = i;
-        else if (i <= c->ro.naov ? img_write_to(i ? &r->aov_image[i - 1] : &r->image, &o[i], &e)
-                                 : render_write_stats_to(r, &o[i], stats_seconds, &e))
+        else if (strcmp(l.opt[i], "--stats") == 0 ? render_write_stats_to(r, &o[i], stats_seconds, &e)
+                 : img_write_to(i == 0 ? &r->image : i <= c->ro.naov ? &r->aov_image[i - 1] : &r->variance,
+                                &o[i], &e))
             bad = i;
     }
     for (k = 0; k < l.n && bad < 0; k++)

@@ -5,7 +5,7 @@
 #include "bsdf.h"
 #include "ppm.h"
 
-int ppm_init(struct ppm_state *st, int w, int h, struct err *e)
+int ppm_init(struct ppm_state *st, int w, int h, int variance, struct err *e)
 {
     size_t n = (size_t)w * (size_t)h;
     memset(st, 0, sizeof *st);
@@ -15,12 +15,20 @@ int ppm_init(struct ppm_state *st, int w, int h, struct err *e)
     st->px = calloc(n ? n : 1, sizeof *st->px);
     if (!st->px)
         return err_oom(e, NULL, 0, "the photon statistics", n * sizeof *st->px);
+    if (variance) {
+        st->z2 = calloc(3 * n + 1, sizeof *st->z2);
+        st->nz = calloc(3 * n + 1, sizeof *st->nz);
+        if (!st->z2 || !st->nz)
+            return err_oom(e, NULL, 0, "the photon error bars", 6 * n * sizeof *st->z2);
+    }
     return 0;
 }
 
 void ppm_free(struct ppm_state *st)
 {
     free(st->px);
+    free(st->z2);
+    free(st->nz);
     free(st->pos);
     kd_free(&st->kd);
     memset(st, 0, sizeof *st);
@@ -75,6 +83,30 @@ static void visit(void *ctx, int i, real d2)
     a->phi[2] += (double)f.z * (double)p->flux.z;
 }
 
+/* This pass's z = Phi / (pi R^2) into the error-bar sums (ppm_variance). */
+static void add_pass_estimate(struct ppm_state *st, size_t pix, const double phi[3], double n,
+                              double R2)
+{
+    int c;
+    for (c = 0; c < 3; c++) {
+        double z = phi[c] / (MCPM_PI * R2);
+        st->z2[3 * pix + c] += z * z;
+        st->nz[3 * pix + c] += n * z;
+    }
+}
+
+void ppm_variance(const struct ppm_state *st, size_t i, double out[3])
+{
+    double L[3], N = (double)st->passes;
+    int c;
+    ppm_radiance(&st->px[i], st->emitted, L);
+    for (c = 0; c < 3; c++) {
+        double s = st->z2[3 * i + c] - 2 * L[c] * st->nz[3 * i + c] + L[c] * L[c] * st->n2;
+        out[c] = N < 2 || !(st->emitted > 0) ? (double)INFINITY
+                                              : N / (N - 1) * (s > 0 ? s : 0) / (st->emitted * st->emitted);
+    }
+}
+
 static void gather_pixel(const struct ppm_pass *g, size_t pix, struct ppm_counters *cnt)
 {
     const struct pt_hitpoint *hp = &g->hit[pix];
@@ -97,6 +129,8 @@ static void gather_pixel(const struct ppm_pass *g, size_t pix, struct ppm_counte
     a.phi[0] *= (double)hp->weight.x;
     a.phi[1] *= (double)hp->weight.y;
     a.phi[2] *= (double)hp->weight.z;
+    if (g->st->z2)
+        add_pass_estimate(g->st, pix, a.phi, (double)g->pm->emitted, px->R2);
     ppm_update(px, a.M, a.phi, g->alpha);
     cnt->hitpoints++;
     cnt->photons_found += (uint64_t)a.M;
@@ -137,6 +171,8 @@ int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e)
     if (copy_positions(st, gp->pm, e) || kd_build(&st->kd, st->pos, (int)gp->pm->n, e))
         return -1;
     st->emitted += (double)gp->pm->emitted;
+    st->n2 += (double)gp->pm->emitted * (double)gp->pm->emitted;
+    st->passes++;
     sched_for(pool, sched_tile_count(st->w, st->h, gp->tile), gather_job, (void *)gp);
     return 0;
 }

@@ -46,12 +46,18 @@ struct ppm_state {
     int w, h;
     struct ppm_pixel *px;
     double emitted; /* N_e: photons emitted in all passes gathered so far */
+    /* error bars (ppm_variance), when ppm_init was asked for them: per
+     * pixel z = Phi_i / (pi R_i^2) of each pass i, sums of z^2 and n_i z
+     * (3 each), and over the passes the sum of n_i^2 and their count */
+    double *z2, *nz;
+    double n2;
+    int passes;
     struct kd kd;   /* over pos[0 .. n) of the last pass's photons */
     vec3 *pos;
     long pos_cap;
 };
 
-int ppm_init(struct ppm_state *st, int w, int h, struct err *e);
+int ppm_init(struct ppm_state *st, int w, int h, int variance, struct err *e);
 void ppm_free(struct ppm_state *st);
 
 /* Eq. 1, 2 and 5 for one pixel: M photons found, total weighted flux phi. */
@@ -59,6 +65,18 @@ void ppm_update(struct ppm_pixel *px, double M, const double phi[3], double alph
 
 /* L_c = tau / (N_e pi R^2) into out[3] (zero while R or N_e is zero). */
 void ppm_radiance(const struct ppm_pixel *px, double emitted, double out[3]);
+
+/* Estimated variance of pixel i's L_c (needs ppm_init's `variance`).
+ * Eq. 5 makes tau_N / R_N^2 = sum_i Phi_i / R_i^2, so L_c is the mean of
+ * the passes' own estimates y_i = Phi_i / (n_i pi R_i^2) weighted by
+ * w_i = n_i / N_e (n_i photons emitted in pass i).  The passes are
+ * independent, so Var(L_c) = sum_i w_i^2 Var(y_i), estimated by
+ * N/(N-1) sum_i w_i^2 (y_i - L_c)^2 [the heteroscedastic ("sandwich")
+ * estimator of a weighted mean].  It counts the noise only: the kernel
+ * bias that remains after N passes is not in it, and the spread of the
+ * y_i includes the small drift of their mean as R shrinks.  +Inf with
+ * fewer than 2 passes. */
+void ppm_variance(const struct ppm_state *st, size_t i, double out[3]);
 
 /* Per-worker gather counters. */
 struct ppm_counters {

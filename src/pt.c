@@ -281,10 +281,14 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
     int k, w = pp->cam->w, khit = 0;
     size_t pix = (size_t)y * (size_t)w + (size_t)x;
     uint64_t scramble = rng_mix64(rng_mix64(pp->seed ^ UINT64_C(0x5ca1ab1e)) ^ (uint64_t)pix);
+    double before[3] = {0, 0, 0};
     if (pp->hit) {
         pp->hit[pix].valid = 0;
         khit = hitpoint_sample(pp, iteration, pix);
     }
+    if (pp->sum2)
+        for (k = 0; k < 3; k++)
+            before[k] = pp->sum[3 * pix + k];
     for (k = 0; k < pp->spp; k++) {
         uint64_t n = (uint64_t)iteration * (uint64_t)pp->spp + (uint64_t)k;
         struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)iteration,
@@ -293,6 +297,11 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         camera_sample_2d((uint32_t)n, scramble, &u, &v);
         trace_path(pp, camera_ray(pp->cam, (real)x + u, (real)y + v), pix, k == khit, &r, c);
     }
+    if (pp->sum2) /* this iteration's sum, squared: its spread gives the error bar */
+        for (k = 0; k < 3; k++) {
+            double d = pp->sum[3 * pix + k] - before[k];
+            pp->sum2[3 * pix + k] += d * d;
+        }
 }
 
 struct pt_job {

@@ -75,6 +75,8 @@ struct pt_pass {
     const struct radius_rule *radius; /* what a sample adds to hit_dist (radius.h) */
     /* outputs (owned by the caller, w*h entries; NULL = not wanted) */
     double *sum;                /* 3 per pixel: sum of kept contributions */
+    double *sum2;               /* 3 per pixel: sum over iterations of the square of
+                                   the iteration's own sum (error bars), or NULL */
     double *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;    /* the hitpoint sample's first diffuse vertex */
     double *hit_dist;           /* 2 per pixel: sum and count of path lengths to E S* D */

@@ -177,9 +177,12 @@ static int alloc_buffers(struct render *r, struct err *e)
         if (!r->hit || !r->hit_dist)
             return err_oom(e, NULL, 0, "the render buffers", total);
     }
+    if (r->opt.variance && (!(r->sum2 = zalloc(np * 3, sizeof(double), &total)) ||
+                            img_alloc(&r->variance, r->w, r->h, e)))
+        return r->sum2 ? -1 : err_oom(e, NULL, 0, "the error bars", total);
     if (img_alloc(&r->image, r->w, r->h, e))
         return -1;
-    r->st.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov);
+    r->st.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov + r->opt.variance);
     return 0;
 }
 
@@ -339,6 +342,7 @@ static void setup_pt(struct render *r)
     pp->tile = r->opt.tile;
     pp->radius = &r->radius;
     pp->sum = r->sum;
+    pp->sum2 = r->sum2;
     pp->hit = r->an.run_photons ? r->hit : NULL;
     pp->hit_dist = r->an.run_photons ? r->hit_dist : NULL;
     pp->counters = r->pt_cnt;
@@ -391,7 +395,7 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     check_emitters(r);
     if ((r->an.run_photons && pilot_photons(r, e)) || setup_filters(r, e) || alloc_buffers(r, e))
         return -1;
-    if (r->an.run_photons && ppm_init(&r->ppm, r->w, r->h, e))
+    if (r->an.run_photons && ppm_init(&r->ppm, r->w, r->h, o->variance, e))
         return -1;
     setup_pt(r);
     if (r->an.run_photons)
@@ -431,6 +435,8 @@ static void phase_compose(struct render *r)
     const struct ppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
     compose_image(&r->image, r->sum, n, ppm);
+    if (r->opt.variance)
+        compose_variance(&r->variance, r->sum, r->sum2, r->st.iterations, r->opt.spp, ppm);
     for (i = 0; i < r->opt.naov; i++)
         compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL);
 }
@@ -481,6 +487,8 @@ void render_free(struct render *r)
         img_free(&r->aov_image[i]);
     }
     free(r->sum);
+    free(r->sum2);
+    img_free(&r->variance);
     free(r->hit);
     free(r->hit_dist);
     free(r->pt_cnt);
@@ -489,6 +497,12 @@ void render_free(struct render *r)
     ppm_free(&r->ppm);
     img_free(&r->image);
     memset(r, 0, sizeof *r);
+}
+
+double render_rel_rmse_estimate(const struct render *r)
+{
+    double m = compose_mean(&r->image), v = r->opt.variance ? compose_mean(&r->variance) : -1;
+    return v < 0 ? -1 : m > 0 ? sqrt(v) / m : (double)INFINITY;
 }
 
 /* Peak resident set size in bytes, or 0 where the OS cannot say. */
@@ -548,6 +562,8 @@ int render_write_stats_to(const struct render *r, struct io_out *o, double secon
     fprintf(f, "bias.clamp=none\n");
     fprintf(f, "memory.peak_bytes=%lu\n", (unsigned long)s->memory_peak_bytes);
     fprintf(f, "memory.rss_peak_bytes=%.0f\n", rss_peak_bytes());
+    if (r->opt.variance)
+        fprintf(f, "variance.rel_rmse_estimate=%.6g\n", render_rel_rmse_estimate(r));
     fprintf(f, "real=%s\n", REAL_NAME);
     return io_out_close(o, e); /* checks ferror: any failed fprintf above */
 }

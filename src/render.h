@@ -48,6 +48,7 @@ struct render_opts {
     double alpha;             /* Eq. 1/2 */
     double radius_scale;      /* initial radius in pixel footprints */
     int max_depth, rr_depth;
+    int variance;             /* keep the error-bar sums: r->variance (--variance) */
 };
 
 /* Fill `o` with the defaults (documented in --help and README). */
@@ -107,6 +108,8 @@ struct render {
     struct ppm_counters *ppm_cnt;
     /* output */
     struct img image, aov_image[PT_MAX_AOV];
+    double *sum2;             /* the PT error-bar sums (opt.variance) */
+    struct img variance;      /* per-pixel variance of image (opt.variance) */
     struct render_stats st;
 };
 
@@ -128,6 +131,10 @@ int render_write_stats(const struct render *r, const char *path, double seconds_
  * aborted. */
 int render_write_stats_to(const struct render *r, struct io_out *o, double seconds_total,
                           struct err *e);
+
+/* The image's estimated relative RMSE: sqrt(mean variance) / mean(image)
+ * over all pixels and channels (opt.variance; else -1). */
+double render_rel_rmse_estimate(const struct render *r);
 
 /* Name of an algorithm ("hybrid", "pt", "sppm"). */
 const char *render_algo_name(enum render_algo a);
