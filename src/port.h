@@ -1,10 +1,10 @@
 /* port.h -- the one portability header of mcpm.
  *
  * What it does: picks the scalar type `real` (float by default, double with
- * -DMCPM_REAL_DOUBLE), maps the libm calls onto it (r_sqrt, r_sin, ...), and
- * holds the few compiler/platform checks the project needs.  Every other
- * file includes this first (directly or through vec.h), so a porter edits
- * exactly one place.  Accumulators (pixel sums, tau, N, energy totals) are
+ * -DMCPM_REAL_DOUBLE), maps the maths calls onto it (r_sqrt, r_sin, ...), and
+ * holds the few compiler checks the project needs.  Every other file
+ * includes this first (directly or through vec.h).  The OS calls are in
+ * sys.c and io.c; docs/porting.md says which files a porter edits.  Accumulators (pixel sums, tau, N, energy totals) are
  * always `double`, whatever `real` is [docs/design.md, "Numbers"].
  *
  * Thread-safety: constants and pure inline functions only.
@@ -17,13 +17,21 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rmath.h"
+
+/* The maths an image depends on must give the same bits on every
+ * platform: sqrt, fabs, floor, fmin and fmax are exact in IEEE arithmetic
+ * (any libm), sin, cos and tan are mcpm's own (rmath.h), because libms
+ * round them differently (docs/porting.md, "libm").  atan2, acos, pow, exp
+ * and log stay libm's: only tests and tools call them, no code in src/
+ * (keep it so, or add them to rmath). */
 #ifdef MCPM_REAL_DOUBLE
 typedef double real;
 #define R(x) (x)
 #define r_sqrt sqrt
-#define r_sin sin
-#define r_cos cos
-#define r_tan tan
+#define r_sin rm_sin
+#define r_cos rm_cos
+#define r_tan rm_tan
 #define r_atan2 atan2
 #define r_acos acos
 #define r_fabs fabs
@@ -40,9 +48,9 @@ typedef double real;
 typedef float real;
 #define R(x) (x##f)
 #define r_sqrt sqrtf
-#define r_sin sinf
-#define r_cos cosf
-#define r_tan tanf
+#define r_sin rm_sinf
+#define r_cos rm_cosf
+#define r_tan rm_tanf
 #define r_atan2 atan2f
 #define r_acos acosf
 #define r_fabs fabsf

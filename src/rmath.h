@@ -1,0 +1,131 @@
+/* rmath.h -- mcpm's own sine, cosine and tangent, the same bits everywhere.
+ *
+ * What it does: libm's sin/cos/tan are not correctly rounded, and libms
+ * differ in the last bit (glibc against mingw-w64, measured in
+ * docs/porting.md), and one flipped bit in a sampled direction changes a
+ * path.  These are written with + - * / on IEEE doubles only, which every
+ * C99 platform with FLT_EVAL_METHOD 0 rounds identically, so an image no
+ * longer depends on the libm.  port.h maps r_sin, r_cos, r_tan here.
+ *
+ * Method: x = k pi/2 + r with pi/2 in three parts (Cody and Waite), r kept
+ * as a double-double, then the Taylor series of sin and cos on |r| <=
+ * pi/4 (degree 17 and 16: the truncation is below 2^-58 relative), and the
+ * quadrant k mod 4 picks the sign and function.  The float versions (inline,
+ * below) do the same in double with shorter series and round once.  Accuracy, measured by tests/test_rmath.c
+ * against libm and asserted there: double sin/cos within 1 ulp, tan within
+ * 2.5 ulp (0.77, 0.78 and 2.01 measured); float sin/cos/tan within 0.5 ulp
+ * plus the one double rounding (correctly rounded in >99.9 % of cases).
+ * The reduction is exact for |x| < 2^19 pi (k fits in 20 bits); beyond it
+ * the result is still the same on every platform but loses accuracy as |x|
+ * grows -- mcpm's arguments are angles below 2 pi.  NaN and infinities give
+ * NaN.
+ *
+ * Thread-safety: pure functions.
+ */
+#ifndef MCPM_RMATH_H
+#define MCPM_RMATH_H
+
+/* port.h includes this file before it defines MCPM_INLINE. */
+#define MCPM_RM_INLINE static inline
+
+double rm_sin(double x);
+double rm_cos(double x);
+double rm_tan(double x);
+
+/* Every constant is a hexadecimal literal: C99 lets a decimal constant
+ * round to either neighbour of the nearest double (6.4.4.2), a hex one is
+ * exact.  The Taylor coefficients are (-1)^n/(2n+1)! and (-1)^n/(2n)!
+ * rounded to double; RM_PIO2_1 and RM_PIO2_2 are pi/2's first two 33-bit
+ * pieces, so k * RM_PIO2_1 and k * RM_PIO2_2 are exact for |k| < 2^20, and
+ * RM_PIO2_3 is the rest rounded (pi/2 to about 119 bits in all). */
+#define RM_PIO2_1 0x1.921fb54400000p+0
+#define RM_PIO2_2 0x1.0b4611a600000p-34
+#define RM_PIO2_3 0x1.3198a2e037073p-69
+#define RM_INV_PIO2 0x1.45f306dc9c883p-1
+#define RM_K_MAX 0x1.ffffep19 /* 2^20 - 1: |x| up to about 2^19 pi */
+
+#define RM_S1 -0x1.5555555555555p-3
+#define RM_S2 0x1.1111111111111p-7
+#define RM_S3 -0x1.a01a01a01a01ap-13
+#define RM_S4 0x1.71de3a556c734p-19
+#define RM_S5 -0x1.ae64567f544e4p-26
+#define RM_S6 0x1.6124613a86d09p-33
+#define RM_S7 -0x1.ae7f3e733b81fp-41
+#define RM_S8 0x1.952c77030ad4ap-49
+
+#define RM_C2 0x1.5555555555555p-5
+#define RM_C3 -0x1.6c16c16c16c17p-10
+#define RM_C4 0x1.a01a01a01a01ap-16
+#define RM_C5 -0x1.27e4fb7789f5cp-22
+#define RM_C6 0x1.1eed8eff8d898p-29
+#define RM_C7 -0x1.93974a8c07c9dp-37
+#define RM_C8 0x1.ae7f3e733b81fp-45
+
+/* The float versions, inline so that r_sin(phi) and r_cos(phi) side by
+ * side share one reduction (the compiler merges the identical arithmetic):
+ * the double sin/cos cost 7 % of a PT render, these about 2 %
+ * (docs/porting.md).  A float argument reduced in double keeps about 2^-60
+ * relative accuracy, and degree 13 and 14 leave a truncation below 2^-45,
+ * far under float's 2^-24: the one rounding to float is then correct but
+ * in about one case in 2^20 (tests/test_rmath.c counts them). */
+MCPM_RM_INLINE double rm_reducef(float x, int *q)
+{
+    double d = (double)x, kf = d * RM_INV_PIO2;
+    long k;
+    if (kf > RM_K_MAX)
+        kf = RM_K_MAX;
+    if (kf < -RM_K_MAX)
+        kf = -RM_K_MAX;
+    k = (long)(kf + (kf >= 0 ? 0.5 : -0.5));
+    kf = (double)k;
+    *q = (int)(k & 3);
+    return ((d - kf * RM_PIO2_1) - kf * RM_PIO2_2) - kf * RM_PIO2_3;
+}
+
+MCPM_RM_INLINE double rm_ksinf(double r)
+{
+    double z = r * r;
+    return r + r * z * (RM_S1 + z * (RM_S2 + z * (RM_S3 + z * (RM_S4 + z * (RM_S5 + z * RM_S6)))));
+}
+
+MCPM_RM_INLINE double rm_kcosf(double r)
+{
+    double z = r * r;
+    return 1.0 + z * (-0.5 + z * (RM_C2 + z * (RM_C3 + z * (RM_C4 + z * (RM_C5 + z * (RM_C6 + z * RM_C7))))));
+}
+
+MCPM_RM_INLINE float rm_sinf(float x)
+{
+    int q;
+    double r;
+    if (x != x || x - x != 0)
+        return x - x; /* NaN for NaN and the infinities */
+    r = rm_reducef(x, &q);
+    if (r == 0)
+        return x; /* only x = +-0 reduces to 0: keep its sign */
+    return (float)(q == 0 ? rm_ksinf(r) : q == 1 ? rm_kcosf(r) : q == 2 ? -rm_ksinf(r) : -rm_kcosf(r));
+}
+
+MCPM_RM_INLINE float rm_cosf(float x)
+{
+    int q;
+    double r;
+    if (x != x || x - x != 0)
+        return x - x;
+    r = rm_reducef(x, &q);
+    return (float)(q == 0 ? rm_kcosf(r) : q == 1 ? -rm_ksinf(r) : q == 2 ? -rm_kcosf(r) : rm_ksinf(r));
+}
+
+MCPM_RM_INLINE float rm_tanf(float x)
+{
+    int q;
+    double r;
+    if (x != x || x - x != 0)
+        return x - x;
+    r = rm_reducef(x, &q);
+    if (r == 0)
+        return x;
+    return (float)(q & 1 ? -rm_kcosf(r) / rm_ksinf(r) : rm_ksinf(r) / rm_kcosf(r));
+}
+
+#endif
