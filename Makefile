@@ -9,7 +9,9 @@
 #   make CC=clang        any C99 compiler
 #   make test            build and run every test; ends "N passed, N failed"
 #   make run             render scenes/cornell.scene to cornell.png
-#   make bench           ray throughput and accuracy-vs-time benchmarks
+#   make bench           ray throughput, stage seconds 1 vs 2 threads, accuracy vs time;
+#                        figures to build/bench.txt (tools/bench_compare A B: ratios);
+#                        BENCH_QUICK=1: about a minute
 #   make onefile         build/mcpm-onefile.c, the whole program in one file
 #   make mutants         the tests must fail for every patch in tests/mutants/
 #   make fuzz SECONDS=N  fuzz the scene/OBJ/MTL readers (not part of test)
