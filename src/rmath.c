@@ -64,44 +64,32 @@ static double rm_kcos(double hi, double lo)
     return w + (((1.0 - w) - h) + (z * z * q - hi * lo));
 }
 
+/* The quadrant picks the kernel and the sign by indexing, not branching
+ * (a sampled angle's quadrant is random; see rm_sinf in rmath.h). */
 double rm_sin(double x)
 {
-    double hi, lo;
+    double hi, lo, sc[2];
     int q;
     if (x != x || x - x != 0)
         return x - x; /* NaN for NaN and the infinities */
     if (RM_TINY(x))
         return x;
     q = rm_reduce(x, &hi, &lo);
-    switch (q) {
-    case 0:
-        return rm_ksin(hi, lo);
-    case 1:
-        return rm_kcos(hi, lo);
-    case 2:
-        return -rm_ksin(hi, lo);
-    default:
-        return -rm_kcos(hi, lo);
-    }
+    sc[0] = rm_ksin(hi, lo);
+    sc[1] = rm_kcos(hi, lo);
+    return sc[q & 1] * (double)(1 - (q & 2));
 }
 
 double rm_cos(double x)
 {
-    double hi, lo;
+    double hi, lo, sc[2];
     int q;
     if (x != x || x - x != 0)
         return x - x;
     q = rm_reduce(x, &hi, &lo);
-    switch (q) {
-    case 0:
-        return rm_kcos(hi, lo);
-    case 1:
-        return -rm_ksin(hi, lo);
-    case 2:
-        return -rm_kcos(hi, lo);
-    default:
-        return rm_ksin(hi, lo);
-    }
+    sc[0] = rm_ksin(hi, lo);
+    sc[1] = rm_kcos(hi, lo);
+    return sc[(q & 1) ^ 1] * (double)(1 - ((q + 1) & 2));
 }
 
 double rm_tan(double x)

@@ -62,23 +62,25 @@ double rm_tan(double x);
 #define RM_C8 0x1.ae7f3e733b81fp-45
 
 /* The float versions, inline so that r_sin(phi) and r_cos(phi) side by
- * side share one reduction (the compiler merges the identical arithmetic):
- * the double sin/cos cost 7 % of a PT render, these about 2 %
- * (docs/porting.md).  A float argument reduced in double keeps about 2^-60
+ * side share one reduction and both series (the compiler merges the
+ * identical arithmetic): called through the double versions, sin and cos
+ * made a PT render 7 % slower than glibc's sincosf, these 2 %
+ * (docs/porting.md, "rmath").  A float argument reduced in double keeps about 2^-60
  * relative accuracy, and degree 13 and 14 leave a truncation below 2^-45,
  * far under float's 2^-24: the one rounding to float is then correct but
  * in about one case in 2^20 (tests/test_rmath.c counts them). */
 MCPM_RM_INLINE double rm_reducef(float x, int *q)
 {
     double d = (double)x, kf = d * RM_INV_PIO2;
-    long k;
     if (kf > RM_K_MAX)
         kf = RM_K_MAX;
     if (kf < -RM_K_MAX)
         kf = -RM_K_MAX;
-    k = (long)(kf + (kf >= 0 ? 0.5 : -0.5));
-    kf = (double)k;
-    *q = (int)(k & 3);
+    /* Round to the nearest integer without a branch: adding 1.5 * 2^52
+     * leaves no fraction bits (IEEE round to nearest, FLT_EVAL_METHOD 0,
+     * which port.h insists on). */
+    kf = (kf + 0x1.8p52) - 0x1.8p52;
+    *q = (int)((long)kf & 3);
     return ((d - kf * RM_PIO2_1) - kf * RM_PIO2_2) - kf * RM_PIO2_3;
 }
 
@@ -94,38 +96,47 @@ MCPM_RM_INLINE double rm_kcosf(double r)
     return 1.0 + z * (-0.5 + z * (RM_C2 + z * (RM_C3 + z * (RM_C4 + z * (RM_C5 + z * (RM_C6 + z * RM_C7))))));
 }
 
+/* The quadrant picks sin(r) or cos(r) and a sign by indexing, not by
+ * branching: a sampled angle's quadrant is random, and mispredicted
+ * branches cost more than the series. */
 MCPM_RM_INLINE float rm_sinf(float x)
 {
     int q;
-    double r;
+    double r, sc[2];
     if (x != x || x - x != 0)
         return x - x; /* NaN for NaN and the infinities */
     r = rm_reducef(x, &q);
     if (r == 0)
         return x; /* only x = +-0 reduces to 0: keep its sign */
-    return (float)(q == 0 ? rm_ksinf(r) : q == 1 ? rm_kcosf(r) : q == 2 ? -rm_ksinf(r) : -rm_kcosf(r));
+    sc[0] = rm_ksinf(r);
+    sc[1] = rm_kcosf(r);
+    return (float)(sc[q & 1] * (double)(1 - (q & 2)));
 }
 
 MCPM_RM_INLINE float rm_cosf(float x)
 {
     int q;
-    double r;
+    double r, sc[2];
     if (x != x || x - x != 0)
         return x - x;
     r = rm_reducef(x, &q);
-    return (float)(q == 0 ? rm_kcosf(r) : q == 1 ? -rm_ksinf(r) : q == 2 ? -rm_kcosf(r) : rm_ksinf(r));
+    sc[0] = rm_ksinf(r);
+    sc[1] = rm_kcosf(r);
+    return (float)(sc[(q & 1) ^ 1] * (double)(1 - ((q + 1) & 2)));
 }
 
 MCPM_RM_INLINE float rm_tanf(float x)
 {
     int q;
-    double r;
+    double r, s, c;
     if (x != x || x - x != 0)
         return x - x;
     r = rm_reducef(x, &q);
     if (r == 0)
         return x;
-    return (float)(q & 1 ? -rm_kcosf(r) / rm_ksinf(r) : rm_ksinf(r) / rm_kcosf(r));
+    s = rm_ksinf(r);
+    c = rm_kcosf(r);
+    return (float)(q & 1 ? -c / s : s / c);
 }
 
 #endif
