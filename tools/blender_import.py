@@ -2,10 +2,13 @@
 
     blender -b --factory-startup --python tools/blender_import.py -- \\
         SCENE OUT.pfm SPP [--size WxH] [--seed N] [--threads N]
-        [--max-bounces N] [--spheres points|mesh] [--emission twosided]
+        [--max-bounces N] [--spheres mesh|points] [--split-lights R] [--emission twosided]
         [--filter box|gaussian|blackman_harris] [--save FILE.blend] [--no-render]
 
---emission twosided and --filter (width 1.5 for the latter two: Cycles'
+--split-lights R cuts every emitting triangle until Cycles samples it by
+area for every receiver farther than R from its plane (docs/verification.md:
+Cycles 3.4's solid-angle sampling of triangle lights reads dark at grazing
+angles); the geometry is unchanged.  --emission twosided and --filter (width 1.5 for the latter two: Cycles'
 defaults) undo a convention, to measure what it changes on the calibration
 scene; --max-bounces 0 renders direct light only (mcpm: --pt-paths 'EL|EDL').
 
@@ -31,8 +34,10 @@ calibrated by tests/crosscheck/calib.scene against a closed form
     scene's IOR, the front face outside -- with a tint, a Fresnel-weighted mix
     of an untinted sharp Glossy and a tinted sharp Refraction, because
     mcpm tints the transmission only (src/bsdf.c) and Glass BSDF tints both;
-  - spheres: Cycles' point-cloud spheres (analytic, like mcpm's), or with
-    --spheres mesh a smooth-shaded UV sphere of 256 x 128 segments;
+  - spheres: a smooth-shaded UV sphere of 256 x 128 segments (its area is
+    within 1e-4 of the sphere's); --spheres points uses Cycles' analytic
+    point-cloud spheres, which do not refract in Cycles 3.4 (a glass sphere
+    reads 12 % dark, docs/verification.md);
   - camera: mcpm's FOV is the vertical field of view, whatever the aspect;
   - point lights: intensity I [W/sr] is a Blender point light of radius 0
     and power 4 pi I [W];
@@ -324,6 +329,31 @@ def add_emission(nt, m, shader, args):
     return add.outputs[0]
 
 
+def split_triangle(t, reach):
+    """Cut triangle t into n^2 congruent ones so that |N| x longest edge
+    (|N| = twice the area) is at most `reach`: Cycles 3.4 samples a
+    triangle light by solid angle for receivers nearer its plane than that,
+    and that sampler reads dark at grazing angles (docs/verification.md);
+    by area it is exact.  The geometry is unchanged."""
+    def sub(a, b):
+        return [a[k] - b[k] for k in range(3)]
+    e1, e2, e3 = sub(t[1], t[0]), sub(t[2], t[0]), sub(t[2], t[1])
+    cr = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+          e1[0] * e2[1] - e1[1] * e2[0])
+    twice_area = math.sqrt(sum(x * x for x in cr))
+    longest = math.sqrt(max(sum(x * x for x in e) for e in (e1, e2, e3)))
+    n = max(1, int(math.ceil((twice_area * longest / reach) ** (1.0 / 3))))
+    def p(i, j):  # the point i/n along e1, j/n along e2
+        return tuple(t[0][k] + (i * e1[k] + j * e2[k]) / n for k in range(3))
+    out = []
+    for i in range(n):
+        for j in range(n - i):
+            out.append((p(i, j), p(i + 1, j), p(i, j + 1)))
+            if i + j < n - 1:
+                out.append((p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)))
+    return out
+
+
 def build_mesh(bpy, name, tris, mat):
     """One object per material; each triangle keeps its own three vertices
     (flat shading, as in mcpm)."""
@@ -458,8 +488,11 @@ def build(bpy, sc, args):
         bpy.data.objects.remove(ob)
     mats = {n: node_material(bpy, sc.materials[n], args) for n in sc.order}
     for n in sc.order:
-        if sc.tris.get(n):
-            build_mesh(bpy, n, sc.tris[n], mats[n])
+        tris = sc.tris.get(n, [])
+        if args.split_lights > 0 and any(x > 0 for x in sc.materials[n].emission):
+            tris = [u for t in tris for u in split_triangle(t, args.split_lights)]
+        if tris:
+            build_mesh(bpy, n, tris, mats[n])
     sphere = build_sphere_points if args.spheres == 'points' else build_sphere_mesh
     for i, (c, r, n) in enumerate(sc.spheres):
         sphere(bpy, i, c, r, mats[n])
@@ -507,7 +540,8 @@ def parse_args(argv):
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--threads', type=int, default=2)
     p.add_argument('--max-bounces', type=int, default=1024)
-    p.add_argument('--spheres', choices=('points', 'mesh'), default='points')
+    p.add_argument('--spheres', choices=('points', 'mesh'), default='mesh')
+    p.add_argument('--split-lights', type=float, default=0.0, metavar='R')
     p.add_argument('--emission', choices=('mcpm', 'twosided'), default='mcpm')
     p.add_argument('--filter', choices=('box', 'gaussian', 'blackman_harris'), default='box')
     p.add_argument('--save')

@@ -1,10 +1,10 @@
 #!/bin/sh
 # crosscheck.sh -- mcpm against an independent renderer, Blender's Cycles
-# (make crosscheck; docs/verification.md, "Verify your renderer against mcpm").
+# (make crosscheck; docs/verification.md, "Cross-check against Cycles").
 #
-#   sh tools/crosscheck.sh [BUILD]          full: 128 px wide, 512 spp
+#   sh tools/crosscheck.sh [BUILD]          full: 128 px wide, 512 spp, ~12 min
 #   CROSSCHECK_QUICK=1 sh tools/crosscheck.sh [BUILD]   CI: 32 px, 64 spp, pt only,
-#                                                       about 30 s
+#                                                       under a minute
 #   CROSSCHECK_SCENES="calib cornell" ...               a subset
 #   BLENDER_ARGS="--emission twosided" ...              more blender_import.py options
 #
@@ -14,24 +14,33 @@
 # build/compare in its two-halves mode on named regions (fractions of the
 # image, so every size works).  It prints one table row per region and
 # algorithm -- Cycles' mean, mcpm's relative difference and z-score (the
-# channel with the largest |z|) -- and closes with "N passed, N failed"
-# over the main and calibration regions.
+# channel with the largest |z|) -- and closes with "crosscheck: N passed,
+# N failed" over the counted regions.
+#
+# Cycles 3.4 samples a triangle light by solid angle for receivers near its
+# plane, and that sampler reads dark there (up to 6 % on diffuse's back
+# wall under the lamp, docs/verification.md).  So the counted comparisons
+# use Cycles with its lights cut small (--split-lights 0.001: sampled by
+# area, exact), and the full version also renders diffuse and cornell as a
+# new user would (whole lamp triangles) and reports those grazing regions
+# in their own table, not counted.
 #
 # Region classes:
 #   main     must agree within noise (counted);
-#   caustic  the same, but skipped by the quick version: at 64 spp a path
+#   grazing  walls that see the lamp at a grazing angle: counted against
+#            split-light Cycles, and in the full version also shown against
+#            whole-triangle Cycles (not counted);
+#   caustic  counted, but skipped by the quick version: at 64 spp a path
 #            traced caustic is too heavy-tailed for a two-halves variance;
-#   grazing  walls that see the lamp at a grazing angle, where Cycles 3.4's
-#            spherical-triangle light sampling reads dark (docs); reported in
-#            their own table, not counted;
 #   calib    tests/crosscheck/calib.scene: Cycles and mcpm each against the
-#            closed form (counted).
+#            closed form, and against each other (counted).
 # Significance: each build/compare call tests its regions x 3 channels at
-# SIG overall (Bonferroni); the closed-form checks likewise.  With noise
+# SIG overall (Bonferroni); the closed-form check likewise.  With noise
 # alone the probability that any counted verdict fails is at most
-# SIG x (number of calls), printed at the end.
-# Needs blender (installed with apt-get when missing, as root) and python3
-# (which Debian's blender depends on) for the closed form.
+# SIG x (number of calls), printed at the end.  The hybrid's photon pixels
+# are correlated, which makes its z-scores too large (tools/compare.c).
+# Needs blender (installed with apt-get when missing, as root); the closed
+# form runs in python3, or in Blender's own Python where there is none.
 set -eu
 BUILD=${1:-build}
 cd "$(dirname "$0")/.."
@@ -39,11 +48,11 @@ cd "$(dirname "$0")/.."
 # photon estimate still carries its progressive (kernel) bias, several per
 # cent next to caustics, which is bias, not noise (README, "Limitations").
 if [ "${CROSSCHECK_QUICK:-0}" = 1 ]; then
-    WIDTH=32 SPP=64 SIG=1e-4 ALGOS=pt OUT=$BUILD/crosscheck-quick
+    WIDTH=32 SPP=64 SIG=1e-4 ALGOS=pt OUT=$BUILD/crosscheck-quick WHOLE=""
     SCENES=${CROSSCHECK_SCENES:-calib diffuse cornell ring shapes}
 else
-    WIDTH=128 SPP=512 SIG=1e-4 ALGOS="pt hybrid" OUT=$BUILD/crosscheck
-    SCENES=${CROSSCHECK_SCENES:-calib diffuse diffuse_sublamp cornell ring shapes}
+    WIDTH=128 SPP=512 SIG=1e-4 ALGOS="pt hybrid" OUT=$BUILD/crosscheck WHOLE="diffuse cornell"
+    SCENES=${CROSSCHECK_SCENES:-calib diffuse cornell ring shapes}
 fi
 mkdir -p "$OUT"
 
@@ -85,10 +94,12 @@ box grazing back_wall_under_ceiling 0.40 0.215 0.60 0.24
 box grazing back_wall_upper 0.40 0.24 0.60 0.30
 box grazing red_wall_upper 0.03 0.10 0.17 0.25
 box grazing green_wall_upper 0.83 0.10 0.97 0.25
-diffuse main back_wall_middle 0.50 0.30 0.75 0.60
+diffuse grazing back_wall_middle 0.50 0.30 0.75 0.45
+diffuse main back_wall_low 0.50 0.48 0.75 0.62
 diffuse main tall_block_front 0.28 0.50 0.42 0.75
 diffuse main short_block_front 0.58 0.72 0.75 0.95
-cornell main back_wall_middle 0.30 0.30 0.70 0.55
+cornell grazing back_wall_middle 0.30 0.30 0.70 0.45
+cornell main back_wall_low 0.30 0.48 0.70 0.58
 cornell main mirror_sphere 0.28 0.66 0.44 0.78
 cornell main glass_sphere 0.58 0.66 0.74 0.78
 cornell caustic caustic_under_glass 0.62 0.87 0.78 0.95
@@ -110,9 +121,9 @@ EOF
 # cornell share the box's).
 scene_regions() {
     regions | awk -v s="$1" -v c="$2" '
-        { t = $1 }
+        { t = $1; k = $2 }
         (t == s || (t == "box" && (s == "diffuse" || s == "diffuse_sublamp" || s == "cornell")) ||
-         (t == "diffuse" && s == "diffuse_sublamp")) && ($2 == c || (c == "main" && $2 == "lamp"))'
+         (t == "diffuse" && s == "diffuse_sublamp")) && (k == c || (c == "main" && k == "lamp"))'
 }
 
 # --rect arguments for region lines on stdin, image W x H.
@@ -133,18 +144,30 @@ image_size() {
         printf "%dx%d\n", W, int(W * h / w + 0.5) }' "$1"
 }
 
-# Render scene $1 (short name) with Cycles, mcpm pt and mcpm hybrid, seeds
-# 1 and 2, into $OUT/NAME.{cycles,pt,hybrid}.SEED.pfm.
+# One Cycles render of scene file $1 to $2 with seed $3 (and more
+# blender_import.py options after it).
+cycles() {
+    f=$1 out=$2 seed=$3
+    shift 3
+    # shellcheck disable=SC2086
+    blender -b --factory-startup --python tools/blender_import.py -- "$f" "$out" "$SPP" \
+        --size "$(image_size "$f")" --seed "$seed" "$@" ${BLENDER_ARGS:-} >"$out.log" 2>&1 || {
+        echo "crosscheck: blender failed on $f (see $out.log)"
+        return 1
+    }
+}
+
+# Render scene $1 (short name) with Cycles (lights split; whole as well for
+# the scenes in $WHOLE), mcpm pt and mcpm hybrid, seeds 1 and 2, into
+# $OUT/NAME.{cycles,cycles_whole,pt,hybrid}.SEED.pfm.
 render_scene() {
     f=$(scene_file "$1")
     sz=$(image_size "$f")
     for seed in 1 2; do
-        blender -b --factory-startup --python tools/blender_import.py -- "$f" \
-            "$OUT/$1.cycles.$seed.pfm" "$SPP" --size "$sz" --seed "$seed" ${BLENDER_ARGS:-} \
-            >"$OUT/$1.cycles.$seed.log" 2>&1 || {
-            echo "crosscheck: blender failed on $f (see $OUT/$1.cycles.$seed.log)"
-            return 1
-        }
+        cycles "$f" "$OUT/$1.cycles.$seed.pfm" "$seed" --split-lights 0.001
+        case " $WHOLE " in
+        *" $1 "*) cycles "$f" "$OUT/$1.cycles_whole.$seed.pfm" "$seed" ;;
+        esac
         for algo in $ALGOS; do
             "$BUILD/mcpm" --quiet --algo "$algo" --seed "$seed" --size "$sz" --spp 2 \
                 --iterations $((SPP / 2)) -o "$OUT/$1.$algo.$seed.pfm" "$f"
@@ -170,8 +193,8 @@ rows() {
         }'
 }
 
-# Compare mcpm ($2 = pt | hybrid) with Cycles on scene $1's regions of class
-# $3; rows to stdout.
+# Compare mcpm ($2 = pt | hybrid) with Cycles ($4 = cycles | cycles_whole)
+# on scene $1's regions of class $3; rows to stdout.
 compare_scene() {
     f=$(scene_file "$1")
     sz=$(image_size "$f")
@@ -180,12 +203,12 @@ compare_scene() {
     [ -n "$lines" ] || return 0
     names=$(printf '%s\n' "$lines" | awk '{ printf "%s ", $3 }')
     r=$(printf '%s\n' "$lines" | rects "$w" "$h")
-    o="$OUT/$1.$2.$3"
+    o="$OUT/$1.$2.$3.$4"
     # shellcheck disable=SC2086
-    "$BUILD/compare" --sig "$SIG" --halves "$OUT/$1.$2.2.pfm" "$OUT/$1.cycles.2.pfm" $r \
-        --zmap "$o.zmap.png" "$OUT/$1.$2.1.pfm" "$OUT/$1.cycles.1.pfm" >"$o.txt" || true
+    "$BUILD/compare" --sig "$SIG" --halves "$OUT/$1.$2.2.pfm" "$OUT/$1.$4.2.pfm" $r \
+        --zmap "$o.zmap.png" "$OUT/$1.$2.1.pfm" "$OUT/$1.$4.1.pfm" >"$o.txt" || true
     rows "$names" "$1" "$3" "$2" <"$o.txt"
-    CALLS=$((CALLS + 1))
+    [ "$4" = cycles_whole ] || CALLS=$((CALLS + 1))
 }
 
 # calib.py: calib.scene's closed form, and each renderer against it.
@@ -303,29 +326,34 @@ for s in $SCENES; do
         CALLS=$((CALLS + 1))
     fi
     for algo in $ALGOS; do
-        for cls in main calib caustic; do
+        for cls in main grazing calib caustic; do
             [ "$cls" = caustic ] && [ "${CROSSCHECK_QUICK:-0}" = 1 ] && continue
-            compare_scene "$s" "$algo" "$cls" >>"$table"
+            compare_scene "$s" "$algo" "$cls" cycles >>"$table"
         done
-        compare_scene "$s" "$algo" grazing >>"$grazing"
+        case " $WHOLE " in
+        *" $s "*) compare_scene "$s" "$algo" grazing cycles_whole >>"$grazing" ;;
+        esac
     done
 done
 hdr=$(printf '%-16s %-8s %-26s %-7s %10s %9s %7s  %s' scene class region mcpm \
     "Cycles" "mcpm-Cyc" z verdict)
 echo
 echo "mcpm against Cycles ($(blender --version 2>/dev/null | head -n 1)), ${WIDTH} px wide, $SPP spp"
-echo "(calib rows: the closed form in the Cycles column, each renderer against it)"
+echo "(Cycles with --split-lights 0.001; calib 'closed' rows: the closed form in the Cycles column)"
 echo "$hdr"
 cat "$table"
-echo
-echo "grazing-angle regions (Cycles 3.4's spherical-triangle light sampling; not counted):"
-echo "$hdr"
-cat "$grazing"
+if [ -n "$WHOLE" ]; then
+    echo
+    echo "grazing regions against Cycles with whole lamp triangles, as a new user renders them"
+    echo "(Cycles 3.4's solid-angle light sampling reads dark there; not counted):"
+    echo "$hdr"
+    cat "$grazing"
+fi
 pass=$(grep -c ' ok$' "$table" || true)
 fail=$(grep -c 'INCONSISTENT$' "$table" || true)
 gbad=$(grep -c 'INCONSISTENT$' "$grazing" || true)
 echo
-echo "grazing: $gbad of $(wc -l <"$grazing") beyond noise"
+[ -z "$WHOLE" ] || echo "grazing, whole lamp triangles: $gbad of $(wc -l <"$grazing") beyond noise"
 echo "renders $((t1 - t0)) s, total $(($(date +%s) - t0)) s; $CALLS comparisons at significance $SIG each:"
 echo "P(a counted verdict fails by noise alone) <= $(awk -v c="$CALLS" -v s="$SIG" 'BEGIN { print c * s }')"
 echo "crosscheck: $pass passed, $fail failed"
