@@ -209,7 +209,13 @@ static void test_file_errors(void)
     TEST_ASSERT(parse_scene_file(pc, &s, &e) != 0, "self include accepted");
     err_format(&e, buf, sizeof buf);
     snprintf(want, sizeof want, "%s:1: include cycle: %s -> %s/./cyc_c.scene", pc, pc, tmpdir);
+#ifdef MCPM_ISO
+    /* ISO C cannot tell two names of one file apart (io_file_id): the
+     * include depth limit stops the loop instead */
+    TEST_ASSERT(strstr(buf, "includes nested deeper than") != NULL, "got \"%s\"", buf);
+#else
     TEST_ASSERT(strcmp(buf, want) == 0, "got \"%s\", want \"%s\"", buf, want);
+#endif
     scene_free(&s);
 
     snprintf(pa, sizeof pa, "%s/no_such.scene", tmpdir);

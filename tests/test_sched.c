@@ -185,7 +185,12 @@ static void test_misc(void)
     t0 = sched_seconds();
     nanosleep(&nap, NULL);
     t1 = sched_seconds();
+#ifdef MCPM_ISO
+    /* ISO's clock() is processor time: a nap does not advance it */
+    TEST_ASSERT(t1 - t0 >= 0 && t1 - t0 < 5.0, "20 ms nap measured %g s", t1 - t0);
+#else
     TEST_ASSERT(t1 - t0 >= 0.015 && t1 - t0 < 5.0, "20 ms nap measured %g s", t1 - t0);
+#endif
     sched_destroy(NULL);
 }
 

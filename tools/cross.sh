@@ -56,7 +56,7 @@ set -u
 cd "$(dirname "$0")/.." || exit 2
 root=$(pwd)
 
-tests_default="img pathexpr dfa kd sched bsdf ppm photon parse"
+tests_default="img pathexpr dfa kd sched bsdf ppm photon parse sys rmath"
 tests=${CROSS_TESTS:-$tests_default}
 tol_all=${CROSS_TOL:-}
 strict=${CROSS_STRICT:-0}
@@ -191,7 +191,7 @@ for t in $targets; do
     echo "=== $t: make BUILD=$b CC=$cc CFLAGS=\"$fl\" LDFLAGS=-static all"
     mkdir -p "$b"
     if ! make -j"$jobs" BUILD="$b" CC="$cc" CFLAGS="$fl" LDFLAGS=-static all >"$b.log" 2>&1; then
-        grep -E 'error|warning' "$b.log" | head -n 20
+        grep -E 'error:|warning:' "$b.log" | head -n 20
         echo "FAIL $t: build failed (log: $b.log)"
         failed=$((failed + 1))
         continue
