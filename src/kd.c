@@ -8,15 +8,8 @@
  * sizes the fixed query stack (KD_STACK) -- no recursion, no allocation in a
  * query.
  *
- * Build, per node [Jensen 2001, §6.3]: take the bounding box of the node's
- * points, split on the axis of largest extent (lowest axis on ties; a node
- * of identical points splits on x), and move the median along that axis to
- * slot m with a selection.  The selection is a quickselect with Dijkstra's
- * three-way partition ("<", "==", ">" the pivot), so runs of equal
- * coordinates -- duplicates, coplanar or collinear clouds -- cost one pass
- * instead of degrading to O(n^2).  A pass budget of ~2 log2(n) guards against
- * unlucky pivots: past it the range is heapsorted, O(k log k).  Each level
- * is expected O(n), the build O(n log n), in place, with no scratch memory.
+ * Build: kd_build.c (per node a median split on the axis of largest
+ * extent [Jensen 2001, §6.3]; the top levels and the subtrees in parallel).
  *
  * Query: descend towards p, test each interior node's own point, and push
  * the far child only when it can hold a point in range.  Each stacked cell
@@ -27,7 +20,6 @@
  * never larger than a contained point's computed kd_dist2 (kd.h explains
  * why), so pruning is exact.
  */
-#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -45,6 +37,9 @@ void kd_init(struct kd *t)
     t->index = NULL; /* all-bits-zero need not be NULL in C99 */
     t->pos = NULL;
     t->axis = NULL;
+    t->spos = NULL;
+    t->sidx = NULL;
+    t->chunk = NULL;
 }
 
 void kd_free(struct kd *t)
@@ -52,205 +47,16 @@ void kd_free(struct kd *t)
     free(t->index);
     free(t->pos);
     free(t->axis);
+    free(t->spos);
+    free(t->sidx);
+    free(t->chunk);
     kd_init(t);
 }
 
 size_t kd_memory_bytes(const struct kd *t)
 {
-    return (size_t)t->cap * (sizeof *t->index + sizeof *t->pos + sizeof *t->axis);
-}
-
-/* ---- build ------------------------------------------------------------ */
-
-/* Make room for n slots.  Grows to n + n/8 so that the next, slightly larger
- * pass does not reallocate; never shrinks (kd_free does). */
-static int kd_reserve(struct kd *t, int n, struct err *e)
-{
-    size_t cap, per = sizeof *t->index + sizeof *t->pos + sizeof *t->axis;
-    if (n <= t->cap)
-        return 0;
-    cap = (size_t)n + (size_t)n / 8;
-    if (cap > (size_t)INT_MAX)
-        cap = (size_t)INT_MAX;
-    if (cap > (size_t)-1 / per)
-        return err_set(e, NULL, 0, "kd: %d points do not fit in memory", n);
-    /* Nothing is kept across a rebuild, so free + malloc (no copying). */
-    free(t->index);
-    free(t->pos);
-    free(t->axis);
-    t->index = malloc(cap * sizeof *t->index);
-    t->pos = malloc(cap * sizeof *t->pos);
-    t->axis = malloc(cap * sizeof *t->axis);
-    if (!t->index || !t->pos || !t->axis) {
-        kd_free(t);
-        return err_oom(e, NULL, 0, "the kd-tree", cap * (sizeof *t->index + sizeof *t->pos + sizeof *t->axis));
-    }
-    t->cap = (int)cap;
-    return 0;
-}
-
-MCPM_INLINE void kd_swap(struct kd *t, int i, int j)
-{
-    vec3 p = t->pos[i];
-    int k = t->index[i];
-    t->pos[i] = t->pos[j];
-    t->index[i] = t->index[j];
-    t->pos[j] = p;
-    t->index[j] = k;
-}
-
-MCPM_INLINE real kd_key(const struct kd *t, int i, int ax) { return v3_get(t->pos[i], ax); }
-
-/* Heap sift-down over slots base + [0, n), max-heap on the axis key. */
-static void kd_sift(struct kd *t, int base, int root, int n, int ax)
-{
-    for (;;) {
-        int c = 2 * root + 1;
-        if (c >= n)
-            return;
-        if (c + 1 < n && kd_key(t, base + c + 1, ax) > kd_key(t, base + c, ax))
-            c++;
-        if (!(kd_key(t, base + c, ax) > kd_key(t, base + root, ax)))
-            return;
-        kd_swap(t, base + root, base + c);
-        root = c;
-    }
-}
-
-/* Sort slots [lo, hi) on axis ax: the guaranteed O(k log k) fallback. */
-static void kd_heapsort(struct kd *t, int lo, int hi, int ax)
-{
-    int n = hi - lo, i;
-    for (i = n / 2 - 1; i >= 0; i--)
-        kd_sift(t, lo, i, n, ax);
-    for (i = n - 1; i > 0; i--) {
-        kd_swap(t, lo, lo + i);
-        kd_sift(t, lo, 0, i, ax);
-    }
-}
-
-MCPM_INLINE real kd_median3(real a, real b, real c)
-{
-    if (a > b) {
-        real s = a;
-        a = b;
-        b = s;
-    }
-    /* now a <= b: the median of the three is c clamped to [a, b] */
-    return c < a ? a : c > b ? b : c;
-}
-
-static int kd_ilog2(int n)
-{
-    int l = 0;
-    while (n > 1) {
-        n >>= 1;
-        l++;
-    }
-    return l;
-}
-
-/* Reorder [lo, hi) so that slot k holds the k-th smallest key on axis ax,
- * slots before it keys <= it, slots after it keys >= it. */
-static void kd_select(struct kd *t, int lo, int hi, int k, int ax)
-{
-    int budget = 2 * kd_ilog2(hi - lo) + 4;
-    while (hi - lo > 1) {
-        int lt = lo, i = lo, gt = hi;
-        real v;
-        if (budget-- == 0) {
-            kd_heapsort(t, lo, hi, ax);
-            return;
-        }
-        v = kd_median3(kd_key(t, lo, ax), kd_key(t, lo + (hi - lo) / 2, ax), kd_key(t, hi - 1, ax));
-        /* Dijkstra: [lo,lt) < v, [lt,i) == v, [i,gt) unseen, [gt,hi) > v */
-        while (i < gt) {
-            real x = kd_key(t, i, ax);
-            if (x < v)
-                kd_swap(t, lt++, i++);
-            else if (x > v)
-                kd_swap(t, i, --gt);
-            else
-                i++;
-        }
-        if (k < lt)
-            hi = lt;
-        else if (k >= gt)
-            lo = gt;
-        else
-            return; /* k lands in the run equal to v: done */
-    }
-}
-
-/* Axis of largest extent of the points in [lo, hi); lowest axis on ties. */
-static int kd_split_axis(const struct kd *t, int lo, int hi)
-{
-    vec3 a = t->pos[lo], b = t->pos[lo];
-    real ex, ey, ez;
-    int i;
-    for (i = lo + 1; i < hi; i++) {
-        a = v3_min(a, t->pos[i]);
-        b = v3_max(b, t->pos[i]);
-    }
-    ex = b.x - a.x;
-    ey = b.y - a.y;
-    ez = b.z - a.z;
-    if (ex >= ey && ex >= ez)
-        return 0;
-    return ey >= ez ? 1 : 2;
-}
-
-/* Build the subtree [lo, hi).  Recursion on the left child, a loop on the
- * right one; the depth is bounded by log2(n) (see the design comment). */
-static void kd_build_node(struct kd *t, int lo, int hi)
-{
-    while (hi - lo > KD_LEAF_SIZE) {
-        int m = lo + (hi - lo) / 2;
-        int ax = kd_split_axis(t, lo, hi);
-        kd_select(t, lo, hi, m, ax);
-        t->axis[m] = (unsigned char)ax;
-        kd_build_node(t, lo, m);
-        lo = m + 1;
-    }
-    if (hi > lo)
-        memset(t->axis + lo, KD_AXIS_LEAF, (size_t)(hi - lo));
-}
-
-/* Copy the input, reject non-finite coordinates, set the bounding box. */
-static int kd_load(struct kd *t, const vec3 *pts, int n, struct err *e)
-{
-    int i;
-    for (i = 0; i < n; i++) {
-        if (!v3_isfinite(pts[i]))
-            return err_set(e, NULL, 0, "kd: point %d has a non-finite coordinate", i);
-        t->pos[i] = pts[i];
-        t->index[i] = i;
-    }
-    if (n > 0) {
-        t->lo = t->hi = pts[0];
-        for (i = 1; i < n; i++) {
-            t->lo = v3_min(t->lo, pts[i]);
-            t->hi = v3_max(t->hi, pts[i]);
-        }
-    }
-    return 0;
-}
-
-int kd_build(struct kd *t, const vec3 *pts, int n, struct err *e)
-{
-    t->n = 0;
-    t->lo = t->hi = v3(0, 0, 0);
-    if (n < 0)
-        return err_set(e, NULL, 0, "kd: negative point count %d", n);
-    if (n > 0 && !pts)
-        return err_set(e, NULL, 0, "kd: NULL points with n = %d", n);
-    if (kd_reserve(t, n, e) != 0 || kd_load(t, pts, n, e) != 0) {
-        t->lo = t->hi = v3(0, 0, 0);
-        return -1;
-    }
-    kd_build_node(t, 0, n);
-    t->n = n;
-    return 0;
+    return (size_t)t->cap * (sizeof *t->index + sizeof *t->pos + sizeof *t->axis) +
+           t->scratch_bytes;
 }
 
 /* ---- query ------------------------------------------------------------ */
@@ -262,10 +68,8 @@ int kd_build(struct kd *t, const vec3 *pts, int n, struct err *e)
  * rounding is monotone) [Arya & Mount 1993, incremental distance]. */
 struct kd_cell {
     int lo, hi;
-    real g[3];
+    real g0, g1, g2;
 };
-
-MCPM_INLINE real kd_cell_d2(const struct kd_cell *c) { return c->g[0] + c->g[1] + c->g[2]; }
 
 MCPM_INLINE real kd_gap2(real x, real lo, real hi)
 {
@@ -273,58 +77,67 @@ MCPM_INLINE real kd_gap2(real x, real lo, real hi)
     return d * d;
 }
 
-/* The one traversal behind kd_query, kd_count and kd_query_stats; fn may be
- * NULL (count only).  Inlined into each caller, so the NULL test folds. */
-MCPM_INLINE int kd_walk(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx,
-                        struct kd_stats *st)
+/* Report the points of slots [lo, hi) within r2; returns how many. */
+MCPM_INLINE int kd_scan(const struct kd *t, int lo, int hi, vec3 p, real r2, kd_visit_fn fn,
+                        void *ctx, int slots)
 {
-    struct kd_cell stk[KD_STACK], c;
-    int sp = 0, i, found = 0, nodes = 0, leaves = 0, tested = 0;
-    const vec3 *pos = t->pos;
+    int i, found = 0;
+    for (i = lo; i < hi; i++) {
+        real d2 = kd_dist2(t->pos[i], p);
+        if (d2 <= r2) {
+            found++;
+            if (fn)
+                fn(ctx, slots ? i : t->index[i], d2);
+        }
+    }
+    return found;
+}
+
+/* The one traversal behind kd_query, kd_query_slots, kd_count and
+ * kd_query_stats; fn may be NULL (count only).  Inlined into each caller,
+ * so the NULL and `slots` tests fold.  The current cell lives in locals and
+ * the far child's bound is summed from them before it is stored: summing a
+ * just-stored stack entry stalled on store-to-load forwarding and took half
+ * of the query time [docs/performance.md, "The gather and stage scaling"]. */
+MCPM_INLINE int kd_walk(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx,
+                        struct kd_stats *st, int slots)
+{
+    struct kd_cell stk[KD_STACK];
+    int sp = 0, found = 0, nodes = 0, leaves = 0, tested = 0, lo = 0, hi = t->n;
     const real pa[3] = {p.x, p.y, p.z};
-    c.lo = 0;
-    c.hi = t->n;
-    c.g[0] = kd_gap2(p.x, t->lo.x, t->hi.x);
-    c.g[1] = kd_gap2(p.y, t->lo.y, t->hi.y);
-    c.g[2] = kd_gap2(p.z, t->lo.z, t->hi.z);
-    if (t->n == 0 || !(kd_cell_d2(&c) <= r2))
-        c.hi = 0; /* the whole tree is out of range: scan one empty leaf */
+    real g0 = kd_gap2(p.x, t->lo.x, t->hi.x), g1 = kd_gap2(p.y, t->lo.y, t->hi.y);
+    real g2 = kd_gap2(p.z, t->lo.z, t->hi.z);
+    if (t->n == 0 || !(g0 + g1 + g2 <= r2))
+        hi = 0; /* the whole tree is out of range: scan one empty leaf */
     for (;;) {
-        while (c.hi - c.lo > KD_LEAF_SIZE) {
-            int m = c.lo + (c.hi - c.lo) / 2, ax = t->axis[m];
-            real d2 = kd_dist2(pos[m], p);
-            real d = v3_get(pos[m], ax) - pa[ax]; /* split - p: > 0 means p is left */
+        while (hi - lo > KD_LEAF_SIZE) {
+            int m = lo + (hi - lo) / 2, ax = t->axis[m];
+            real d = v3_get(t->pos[m], ax) - pa[ax]; /* split - p: > 0 means p is left */
+            real dd = d * d;
+            struct kd_cell *f = &stk[sp];
             nodes++;
-            if (d2 <= r2) {
-                found++;
-                if (fn)
-                    fn(ctx, t->index[m], d2);
-            }
+            found += kd_scan(t, m, m + 1, p, r2, fn, ctx, slots);
             /* The far child lies beyond the plane: its gap on ax is >= |d|. */
-            stk[sp] = c;
-            stk[sp].g[ax] = d * d;
-            if (d > 0) {
-                stk[sp].lo = m + 1;
-                c.hi = m;
-            } else {
-                stk[sp].hi = m;
-                c.lo = m + 1;
-            }
-            sp += kd_cell_d2(&stk[sp]) <= r2;
+            f->g0 = ax == 0 ? dd : g0;
+            f->g1 = ax == 1 ? dd : g1;
+            f->g2 = ax == 2 ? dd : g2;
+            f->lo = d > 0 ? m + 1 : lo;
+            f->hi = d > 0 ? hi : m;
+            lo = d > 0 ? lo : m + 1;
+            hi = d > 0 ? m : hi;
+            sp += (ax == 0 ? dd : g0) + (ax == 1 ? dd : g1) + (ax == 2 ? dd : g2) <= r2;
         }
-        leaves += c.hi > c.lo;
-        tested += c.hi - c.lo;
-        for (i = c.lo; i < c.hi; i++) {
-            real d2 = kd_dist2(pos[i], p);
-            if (d2 <= r2) {
-                found++;
-                if (fn)
-                    fn(ctx, t->index[i], d2);
-            }
-        }
+        leaves += hi > lo;
+        tested += hi - lo;
+        found += kd_scan(t, lo, hi, p, r2, fn, ctx, slots);
         if (sp == 0)
             break;
-        c = stk[--sp];
+        sp--;
+        lo = stk[sp].lo;
+        hi = stk[sp].hi;
+        g0 = stk[sp].g0;
+        g1 = stk[sp].g1;
+        g2 = stk[sp].g2;
     }
     if (st) {
         st->nodes = nodes;
@@ -337,14 +150,19 @@ MCPM_INLINE int kd_walk(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, voi
 
 void kd_query(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx)
 {
-    (void)kd_walk(t, p, r2, fn, ctx, NULL);
+    (void)kd_walk(t, p, r2, fn, ctx, NULL, 0);
 }
 
-int kd_count(const struct kd *t, vec3 p, real r2) { return kd_walk(t, p, r2, NULL, NULL, NULL); }
+void kd_query_slots(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx)
+{
+    (void)kd_walk(t, p, r2, fn, ctx, NULL, 1);
+}
+
+int kd_count(const struct kd *t, vec3 p, real r2) { return kd_walk(t, p, r2, NULL, NULL, NULL, 0); }
 
 int kd_query_stats(const struct kd *t, vec3 p, real r2, struct kd_stats *st)
 {
-    return kd_walk(t, p, r2, NULL, NULL, st);
+    return kd_walk(t, p, r2, NULL, NULL, st, 0);
 }
 
 /* ---- validation --------------------------------------------------------- */
@@ -357,9 +175,9 @@ static int kd_validate_node(const struct kd *t, int lo, int hi, struct err *e)
         real s;
         if (ax > 2)
             return err_set(e, NULL, 0, "kd: slot %d: node [%d,%d) has axis %d", m, lo, hi, ax);
-        s = kd_key(t, m, ax);
+        s = v3_get(t->pos[m], ax);
         for (i = lo; i < hi; i++) {
-            real x = kd_key(t, i, ax);
+            real x = v3_get(t->pos[i], ax);
             if ((i < m && x > s) || (i > m && x < s))
                 return err_set(e, NULL, 0, "kd: slot %d is on the wrong side of node %d", i, m);
         }

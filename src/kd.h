@@ -7,9 +7,11 @@
  * axis of largest extent of its points' bounding box, so the depth is at
  * most floor(log2 n) + 1 whatever the distribution (duplicates, planes,
  * lines, a single repeated point).  Small subtrees are leaf buckets scanned
- * linearly, which is faster than descending to single points.  Build is an
- * in-place median selection per node (three-way quickselect with a heapsort
- * fallback), expected O(n log n) [Wald & Havran 2006 discuss the trade-offs].
+ * linearly, which is faster than descending to single points.  Build is a
+ * median selection per node (three-way quickselect with a heapsort
+ * fallback), expected O(n log n) [Wald & Havran 2006 discuss the trade-offs];
+ * kd_build_pool runs it on a worker pool and gives the very tree kd_build
+ * gives, whatever the number of threads (kd_build.c says how).
  *
  * Layout (implicit, no node structs, no per-node allocation): a subtree is a
  * slot range [lo, hi) of the arrays below; the whole tree is [0, n).  A range
@@ -34,10 +36,13 @@
  *
  * Owns: the arrays of struct kd (freed by kd_free).  kd_build reuses them
  * when they are large enough, so rebuilding every pass does not allocate.
+ * Trees of many points also keep the parallel build's scratch (a second
+ * copy of pos and index, per-chunk counts).
  *
- * Thread-safety: kd_build and kd_free need exclusive access; any number of
- * threads may call kd_query / kd_count / kd_query_stats on one built tree
- * concurrently (they only read it and keep their stack locally).
+ * Thread-safety: kd_build, kd_build_pool and kd_free need exclusive access;
+ * any number of threads may call kd_query / kd_query_slots / kd_count /
+ * kd_query_stats on one built tree concurrently (they only read it and keep
+ * their stack locally).
  */
 #ifndef MCPM_KD_H
 #define MCPM_KD_H
@@ -45,6 +50,7 @@
 #include <stddef.h>
 
 #include "err.h"
+#include "sched.h"
 #include "vec.h"
 
 #define KD_LEAF_SIZE 6 /* ranges of at most this many slots are leaf buckets */
@@ -57,6 +63,11 @@ struct kd {
     unsigned char *axis; /* split axis of the node whose point is in this slot, or KD_AXIS_LEAF */
     int cap;             /* slots allocated in each array (>= n) */
     vec3 lo, hi;         /* bounding box of all points (valid when n > 0) */
+    /* the parallel build's scratch (kd_build.c), NULL until a tree needs it */
+    vec3 *spos;
+    int *sidx;
+    struct kd_chunk *chunk;
+    size_t scratch_bytes;
 };
 
 /* Work counters of one query, for complexity checks and tuning. */
@@ -85,6 +96,11 @@ void kd_init(struct kd *t);
  * memory runs out; the tree is then empty (n = 0) but still valid. */
 int kd_build(struct kd *t, const vec3 *pts, int n, struct err *e);
 
+/* kd_build with its passes spread over pool's workers (NULL: on the
+ * caller).  The tree is the same bit for bit for every pool size and the
+ * same as kd_build's.  Must not be called from inside a pool job. */
+int kd_build_pool(struct kd *t, const vec3 *pts, int n, struct sched *pool, struct err *e);
+
 /* Release the arrays; the tree is empty again (as after kd_init). */
 void kd_free(struct kd *t);
 
@@ -93,6 +109,11 @@ void kd_free(struct kd *t);
  * negative or NaN r2 finds nothing.  Thread-safe for concurrent queries. */
 typedef void (*kd_visit_fn)(void *ctx, int i, real d2);
 void kd_query(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx);
+
+/* kd_query, but fn gets each point's tree slot s instead of its input
+ * index (that is t->index[s]), in the same order: a caller that keeps its
+ * per-point data in slot order reads it where the query reads the tree. */
+void kd_query_slots(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx);
 
 /* Number of points kd_query would visit. */
 int kd_count(const struct kd *t, vec3 p, real r2);

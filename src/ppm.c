@@ -30,6 +30,7 @@ void ppm_free(struct ppm_state *st)
     free(st->z2);
     free(st->nz);
     free(st->pos);
+    free(st->tph);
     kd_free(&st->kd);
     memset(st, 0, sizeof *st);
 }
@@ -68,6 +69,7 @@ struct gather_acc {
     double M;
 };
 
+/* i is a kd slot (kd_query_slots): a->ph is in slot order. */
 static void visit(void *ctx, int i, real d2)
 {
     struct gather_acc *a = ctx;
@@ -120,12 +122,12 @@ static void gather_pixel(const struct ppm_pass *g, size_t pix, struct ppm_counte
             return;
         px->R2 = r * r;
     }
-    a.ph = g->pm->ph;
+    a.ph = g->st->tph;
     a.m = &g->scene->mats[hp->mat];
     a.hp = hp;
     a.phi[0] = a.phi[1] = a.phi[2] = 0;
     a.M = 0;
-    kd_query(&g->st->kd, hp->p, (real)px->R2, visit, &a);
+    kd_query_slots(&g->st->kd, hp->p, (real)px->R2, visit, &a);
     a.phi[0] *= (double)hp->weight.x;
     a.phi[1] *= (double)hp->weight.y;
     a.phi[2] *= (double)hp->weight.z;
@@ -146,29 +148,75 @@ static void gather_job(void *ctx, int job, int worker)
             gather_pixel(g, (size_t)y * (size_t)g->st->w + (size_t)x, &g->counters[worker]);
 }
 
-/* Copy the photons' positions into the array the kd-tree indexes. */
-static int copy_positions(struct ppm_state *st, const struct photon_map *pm, struct err *e)
+/* The copies around the kd build, in fixed chunks on the pool. */
+#define PPM_COPY_CHUNK 8192
+
+struct ppm_copy {
+    struct ppm_state *st;
+    const struct photon_map *pm;
+};
+
+static void copy_pos_job(void *ctx, int job, int worker)
 {
-    long i;
-    if (pm->n > st->pos_cap) {
-        /* 1/8 headroom: passes stop at slightly different counts (the last
-         * photon keeps all its deposits), memory must not creep upward */
-        long cap = pm->n + pm->n / 8;
-        vec3 *np = realloc(st->pos, (size_t)cap * sizeof *np);
-        if (!np)
-            return err_oom(e, NULL, 0, "the photon positions", (size_t)cap * sizeof *np);
-        st->pos = np;
-        st->pos_cap = cap;
-    }
-    for (i = 0; i < pm->n; i++)
-        st->pos[i] = pm->ph[i].pos;
+    const struct ppm_copy *c = ctx;
+    long i = (long)job * PPM_COPY_CHUNK, end = i + PPM_COPY_CHUNK;
+    (void)worker;
+    for (end = end < c->pm->n ? end : c->pm->n; i < end; i++)
+        c->st->pos[i] = c->pm->ph[i].pos;
+}
+
+/* The photons in slot order: the gather then reads each one next to the
+ * ones the same query reads, not at a random place in the photon map. */
+static void copy_tree_job(void *ctx, int job, int worker)
+{
+    const struct ppm_copy *c = ctx;
+    long i = (long)job * PPM_COPY_CHUNK, end = i + PPM_COPY_CHUNK;
+    (void)worker;
+    for (end = end < c->pm->n ? end : c->pm->n; i < end; i++)
+        c->st->tph[i] = c->pm->ph[c->st->kd.index[i]];
+}
+
+/* Room for n positions and n photons. */
+static int reserve_copies(struct ppm_state *st, long n, struct err *e)
+{
+    /* 1/8 headroom: passes stop at slightly different counts (the last
+     * photon keeps all its deposits), memory must not creep upward */
+    long cap = n + n / 8;
+    if (n <= st->pos_cap)
+        return 0;
+    free(st->pos);
+    free(st->tph);
+    st->pos = malloc((size_t)cap * sizeof *st->pos);
+    st->tph = malloc((size_t)cap * sizeof *st->tph);
+    st->pos_cap = st->pos && st->tph ? cap : 0;
+    if (!st->pos_cap)
+        return err_oom(e, NULL, 0, "the photon copies", (size_t)cap * (sizeof *st->pos + sizeof *st->tph));
+    return 0;
+}
+
+/* Index pm's photons: positions, kd-tree, photons in slot order. */
+static int build_tree(struct ppm_state *st, const struct photon_map *pm, struct sched *pool,
+                      struct err *e)
+{
+    struct ppm_copy c;
+    int chunks = (int)((pm->n + PPM_COPY_CHUNK - 1) / PPM_COPY_CHUNK);
+    double t0 = sched_seconds();
+    c.st = st;
+    c.pm = pm;
+    if (reserve_copies(st, pm->n, e))
+        return -1;
+    sched_for(pool, chunks, copy_pos_job, &c);
+    if (kd_build_pool(&st->kd, st->pos, (int)pm->n, pool, e))
+        return -1;
+    sched_for(pool, chunks, copy_tree_job, &c);
+    st->seconds_kd_build += sched_seconds() - t0;
     return 0;
 }
 
 int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e)
 {
     struct ppm_state *st = gp->st;
-    if (copy_positions(st, gp->pm, e) || kd_build(&st->kd, st->pos, (int)gp->pm->n, e))
+    if (build_tree(st, gp->pm, pool, e))
         return -1;
     st->emitted += (double)gp->pm->emitted;
     st->n2 += (double)gp->pm->emitted * (double)gp->pm->emitted;
@@ -190,5 +238,5 @@ void ppm_counters_collect(struct ppm_counters *total, struct ppm_counters *worke
 size_t ppm_memory_bytes(const struct ppm_state *st)
 {
     return (size_t)st->w * (size_t)st->h * sizeof *st->px + kd_memory_bytes(&st->kd) +
-           (size_t)st->pos_cap * sizeof *st->pos;
+           (size_t)st->pos_cap * (sizeof *st->pos + sizeof *st->tph);
 }

@@ -22,10 +22,12 @@
  * R_0 = radius_initial() (radius.h, the whole rule).
  *
  * Owns: the per-pixel array, the kd-tree over the photons of the current
- * pass and the copy of their positions it indexes (ppm_free).  Only the
+ * pass, the copy of their positions it indexes and a copy of the photons in
+ * the tree's slot order, which the gather reads (ppm_free).  Only the
  * counters and the per-pixel statistics are read by others.
- * Thread-safety: ppm_run builds the tree, then runs tiles on a pool; each
- * pixel is written by one worker only.
+ * Thread-safety: ppm_run builds the tree on the pool (kd_build_pool: the
+ * same tree for any thread count), then runs tiles on it; each pixel is
+ * written by one worker only.
  */
 #ifndef MCPM_PPM_H
 #define MCPM_PPM_H
@@ -54,7 +56,9 @@ struct ppm_state {
     int passes;
     struct kd kd;   /* over pos[0 .. n) of the last pass's photons */
     vec3 *pos;
+    struct photon *tph; /* tph[s] = the photon in kd slot s */
     long pos_cap;
+    double seconds_kd_build; /* wall time of ppm_run's copies and kd build */
 };
 
 int ppm_init(struct ppm_state *st, int w, int h, int variance, struct err *e);

@@ -538,6 +538,7 @@ int render_write_stats_to(const struct render *r, struct io_out *o, double secon
     fprintf(f, "seconds.pt=%.6f\n", s->seconds_pt);
     fprintf(f, "seconds.photon_trace=%.6f\n", s->seconds_photon_trace);
     fprintf(f, "seconds.gather=%.6f\n", s->seconds_gather);
+    fprintf(f, "seconds.kd_build=%.6f\n", r->ppm.seconds_kd_build); /* part of seconds.gather */
     fprintf(f, "seconds.reconstruct=%.6f\n", s->seconds_reconstruct);
     fprintf(f, "rays.traced=%llu\n",
             (unsigned long long)(s->pt.rays_primary + s->pt.rays_bounce + s->pt.rays_shadow +

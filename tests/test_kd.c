@@ -11,13 +11,18 @@
  * negative / NaN / infinite r2 and far-away points.  Also: kd_validate's
  * structural checks (and that it catches corruption), memory reuse across
  * rebuilds, a node-visit bound for small radii, input errors, and concurrent
- * queries on one tree.
+ * queries on one tree.  The parallel build (kd_build_pool) must give the
+ * very arrays of kd_build on pools of 1, 2 and 3 threads, on clouds at and
+ * above its size threshold, including one whose pivot sample misleads (the
+ * in-place fallback); kd_query_slots must report the slots of kd_query's
+ * points in kd_query's order.
  */
 #include <stdlib.h>
 #include <string.h>
 
 #include "kd.h"
 #include "rng.h"
+#include "sched.h"
 #include "test.h"
 
 #if MCPM_HAVE_THREADS
@@ -464,6 +469,116 @@ static void test_threads(struct kd *t)
     free(pts);
 }
 
+/* ---- the parallel build and slot queries -------------------------------- */
+
+static int same_tree(const struct kd *a, const struct kd *b)
+{
+    size_t n = (size_t)a->n;
+    return a->n == b->n && memcmp(a->pos, b->pos, n * sizeof *a->pos) == 0 &&
+           memcmp(a->index, b->index, n * sizeof *a->index) == 0 &&
+           memcmp(a->axis, b->axis, n) == 0 && memcmp(&a->lo, &b->lo, sizeof a->lo) == 0 &&
+           memcmp(&a->hi, &b->hi, sizeof a->hi) == 0;
+}
+
+struct order {
+    int n, cap, *v;
+};
+
+static void order_fn(void *ctx, int i, real d2)
+{
+    struct order *o = ctx;
+    (void)d2;
+    if (o->n < o->cap)
+        o->v[o->n] = i;
+    o->n++;
+}
+
+/* kd_query_slots reports the slots of kd_query's points, in its order;
+ * a and b have room for t->n entries. */
+static int check_slots(const struct kd *t, vec3 p, real r2, int *a, int *b)
+{
+    int i;
+    struct order oa, ob;
+    oa.n = ob.n = 0;
+    oa.cap = ob.cap = t->n;
+    oa.v = a;
+    ob.v = b;
+    kd_query(t, p, r2, order_fn, &oa);
+    kd_query_slots(t, p, r2, order_fn, &ob);
+    if (oa.n != ob.n || oa.n > t->n)
+        return 1;
+    for (i = 0; i < oa.n; i++)
+        if (b[i] < 0 || b[i] >= t->n || t->index[b[i]] != a[i])
+            return 1;
+    return 0;
+}
+
+/* Pools of 1-3 threads build kd_build's tree from pts[0..n). */
+static void check_pools(struct kd *ref, const vec3 *pts, int n, const char *what)
+{
+    struct kd t;
+    struct err e;
+    int th, q, bad = 0;
+    int *a = malloc((size_t)n * sizeof *a), *b = malloc((size_t)n * sizeof *b);
+    struct rng g = rng_make(5, RNG_STREAM_TEST, 123, (uint64_t)n);
+    TEST_ASSERT(a && b, "out of memory");
+    if (!a || !b) {
+        free(a);
+        free(b);
+        return;
+    }
+    TEST_ASSERT(kd_build(ref, pts, n, &e) == 0 && kd_validate(ref, &e) == 0, "%s n=%d: %s", what,
+                n, e.msg);
+    for (th = 1; th <= 3; th++) {
+        struct sched *pool;
+        kd_init(&t);
+        TEST_ASSERT(sched_create(&pool, th, &e) == 0, "pool of %d", th);
+        TEST_ASSERT(kd_build_pool(&t, pts, n, pool, &e) == 0 && same_tree(&t, ref),
+                    "%s n=%d: the %d-thread tree differs from kd_build's", what, n, th);
+        TEST_ASSERT(kd_build_pool(&t, pts, n, pool, &e) == 0 && same_tree(&t, ref),
+                    "%s n=%d: a %d-thread rebuild differs", what, n, th);
+        sched_destroy(pool);
+        kd_free(&t);
+    }
+    for (q = 0; q < 200; q++) {
+        vec3 p;
+        real r2;
+        pick_query(pts, n, q, &g, &p, &r2);
+        bad += check_slots(ref, p, r2, a, b);
+    }
+    free(a);
+    free(b);
+    TEST_ASSERT(bad == 0, "%s n=%d: %d slot queries disagree with kd_query", what, n, bad);
+}
+
+static void test_pool_build(struct kd *t)
+{
+    static const enum cloud clouds[] = {CLOUD_UNIFORM, CLOUD_GAUSS, CLOUD_DUPS, CLOUD_PLANE_Z,
+                                        CLOUD_LINE_X, CLOUD_SAME};
+    static const int sizes[] = {16383, 16384, 20001, 70000};
+    int nmax = 70000, c, k, i;
+    vec3 *pts = malloc((size_t)nmax * sizeof *pts);
+    struct err e;
+    TEST_ASSERT(pts != NULL, "out of memory");
+    if (!pts)
+        return;
+    for (c = 0; c < (int)(sizeof clouds / sizeof clouds[0]); c++)
+        for (k = 0; k < (int)(sizeof sizes / sizeof sizes[0]); k++) {
+            make_cloud(clouds[c], pts, sizes[k], 77);
+            check_pools(t, pts, sizes[k], cloud_name[clouds[c]]);
+        }
+    /* every 64th point (the root's sample stride) far out: the sample's
+     * pivots miss the median, and the root is selected in place */
+    make_cloud(CLOUD_UNIFORM, pts, 16384, 78);
+    for (i = 0; i < 16384; i += 64)
+        pts[i].x = 100;
+    check_pools(t, pts, 16384, "misleading sample");
+    pts[17000 % 16384].z = (real)NAN;
+    TEST_ASSERT(kd_build(t, pts, 16384, &e) == -1 && strstr(e.msg, "point 616") && t->n == 0,
+                "NaN in a parallel build: '%s'", e.msg);
+    free(pts);
+}
+
 int main(void)
 {
     struct kd t;
@@ -475,6 +590,7 @@ int main(void)
     test_complexity(&t);
     test_errors(&t);
     test_threads(&t);
+    test_pool_build(&t);
     kd_free(&t);
     kd_free(&t); /* idempotent */
     TEST_ASSERT(t.n == 0 && t.pos == NULL && kd_memory_bytes(&t) == 0, "kd_free resets");
