@@ -8,7 +8,9 @@
 #    reconstruct) at 1 and at BENCH_THREADS threads for pt, hybrid and sppm
 #    on the paper's three scenes: BENCH_ITERATIONS iterations at BENCH_SIZE,
 #    the two thread counts run back to back with the same seed (the same
-#    work: images are bit-identical for any --threads), RUNS pairs.
+#    work: images are bit-identical for any --threads), RUNS pairs;
+#    BENCH_MIN_CPU=0.9 counts a pair only if both runs got 90% of their
+#    cores (at most 3 x RUNS pairs tried; raybench gets --min-cpu 90).
 # 3. What accuracy costs in time (build/convergence): RMSE against a long PT
 #    reference at equal wall time, medians over RUNS runs (paper Fig. 3).
 # 4. The paper's Tables 1 and 2 from --stats (tools/tables.sh, TABLE_SECONDS each).
@@ -27,6 +29,7 @@ RUNS=${RUNS:-3}
 SIZE=${SIZE:-128x128}
 QUICK=${BENCH_QUICK:-0}
 THREADS=${BENCH_THREADS:-2}
+MIN_CPU=${BENCH_MIN_CPU:-0}
 OUT=${BENCH_OUT:-$BUILD/bench.txt}
 if [ "$QUICK" = 1 ]; then
     STAGE_SIZE=${BENCH_SIZE:-128x128}
@@ -110,10 +113,14 @@ stage_figures() {
             }
         }' "$tmp/run-1.txt" "$tmp/run-$THREADS.txt" >>"$tmp/samples"
     sample "$k.memory.peak_bytes" "$(get memory.peak_bytes "$tmp/run-$THREADS.txt")"
-    for n in 1 "$THREADS"; do
-        sample "$k.cpu_share.${n}t" "$(echo "$(cat "$tmp/cpu-$n") $(get seconds.total "$tmp/run-$n.txt") $n" |
-            awk '{ printf "%.3f", ($2 > 0 ? $1 / ($2 * $3) : 0) }')"
-    done
+    sample "$k.cpu_share.1t" "$(cpu_share 1)"
+    sample "$k.cpu_share.${THREADS}t" "$(cpu_share "$THREADS")"
+}
+
+# cpu_share N: CPU seconds / (wall seconds x N) of the last N-thread run
+cpu_share() {
+    echo "$(cat "$tmp/cpu-$1") $(get seconds.total "$tmp/run-$1.txt") $1" |
+        awk '{ printf "%.3f", ($2 > 0 ? $1 / ($2 * $3) : 0) }'
 }
 
 # Stage seconds of every scene and algorithm, 1 thread against N side by
@@ -125,16 +132,22 @@ stages() {
     for s in cornell ring shapes; do
         for a in pt hybrid sppm; do
             r=1
-            while [ "$r" -le "$RUNS" ]; do
-                if [ $((r % 2)) = 1 ]; then
+            tries=0
+            while [ "$r" -le "$RUNS" ] && [ "$tries" -lt $((3 * RUNS)) ]; do
+                tries=$((tries + 1))
+                if [ $((tries % 2)) = 1 ]; then
                     stage_run "$s" "$a" 1 "$r"; stage_run "$s" "$a" "$THREADS" "$r"
                 else
                     stage_run "$s" "$a" "$THREADS" "$r"; stage_run "$s" "$a" 1 "$r"
                 fi
-                stage_figures "$s" "$a"
-                r=$((r + 1))
+                # BENCH_MIN_CPU: a pair counts only if both runs got their cores
+                if awk -v x="$(cpu_share 1)" -v y="$(cpu_share "$THREADS")" -v m="$MIN_CPU" \
+                    'BEGIN { exit !(x >= m && y >= m) }'; then
+                    stage_figures "$s" "$a"
+                    r=$((r + 1))
+                fi
             done
-            printf '  %s %s: %s runs\n' "$s" "$a" "$RUNS"
+            printf '  %s %s: %d of %d pairs counted\n' "$s" "$a" $((r - 1)) "$tries"
         done
     done
 }
@@ -146,7 +159,9 @@ convergence_figures() {
     awk -v p="$2" '
         /^  (pt|hybrid|sppm) / { last[$1] = $5 }
         /^equal-time rmse ratio/ { r = $4; sub(/\//, "_", r); printf "F %s.rmse_ratio.%s %s %s %s\n", p, r, $6, $6, $6 }
-        END { for (a in last) printf "F %s.%s.rel_rmse %s %s %s\n", p, a, last[a], last[a], last[a] }
+        END { split("pt hybrid sppm", al, " ")
+              for (i = 1; i <= 3; i++) if (al[i] in last)
+                  printf "F %s.%s.rel_rmse %s %s %s\n", p, al[i], last[al[i]], last[al[i]], last[al[i]] }
     ' "$1" >>"$tmp/samples"
 }
 
@@ -154,9 +169,9 @@ convergence_figures() {
 write_bench() {
     {
         printf '# mcpm make bench: commit %s, %s\n' \
-            "$(git describe --always --dirty 2>/dev/null || echo unknown)" "$(date -u '+%Y-%m-%d %H:%M UTC')"
-        printf '# quick=%s runs=%s threads=%s stage_size=%s stage_iterations=%s size=%s seconds=%s\n' \
-            "$QUICK" "$RUNS" "$THREADS" "$STAGE_SIZE" "$STAGE_ITERS" "$SIZE" "$SECONDS_PER"
+            "${BENCH_COMMIT:-$(git describe --always --dirty 2>/dev/null || echo unknown)}" "$(date -u '+%Y-%m-%d %H:%M UTC')"
+        printf '# quick=%s runs=%s threads=%s min_cpu=%s stage_size=%s stage_iterations=%s size=%s seconds=%s\n' \
+            "$QUICK" "$RUNS" "$THREADS" "$MIN_CPU" "$STAGE_SIZE" "$STAGE_ITERS" "$SIZE" "$SECONDS_PER"
         printf "# load average (1, 5, 15 min) at the end: %s\n" "$(cut -d" " -f1-3 /proc/loadavg 2>/dev/null || echo unknown)"
         printf '# key=median min max (docs/performance.md, "make bench: build/bench.txt")\n'
         awk '
@@ -181,7 +196,7 @@ write_bench() {
 }
 
 echo "== ray throughput"
-"$BUILD/raybench" --threads "$THREADS" $RAYS scenes/cornell.scene ${OBJ:+"$OBJ"} | tee "$tmp/raybench.txt"
+"$BUILD/raybench" --threads "$THREADS" --min-cpu "$(echo "$MIN_CPU" | awk '{ print 100 * $1 }')" $RAYS scenes/cornell.scene ${OBJ:+"$OBJ"} | tee "$tmp/raybench.txt"
 raybench_figures "$tmp/raybench.txt"
 
 echo
