@@ -24,18 +24,25 @@
 #include "test.h"
 
 /* The formula leaves out the 32 photon batches' headers (private to
- * photon.c, 64 bytes each on LP64) and the per-thread counters' rounding:
- * 2 KiB, 0.03 % of the smallest photon case here.  A missing or doubled
+ * photon.c, 64 bytes each on LP64) and the kd build's chunk records (about
+ * 22 of 60 bytes): 3.4 KiB, 0.04 % of the smallest photon case here.  A missing or doubled
  * term is off by far more: the smallest, the kd-tree's split-axis bytes,
- * is 0.6 % of hybrid Cornell's 9 MB at 128x128, the hitpoints 10 %. */
+ * is 0.45 % of hybrid Cornell's 12.6 MB at 128x128, the hitpoints 7 %. */
 #define BUDGET_TOL 0.001
 
 /* A change to what the render allocates changes these and the table of
  * docs/performance.md, "Memory budget", together. */
 #define BATCH_PHOTONS 1024 /* photons traced per batch (src/photon.c) */
 #define BATCHES 32         /* batches per round (src/photon.c) */
-/* kd-tree bytes per slot (src/kd.h): point index, position, split axis */
+/* kd-tree bytes per slot (src/kd.h): point index, position, split axis;
+ * from KD_PAR_MIN points on also the parallel build's scratch, a second
+ * position and index (src/kd_build.c) */
 #define KD_SLOT_BYTES (sizeof(int) + sizeof(vec3) + 1)
+#define KD_SCRATCH_BYTES (sizeof(vec3) + sizeof(int))
+#define KD_PAR_MIN 16384
+/* the gather's copies per slot (src/ppm.c): the positions the tree is
+ * built over, the photons in tree-slot order */
+#define GATHER_SLOT_BYTES (sizeof(vec3) + sizeof(struct photon))
 
 /* What the passes stored: the largest pass, the first pass, the largest
  * number of photons stored per photon emitted in a pass. */
@@ -70,10 +77,11 @@ static size_t budget(const struct render *r, const struct pass_log *pl)
     b += pow2_cap(4096, (double)pl->n_max) * sizeof(struct photon);
     b += BATCHES * pow2_cap(BATCH_PHOTONS, BATCH_PHOTONS * pl->per_emitted_max) *
          (sizeof(struct photon) + sizeof(long));
-    /* kd-tree (index, position, split axis per slot) and the gather's copy
-     * of the positions, both sized by the first pass plus 1/8 */
+    /* the kd-tree and the gather's copies, sized by the first pass plus 1/8 */
     kd_cap = (size_t)pl->n_first + (size_t)pl->n_first / 8;
-    b += kd_cap * KD_SLOT_BYTES + kd_cap * sizeof(vec3);
+    b += kd_cap * (KD_SLOT_BYTES + GATHER_SLOT_BYTES);
+    if (pl->n_max >= KD_PAR_MIN)
+        b += kd_cap * KD_SCRATCH_BYTES;
     return b;
 }
 
