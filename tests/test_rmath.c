@@ -2,16 +2,17 @@
  *
  * Oracles: libm, in the widest type it has.  On x86-64 sinl/cosl/tanl
  * carry 64 bits, so the measured error is rmath's own; where long double
- * is double (ARM, Windows) the reference is itself off by up to about one
- * ulp, so the bound is one ulp wider there.  Arguments: 200,000 uniform
+ * is double (ARM) the reference is itself off by up to about one ulp, so
+ * the bound is one ulp wider there; where libm is far off (mingw-w64's
+ * sinl, see ref_good) only the bits are judged.  Arguments: 200,000 uniform
  * in [-8 pi, 8 pi], 20,000 within 1e-6 of a multiple of pi/2 (where the
  * reduction cancels), 20,000 log-uniform in [2^-30, 2^19 pi], and the
  * special values.  The worst errors are printed, and asserted: double
  * sin/cos <= 1 ulp, tan <= 2.5 ulp (2.01 measured: a quotient of two
- * results of 0.78 ulp each); float (rounded from the double result)
+ * results of 0.78 ulp each); float (computed in double, rounded once)
  * <= 1 ulp of float for all three, and correctly rounded in at least
- * 99.9 % of the cases.  Then a few results whose bits every platform must
- * reproduce (the point of rmath).
+ * 99.9 % of the cases.  Everywhere: a hash of the bits of all results, and
+ * a few single results, must equal x86-64's (the point of rmath).
  */
 #include <float.h>
 #include <math.h>
@@ -60,7 +61,7 @@ static long double ulp_of(long double y, int mant)
 
 /* Is libm good enough to judge rmath?  sin of the double nearest 1024 pi
  * (that double is 1024 times the one nearest pi) is 1024 pi minus it,
- * -0x1.1a62633145c07p-43 rounded; an x87 fsin (mingw-w64's sinl and sin)
+ * -0x1.1a62633145c07p-43 rounded; mingw-w64's sinl, like an x87 fsin,
  * reduces with a 66-bit pi and is off by millions of ulps near multiples
  * of pi/2.  Then only the bits are checked. */
 static int ref_good(void)
