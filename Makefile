@@ -139,8 +139,8 @@ mutants:
 	sh tools/mutants.sh $(BUILD)
 
 # mcpm pt and hybrid against Cycles on named regions, and Cycles against a
-# closed form (tools/crosscheck.sh, docs/verification.md); about 10 minutes,
-# CROSSCHECK_QUICK=1 about 30 s.
+# closed form (tools/crosscheck.sh, docs/verification.md); 10-20 minutes,
+# CROSSCHECK_QUICK=1 under 2 minutes.
 .PHONY: crosscheck
 crosscheck: all
 	sh tools/crosscheck.sh $(BUILD)

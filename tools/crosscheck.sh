@@ -2,9 +2,9 @@
 # crosscheck.sh -- mcpm against an independent renderer, Blender's Cycles
 # (make crosscheck; docs/verification.md, "Cross-check against Cycles").
 #
-#   sh tools/crosscheck.sh [BUILD]          full: 128 px wide, 512 spp, ~12 min
+#   sh tools/crosscheck.sh [BUILD]          full: 128 px wide, 512 spp, 10-20 min
 #   CROSSCHECK_QUICK=1 sh tools/crosscheck.sh [BUILD]   CI: 32 px, 64 spp, pt only,
-#                                                       under a minute
+#                                                       under 2 minutes
 #   CROSSCHECK_SCENES="calib cornell" ...               a subset
 #   BLENDER_ARGS="--emission twosided" ...              more blender_import.py options
 #
