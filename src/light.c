@@ -154,6 +154,56 @@ vec3 light_point_intensity(const struct scene *s, const struct light_set *ls, in
     return s->points[ls->lights[l].index].intensity;
 }
 
+/* The material of an area light. */
+static const struct scene_material *light_mat(const struct scene *s, const struct light *L)
+{
+    return &s->mats[L->kind == LIGHT_TRI ? s->tris[L->index].mat : s->spheres[L->index].mat];
+}
+
+vec3 light_emit_dir(const struct scene *s, const struct light_set *ls, int l,
+                    const struct light_sample *ps, real u0, real u1)
+{
+    vec3 n = ps->n;
+    real rr, phi, z;
+    if (ps->delta)
+        return sphere_uniform(u0, u1);
+    if (light_mat(s, &ls->lights[l])->two_sided) { /* a face with probability 1/2 each */
+        if (u0 < R(0.5)) {
+            n = v3_neg(n);
+            u0 = u0 * 2;
+        } else {
+            u0 = (u0 - R(0.5)) * 2;
+        }
+    }
+    rr = r_sqrt(u0); /* cosine-distributed about the face's normal [Pharr et al. 2016, §13.6.3] */
+    phi = 2 * R_PI * u1;
+    z = r_sqrt(r_fmax(0, 1 - u0));
+    return v3_from_local(n, v3(rr * r_cos(phi), rr * r_sin(phi), z));
+}
+
+real light_emit_pdf(const struct scene *s, const struct light_set *ls, int l,
+                    const struct light_sample *ps, vec3 w)
+{
+    real c;
+    if (ps->delta)
+        return 1 / (4 * R_PI);
+    c = v3_dot(ps->n, w);
+    if (light_mat(s, &ls->lights[l])->two_sided)
+        return r_fabs(c) / (2 * R_PI);
+    return c > 0 ? c / R_PI : 0;
+}
+
+vec3 light_emit_weight(const struct scene *s, const struct light_set *ls, int l,
+                       const struct light_sample *ps, vec3 w)
+{
+    const struct light *L = &ls->lights[l];
+    const struct scene_material *m;
+    if (ps->delta)
+        return light_point_intensity(s, ls, l);
+    m = light_mat(s, L);
+    return v3_scale(light_emitted(m, ps->n, w), r_fabs(v3_dot(ps->n, w)) * L->area);
+}
+
 int light_emit(const struct scene *s, const struct light_set *ls, double u_light, const real u[4],
                struct ray *r, vec3 *flux)
 {
@@ -164,28 +214,13 @@ int light_emit(const struct scene *s, const struct light_set *ls, double u_light
         return 0;
     L = &ls->lights[l];
     light_sample_point(s, ls, l, u[0], u[1], &ps);
+    r->d = light_emit_dir(s, ls, l, &ps, u[2], u[3]);
     if (ps.delta) {
         r->o = ps.p;
-        r->d = sphere_uniform(u[2], u[3]);
         *flux = v3_scale(light_point_intensity(s, ls, l), 4 * R_PI / L->prob);
     } else {
-        const struct scene_material *m =
-            &s->mats[L->kind == LIGHT_TRI ? s->tris[L->index].mat : s->spheres[L->index].mat];
-        vec3 n = ps.n;
-        real uu = u[2];
-        if (m->two_sided) { /* choose a face with probability 1/2 each */
-            if (uu < R(0.5)) {
-                n = v3_neg(n);
-                uu = uu * 2;
-            } else {
-                uu = (uu - R(0.5)) * 2;
-            }
-        }
-        {
-            real rr = r_sqrt(uu), phi = 2 * R_PI * u[3], z = r_sqrt(r_fmax(0, 1 - uu));
-            r->d = v3_from_local(n, v3(rr * r_cos(phi), rr * r_sin(phi), z));
-        }
-        r->o = v3_offset_origin(ps.p, ps.perr, n);
+        const struct scene_material *m = light_mat(s, L);
+        r->o = v3_offset_origin(ps.p, ps.perr, v3_dot(ps.n, r->d) > 0 ? ps.n : v3_neg(ps.n));
         /* Le cos / (P(l) pdf_A pdf_w) with pdf_w = cos/pi (per face: x2 for two faces) */
         *flux = v3_scale(m->emission, R_PI * L->area * (m->two_sided ? 2 : 1) / L->prob);
     }

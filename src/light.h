@@ -70,6 +70,21 @@ vec3 light_emitted(const struct scene_material *m, vec3 n, vec3 w);
 /* Intensity of point light l (W/sr). */
 vec3 light_point_intensity(const struct scene *s, const struct light_set *ls, int l);
 
+/* The light's own emission at the point ps of light l (light_sample_point):
+ * light_emit_dir draws a direction from two uniforms (cosine about the
+ * emitting face, a face chosen with 1/2 each when two-sided; uniform over
+ * the sphere for point lights), light_emit_pdf is its solid-angle pdf at
+ * w, and light_emit_weight the emitted Le |cos| A (area lights; 0 on a
+ * face that does not emit) or I (point lights) toward w, so that
+ * weight / (P(l) pdf(w)) is a photon's flux.  photon aiming (aim.h) mixes
+ * this technique with others. */
+vec3 light_emit_dir(const struct scene *s, const struct light_set *ls, int l,
+                    const struct light_sample *ps, real u0, real u1);
+real light_emit_pdf(const struct scene *s, const struct light_set *ls, int l,
+                    const struct light_sample *ps, vec3 w);
+vec3 light_emit_weight(const struct scene *s, const struct light_set *ls, int l,
+                       const struct light_sample *ps, vec3 w);
+
 /* Emit one photon from the scene's lights: u_light (full precision, see
  * light_pick) chooses the light, u[0..3] the point and the direction.
  * Fills the ray (origin already offset off the surface) and the photon's

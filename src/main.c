@@ -41,6 +41,7 @@ static const char usage_text[] =
     "                        (repeatable, at most 16)\n"
     "  --photons-deposit N   photon pass stops at N stored photons (default 50000)\n"
     "  --photons-emit M      ... or at M emitted photons, whichever first (default 400000)\n"
+    "  --photon-aim on|off   (hybrid) aim photons at the specular objects (default on)\n"
     "  --alpha A             SPPM radius reduction, Eq. 1/2, in (0,1) (default 0.7)\n"
     "  --radius K            initial gather radius in pixel footprints (default 2)\n"
     "  --max-depth N         safety cap on path vertices (default 1024; Russian roulette\n"
@@ -83,6 +84,7 @@ static const char *opt_wants(const char *opt)
                                        {"--variance", "a file ending in .png, .ppm or .pfm"},
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
+                                       {"--photon-aim", "on or off"},
                                        {"--aov", OPT_AOV_WANTS}};
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
@@ -310,6 +312,10 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
             return bad_value("--algo", v, "unknown algorithm", opt_wants("--algo"));
     } else if (strcmp(a, "--pt-paths") == 0) {
         c->ro.pt_paths = v;
+    } else if (strcmp(a, "--photon-aim") == 0) {
+        if (strcmp(v, "on") && strcmp(v, "off"))
+            return bad_value(a, v, "neither on nor off", opt_wants(a));
+        c->ro.photon_aim = strcmp(v, "on") == 0;
     } else if (strcmp(a, "--aov") == 0) {
         return parse_aov(c, v);
     } else if (strcmp(a, "--size") == 0) {

@@ -56,12 +56,13 @@ int photon_trace_one(const struct photon_pass *pp, int iteration, long q,
     struct path pa;
     struct path_vertex v;
     vec3 flux0;
-    real u[4];
+    real u[6];
     double u_light = rng_uniform_d(&r);
     int i, state, stored = 0;
-    for (i = 0; i < 4; i++)
+    for (i = 0; i < (pp->aim ? 6 : 4); i++)
         u[i] = rng_uniform(&r);
-    if (!light_emit(pp->scene, pp->lights, u_light, u, &ray, &flux0))
+    if (!(pp->aim ? aim_emit(pp->aim, pp->scene, pp->lights, u_light, u, &ray, &flux0)
+                  : light_emit(pp->scene, pp->lights, u_light, u, &ray, &flux0)))
         return 0;
     path_start(&pa, ray, BSDF_IMPORTANCE, pp->rr_depth);
     state = pathexpr_step(pp->store, pp->store->start, PATH_L);

@@ -31,6 +31,7 @@
 #ifndef MCPM_PHOTON_H
 #define MCPM_PHOTON_H
 
+#include "aim.h"
 #include "bvh.h"
 #include "light.h"
 #include "pathexpr.h"
@@ -65,6 +66,8 @@ struct photon_pass {
     const struct bvh *bvh;
     const struct light_set *lights;
     const struct pathexpr *store; /* light-first store/terminate filter */
+    const struct aim *aim;        /* photons aimed at specular targets (aim.h); NULL:
+                                     each light's own emission (light_emit) */
     uint64_t seed;
     long deposit_max; /* stop after this many stored photons (--photons-deposit) */
     long emit_max;    /* ... or this many emitted (--photons-emit) */

@@ -35,6 +35,7 @@ void render_opts_default(struct render_opts *o)
     o->radius_scale = 2.0;
     o->max_depth = 1024;
     o->rr_depth = 3;
+    o->photon_aim = 1;
 }
 
 /* Is any primitive of the scene made of a material satisfying want? */
@@ -301,6 +302,7 @@ static int pilot_photons(struct render *r, struct err *e)
     pilot.emit_max = RENDER_PILOT_PHOTONS;
     pilot.max_depth = r->opt.max_depth;
     pilot.rr_depth = r->opt.rr_depth;
+    pilot.aim = r->aim.on ? &r->aim : NULL;
     pilot.pm = &pm;
     rc = photon_run(&pilot, -1, r->pool, e); /* iteration -1: numbers no real pass uses */
     pathexpr_free(&store);
@@ -362,6 +364,7 @@ static void setup_photons(struct render *r)
     ph->emit_max = r->opt.photons_emit;
     ph->max_depth = r->opt.max_depth;
     ph->rr_depth = r->opt.rr_depth;
+    ph->aim = r->aim.on ? &r->aim : NULL;
     ph->pm = &r->pm;
     g->scene = r->scene;
     g->hit = r->hit;
@@ -389,6 +392,8 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     camera_init(&r->cam, &s->camera, r->w, r->h);
     radius_init(&r->radius, s, &r->cam, o->radius_scale);
     if (bvh_build(s, &r->bvh, e) || light_build(s, &r->lights, e) ||
+        (o->algo == RENDER_HYBRID && o->photon_aim && r->an.run_photons &&
+         aim_build(&r->aim, s, &r->lights, e)) ||
         sched_create(&r->pool, o->threads, e))
         return -1;
     check_point_lights(r);
@@ -475,6 +480,7 @@ void render_free(struct render *r)
     int i;
     bvh_free(r->bvh);
     light_free(&r->lights);
+    aim_free(&r->aim);
     if (r->pool)
         sched_destroy(r->pool);
     pathexpr_free(&r->keep);
@@ -531,6 +537,8 @@ int render_write_stats_to(const struct render *r, struct io_out *o, double secon
     fprintf(f, "warning.coincident_emitters=%d\n", r->an.coincident_emitters);
     fprintf(f, "warning.points_enclosed=%d\n", r->an.points_behind_specular);
     fprintf(f, "photons.pilot_emitted=%ld\n", r->an.pilot_emitted);
+    fprintf(f, "photons.aim=%s\nphotons.aim_targets=%d\nphotons.aim_lights=%d\n",
+            r->aim.on ? "on" : "off", r->aim.ntargets, r->aim.lights_aiming);
     fprintf(f, "width=%d\nheight=%d\nspp=%d\nseed=%llu\nthreads=%d\n", r->w, r->h, r->opt.spp,
             (unsigned long long)r->opt.seed, r->pool ? sched_nthreads(r->pool) : r->opt.threads);
     fprintf(f, "iterations=%d\n", s->iterations);

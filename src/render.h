@@ -49,6 +49,7 @@ struct render_opts {
     double radius_scale;      /* initial radius in pixel footprints */
     int max_depth, rr_depth;
     int variance;             /* keep the error-bar sums: r->variance (--variance) */
+    int photon_aim;           /* hybrid: aim photons at specular targets (aim.h; default 1) */
 };
 
 /* Fill `o` with the defaults (documented in --help and README). */
@@ -87,6 +88,7 @@ struct render {
     struct render_analysis an;
     struct bvh *bvh;
     struct light_set lights;
+    struct aim aim;           /* the hybrid's photon aiming (aim.on = 0: off) */
     struct camera cam;
     struct radius_rule radius;
     struct sched *pool;

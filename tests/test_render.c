@@ -305,14 +305,15 @@ static void test_glass_point(void)
         return;
     run(&s, &o, 4, &pt, NULL, NULL);
     o = opts(RENDER_HYBRID, 2);
+    o.photon_aim = 0; /* SPPM's photons are not aimed: the same emission */
     run(&s, &o, 8, &hy, NULL, NULL);
     o = opts(RENDER_SPPM, 2);
     run(&s, &o, 8, &sp, NULL, NULL);
     TEST_ASSERT(compose_mean(&pt) == 0.0, "PT sees nothing of a point light inside glass (%g)",
                 compose_mean(&pt));
     TEST_ASSERT(compose_mean(&hy) > 0.01, "hybrid renders the caustic (%g)", compose_mean(&hy));
-    /* Every photon path here starts L S+, so hybrid and SPPM store the same
-     * photons: identical images by construction.  That checks that the two
+    /* Every photon path here starts L S+, so hybrid (unaimed) and SPPM
+     * store the same photons: identical images by construction.  That checks that the two
      * filters agree, not that either is right; the photon estimate itself
      * meets a closed form (a point light at the centre of a glass sphere)
      * in tests/test_estimators.c. */

@@ -26,7 +26,7 @@ static const struct {
     {"img", 2}, {"png", 2}, {"sched", 2},
     {"scene", 3}, {"lex", 3}, {"obj", 3}, {"parse", 3},
     {"bvh", 4}, {"kd", 4},
-    {"dfa", 5}, {"pathexpr", 5}, {"bsdf", 5}, {"light", 5}, {"camera", 5},
+    {"dfa", 5}, {"pathexpr", 5}, {"bsdf", 5}, {"light", 5}, {"aim", 5}, {"camera", 5},
     {"path", 6}, {"radius", 6},
     {"pt", 7}, {"photon", 7}, {"ppm", 7}, {"compose", 7},
     {"render", 8},

@@ -1,0 +1,229 @@
+/* aim.c -- see aim.h. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "aim.h"
+#include "bsdf.h"
+
+/* Group the specular primitives by material into bounding spheres. */
+static void find_targets(struct aim *a, const struct scene *s)
+{
+    vec3 lo[AIM_MAX_TARGETS], hi[AIM_MAX_TARGETS];
+    int *group = malloc((size_t)(s->nmats > 0 ? s->nmats : 1) * sizeof *group);
+    int i, k, np = scene_nprims(s);
+    a->ntargets = 0;
+    if (!group)
+        return; /* aiming off: emission stays correct, only slower */
+    for (i = 0; i < s->nmats; i++)
+        group[i] = -1;
+    for (i = 0; i < np; i++) {
+        int m = scene_prim_mat(s, i);
+        vec3 plo, phi;
+        if (!bsdf_is_specular(&s->mats[m]))
+            continue;
+        if (i < s->ntris) {
+            const int *v = s->tris[i].v;
+            plo = v3_min(v3_min(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]);
+            phi = v3_max(v3_max(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]);
+        } else {
+            const struct scene_sphere *sp = &s->spheres[i - s->ntris];
+            vec3 rr = v3(sp->radius, sp->radius, sp->radius);
+            plo = v3_sub(sp->center, rr);
+            phi = v3_add(sp->center, rr);
+        }
+        if (group[m] < 0 && a->ntargets < AIM_MAX_TARGETS) { /* a new group */
+            group[m] = a->ntargets++;
+            lo[group[m]] = plo;
+            hi[group[m]] = phi;
+        } else if (group[m] < 0) { /* past the cap: merged into the last */
+            group[m] = AIM_MAX_TARGETS - 1;
+        }
+        k = group[m];
+        lo[k] = v3_min(lo[k], plo);
+        hi[k] = v3_max(hi[k], phi);
+    }
+    for (k = 0; k < a->ntargets; k++) {
+        a->t[k].c = v3_scale(v3_add(lo[k], hi[k]), R(0.5));
+        a->t[k].r = R(0.5) * v3_len(v3_sub(hi[k], lo[k]));
+    }
+    free(group);
+}
+
+/* The cone of target t seen from x: unit axis *dir and 1 - cos(half
+ * angle) in *omc; returns 0 when x is inside the bounding sphere (the cone
+ * is the whole sphere of directions). */
+static int cone(const struct aim_target *t, vec3 x, vec3 *dir, double *omc)
+{
+    vec3 d = v3_sub(t->c, x);
+    double d2 = (double)v3_dot(d, d), r2 = (double)t->r * (double)t->r, s2;
+    if (!(d2 > r2))
+        return 0;
+    s2 = r2 / d2;
+    *omc = s2 / (1 + sqrt(1 - s2)); /* 1 - sqrt(1 - s2) without cancellation */
+    *dir = v3_scale(d, (real)(1 / sqrt(d2)));
+    return 1;
+}
+
+/* Share of light l's emission that target t receives, seen from the
+ * light's centre (aim.h); times the light's power it is the caustic power. */
+static double target_share(const struct scene *s, const struct light_set *ls, int l,
+                           const struct aim_target *t)
+{
+    const struct light *L = &ls->lights[l];
+    vec3 x, n = v3(0, 0, 0), dir;
+    double omc, g, two;
+    if (L->kind == LIGHT_TRI) {
+        const int *v = s->tris[L->index].v;
+        x = v3_scale(v3_add(v3_add(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]), R(1.0) / 3);
+        n = scene_tri_normal(s, L->index);
+    } else {
+        x = L->kind == LIGHT_SPHERE ? s->spheres[L->index].center : s->points[L->index].pos;
+    }
+    if (!cone(t, x, &dir, &omc))
+        return 1;
+    if (L->kind != LIGHT_TRI) /* all around: the cone's share of the sphere */
+        return omc / 2;
+    /* the cosine toward the cone, generous by its half-angle's sine */
+    g = (double)v3_dot(n, dir);
+    two = s->mats[s->tris[L->index].mat].two_sided;
+    g = (two ? fabs(g) : g) + sqrt(omc * (2 - omc));
+    if (g <= 0)
+        return 0;
+    g = (g > 1 ? 1 : g) * 2 * omc; /* solid angle / pi times the cosine */
+    g = two ? g / 2 : g;
+    return g > 1 ? 1 : g;
+}
+
+int aim_build(struct aim *a, const struct scene *s, const struct light_set *ls, struct err *e)
+{
+    int l, k;
+    double acc = 0;
+    memset(a, 0, sizeof *a);
+    find_targets(a, s);
+    if (!a->ntargets || !ls->n)
+        return 0;
+    a->cdf = malloc((size_t)(ls->n + 1) * sizeof *a->cdf);
+    a->prob = malloc((size_t)ls->n * sizeof *a->prob);
+    if (!a->cdf || !a->prob)
+        return err_oom(e, NULL, 0, "the photon aiming table", (size_t)(2 * ls->n + 1) * sizeof *a->cdf);
+    for (l = 0; l < ls->n; l++) {
+        double f = 0;
+        for (k = 0; k < a->ntargets; k++)
+            f += target_share(s, ls, l, &a->t[k]);
+        a->prob[l] = ls->lights[l].power * (f > 1 ? 1 : f);
+        a->lights_aiming += a->prob[l] > 0;
+        a->caustic_power += a->prob[l];
+    }
+    a->cdf[0] = 0;
+    for (l = 0; l < ls->n; l++) {
+        acc += a->prob[l];
+        a->prob[l] = a->caustic_power > 0 ? a->prob[l] / a->caustic_power : 0;
+        a->cdf[l + 1] = a->caustic_power > 0 ? acc / a->caustic_power : 0;
+    }
+    a->cdf[ls->n] = 1;
+    a->on = a->caustic_power > 0;
+    return 0;
+}
+
+void aim_free(struct aim *a)
+{
+    free(a->cdf);
+    free(a->prob);
+    memset(a, 0, sizeof *a);
+}
+
+/* Smallest l with cdf[l + 1] > u. */
+static int cdf_pick(const double *cdf, int n, double u)
+{
+    int lo = 0, hi = n - 1;
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        if (cdf[mid + 1] > u)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
+/* A direction uniform over the sphere. */
+static vec3 sphere_dir(real u0, real u1)
+{
+    real z = 1 - 2 * u0, q = r_sqrt(r_fmax(0, 1 - z * z)), phi = 2 * R_PI * u1;
+    return v3(q * r_cos(phi), q * r_sin(phi), z);
+}
+
+/* A direction uniform in the cone (axis dir, 1 - cos = omc). */
+static vec3 cone_sample(vec3 dir, double omc, real u0, real u1)
+{
+    double c = 1 - (double)u0 * omc, sn = sqrt((double)u0 * omc * (2 - (double)u0 * omc));
+    real phi = 2 * R_PI * u1;
+    return v3_norm(v3_from_local(dir, v3((real)sn * r_cos(phi), (real)sn * r_sin(phi), (real)c)));
+}
+
+/* The aimed technique's pdf of w at x: sum over targets of the share
+ * times the cone pdf [aim.h]; sh[] holds the shares, summing to 1. */
+static double aimed_pdf(const struct aim *a, const double *sh, vec3 x, vec3 w)
+{
+    double p = 0, omc;
+    vec3 dir;
+    int k;
+    for (k = 0; k < a->ntargets; k++) {
+        if (sh[k] <= 0)
+            continue;
+        if (!cone(&a->t[k], x, &dir, &omc))
+            p += sh[k] / (4 * MCPM_PI);
+        else if (1 - (double)v3_dot(w, dir) <= omc)
+            p += sh[k] / (2 * MCPM_PI * omc);
+    }
+    return p;
+}
+
+/* Light l's shares of the targets, normalised; returns their sum before. */
+static double shares(const struct aim *a, const struct scene *s, const struct light_set *ls, int l,
+                     double *sh)
+{
+    double sum = 0;
+    int k;
+    for (k = 0; k < a->ntargets; k++)
+        sum += sh[k] = target_share(s, ls, l, &a->t[k]);
+    for (k = 0; k < a->ntargets; k++)
+        sh[k] = sum > 0 ? sh[k] / sum : 0;
+    return sum;
+}
+
+int aim_emit(const struct aim *a, const struct scene *s, const struct light_set *ls, double u_light,
+             const real u[6], struct ray *r, vec3 *flux)
+{
+    struct light_sample ps;
+    double sh[AIM_MAX_TARGETS], pdf, omc = 0;
+    vec3 w, dir = v3(0, 0, 1);
+    int l, k, aimed = a->on && (double)u[4] >= AIM_BETA;
+    if (!a->on)
+        return light_emit(s, ls, u_light, u, r, flux);
+    l = aimed ? cdf_pick(a->cdf, ls->n, u_light) : light_pick(ls, u_light);
+    if (l < 0)
+        return 0;
+    light_sample_point(s, ls, l, u[0], u[1], &ps);
+    shares(a, s, ls, l, sh);
+    if (aimed) {
+        /* the target by its share: the first whose running sum passes u[5] */
+        for (pdf = 0, k = 0; k < a->ntargets - 1 && (pdf += sh[k]) <= (double)u[5]; k++)
+            ;
+        while (k > 0 && sh[k] <= 0) /* rounding left u[5] past the last share */
+            k--;
+        w = cone(&a->t[k], ps.p, &dir, &omc) ? cone_sample(dir, omc, u[2], u[3])
+                                              : sphere_dir(u[2], u[3]); /* x inside its sphere */
+    } else {
+        w = light_emit_dir(s, ls, l, &ps, u[2], u[3]);
+    }
+    pdf = AIM_BETA * (double)ls->lights[l].prob * (double)light_emit_pdf(s, ls, l, &ps, w) +
+          (1 - AIM_BETA) * a->prob[l] * aimed_pdf(a, sh, ps.p, w);
+    *flux = light_emit_weight(s, ls, l, &ps, w);
+    if (!(pdf > 0) || v3_is_zero(*flux))
+        return 0;
+    *flux = v3_scale(*flux, (real)(1 / pdf));
+    r->d = w;
+    r->o = ps.delta ? ps.p : v3_offset_origin(ps.p, ps.perr, v3_dot(ps.n, w) > 0 ? ps.n : v3_neg(ps.n));
+    return 1;
+}

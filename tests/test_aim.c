@@ -1,0 +1,217 @@
+/* test_aim.c -- photons aimed at specular targets (aim.h) estimate the
+ * same light as the lights' own emission.
+ *
+ *  1. Emission, exactly: over many photons, the mean flux is the scene's
+ *     total power, and the mean flux of the photons whose first hit is a
+ *     specular surface is the power that reaches specular surfaces
+ *     directly -- the same for aimed and for uniform emission, within
+ *     4 standard errors (each photon is an independent sample).  A wrong
+ *     mixture pdf (a missing share, a cone pdf off by a factor) moves one
+ *     of the two.
+ *  2. The caustic image (the hybrid's photon estimate alone, --aov
+ *     caustic) agrees, aimed against uniform, within noise on the three
+ *     paper scenes and glass_point.
+ *  3. What it is for: on `shapes` the share of emitted photons that are
+ *     stored rises several-fold; a light whose emitting side faces no
+ *     specular object gets no aimed photons.
+ * MCPM_TEST_QUICK=1 (the sanitizer build) skips part 2. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "aim.h"
+#include "bsdf.h"
+#include "bvh.h"
+#include "parse.h"
+#include "render.h"
+#include "rng.h"
+#include "test.h"
+
+static int quick(void)
+{
+    const char *q = getenv("MCPM_TEST_QUICK");
+    return q && strcmp(q, "1") == 0;
+}
+
+struct flux_stats {
+    double n, all, all2, spec, spec2; /* sums of the scalar flux and its square */
+};
+
+/* Emit `n` photons, aimed (a != NULL) or not; sum their flux and the flux
+ * of those whose first hit is specular. */
+static void emit_many(const struct scene *s, const struct bvh *b, const struct light_set *ls,
+                      const struct aim *a, long n, struct flux_stats *fs)
+{
+    long q;
+    memset(fs, 0, sizeof *fs);
+    for (q = 0; q < n; q++) {
+        struct rng r = rng_make(7, RNG_STREAM_TEST, a ? 1 : 0, (uint64_t)q);
+        struct ray ray;
+        struct bvh_hit h;
+        vec3 flux;
+        real u[6];
+        double u_light = rng_uniform_d(&r), f;
+        int i, ok;
+        for (i = 0; i < 6; i++)
+            u[i] = rng_uniform(&r);
+        ok = a ? aim_emit(a, s, ls, u_light, u, &ray, &flux) : light_emit(s, ls, u_light, u, &ray, &flux);
+        fs->n += 1;
+        if (!ok)
+            continue;
+        f = (double)v3_avg(flux);
+        fs->all += f;
+        fs->all2 += f * f;
+        if (bvh_intersect(b, &ray, REAL_MAX, &h) &&
+            bsdf_is_specular(&s->mats[scene_prim_mat(s, h.prim)])) {
+            fs->spec += f;
+            fs->spec2 += f * f;
+        }
+    }
+}
+
+/* |mean_a - mean_b| within k standard errors of the difference. */
+static int agree(double sa, double sa2, double sb, double sb2, double n, double k, double *z)
+{
+    double ma = sa / n, mb = sb / n;
+    double va = (sa2 / n - ma * ma) / n, vb = (sb2 / n - mb * mb) / n;
+    *z = (ma - mb) / sqrt(va + vb > 0 ? va + vb : 1e-300);
+    return fabs(*z) <= k;
+}
+
+static void test_emission(const char *path)
+{
+    struct scene s;
+    struct bvh *b = NULL;
+    struct light_set ls;
+    struct aim a;
+    struct err e;
+    struct flux_stats fu, fa;
+    long n = quick() ? 50000 : 1000000;
+    double z1, z2;
+    if (parse_scene_file(path, &s, &e) || bvh_build(&s, &b, &e) || light_build(&s, &ls, &e) ||
+        aim_build(&a, &s, &ls, &e)) {
+        TEST_ASSERT(0, "%s: setup: %s", path, e.msg);
+        return;
+    }
+    TEST_ASSERT(a.on && a.ntargets > 0, "%s: aiming on, %d targets", path, a.ntargets);
+    emit_many(&s, b, &ls, NULL, n, &fu);
+    emit_many(&s, b, &ls, &a, n, &fa);
+    TEST_ASSERT(agree(fa.all, fa.all2, fu.all, fu.all2, (double)n, 4, &z1),
+                "%s: total flux aimed %.5g vs uniform %.5g (z = %.2f)", path, fa.all / n,
+                fu.all / n, z1);
+    TEST_ASSERT(agree(fa.spec, fa.spec2, fu.spec, fu.spec2, (double)n, 4, &z2),
+                "%s: flux reaching specular surfaces aimed %.5g vs uniform %.5g (z = %.2f)", path,
+                fa.spec / n, fu.spec / n, z2);
+    printf("aim %s: total %.5g/%.5g (z %.2f), onto specular %.5g/%.5g (z %.2f), "
+           "share of the power onto specular %.0f%%\n",
+           path, fa.all / n, fu.all / n, z1, fa.spec / n, fu.spec / n, z2,
+           100 * fa.spec / (fa.all > 0 ? fa.all : 1));
+    aim_free(&a);
+    light_free(&ls);
+    bvh_free(b);
+    scene_free(&s);
+}
+
+/* Render the caustic AOV; its mean over the image into *mean. */
+static int caustic_mean(const char *path, int aim, int size, int iters, double *mean,
+                        struct render_stats *st)
+{
+    struct scene s;
+    struct render r;
+    struct render_opts o;
+    struct err e;
+    int i, rc;
+    render_opts_default(&o);
+    o.threads = 2;
+    o.photon_aim = aim;
+    o.photons_deposit = 20000;
+    o.naov = 1;
+    o.aov_expr[0] = "caustic";
+    if (parse_scene_file(path, &s, &e))
+        return -1;
+    s.width = s.height = size;
+    rc = render_init(&r, &s, &o, &e);
+    for (i = 0; rc == 0 && i < iters; i++)
+        rc = render_iterate(&r, &e);
+    if (rc == 0) {
+        *mean = compose_mean(&r.aov_image[0]);
+        *st = r.st;
+    }
+    render_free(&r);
+    scene_free(&s);
+    return rc;
+}
+
+static void test_caustic_image(const char *path, double tol)
+{
+    struct render_stats su, sa;
+    double mu = 0, ma = 0;
+    int rc = caustic_mean(path, 0, 32, 24, &mu, &su) || caustic_mean(path, 1, 32, 24, &ma, &sa);
+    TEST_ASSERT(rc == 0 && mu > 0, "%s: renders", path);
+    TEST_NEAR(ma / mu, 1, tol, "caustic image mean, aimed / uniform");
+    printf("aim %s: caustic mean aimed %.6g uniform %.6g (%+.2f %%); stored/emitted %.3f -> %.3f\n",
+           path, ma, mu, 100 * (ma / mu - 1), su.photons_deposited / su.photons_emitted,
+           sa.photons_deposited / sa.photons_emitted);
+}
+
+/* Two lamps under a glass sphere: one faces it, one faces away. */
+static const char *two_lamps =
+    "size 8 8\ncamera 0 1 -4  0 1 0  0 1 0  50\n"
+    "material w diffuse 0.7 0.7 0.7\nmaterial g glass 1.5\nmaterial l emissive 5 5 5\n"
+    "use w\nv -3 0 -3\nv 3 0 -3\nv 3 0 3\nv -3 0 3\nf 1 4 3 2\n"
+    "use g\nsphere 0 1 0 0.5\n"
+    "use l\nv -0.2 2 -0.2\nv 0.2 2 -0.2\nv 0.2 2 0.2\nv -0.2 2 0.2\nf 5 6 7 8\n"
+    "v 2.8 2 2.8\nv 3.2 2 2.8\nv 3.2 2 3.2\nv 2.8 2 3.2\nf 9 12 11 10\n";
+
+static void test_who_aims(void)
+{
+    struct scene s;
+    struct light_set ls;
+    struct aim a;
+    struct err e;
+    struct render_stats su, sa;
+    double mu, ma, ru, ra;
+    int i, away = 0, toward = 0;
+    if (parse_scene_string(two_lamps, "two_lamps.scene", &s, &e) || light_build(&s, &ls, &e) ||
+        aim_build(&a, &s, &ls, &e)) {
+        TEST_ASSERT(0, "two lamps: setup: %s", e.msg);
+        return;
+    }
+    for (i = 0; i < ls.n; i++) { /* faces 3, 4: down toward the sphere; 5, 6: up */
+        int down = scene_tri_normal(&s, ls.lights[i].index).y < 0;
+        toward += down && a.prob[i] > 0;
+        away += !down && a.prob[i] == 0;
+    }
+    TEST_ASSERT(ls.n == 4 && toward == 2 && away == 2 && a.lights_aiming == 2,
+                "the lamp facing the sphere aims (%d of 2 faces), the one facing away does not "
+                "(%d of 2)",
+                toward, away);
+    aim_free(&a);
+    light_free(&ls);
+    scene_free(&s);
+    if (caustic_mean("scenes/shapes.scene", 0, 16, 2, &mu, &su) ||
+        caustic_mean("scenes/shapes.scene", 1, 16, 2, &ma, &sa)) {
+        TEST_ASSERT(0, "shapes renders");
+        return;
+    }
+    ru = su.photons_deposited / su.photons_emitted;
+    ra = sa.photons_deposited / sa.photons_emitted;
+    TEST_ASSERT(ra > 3 * ru, "shapes: stored / emitted %.3f aimed vs %.3f uniform (want 3x)", ra, ru);
+}
+
+int main(void)
+{
+    test_emission("scenes/cornell.scene");
+    test_emission("scenes/ring.scene");
+    test_emission("scenes/shapes.scene");
+    test_emission("scenes/glass_point.scene");
+    test_who_aims();
+    if (!quick()) {
+        test_caustic_image("scenes/cornell.scene", 0.03);
+        test_caustic_image("scenes/ring.scene", 0.03);
+        test_caustic_image("scenes/shapes.scene", 0.03);
+        test_caustic_image("scenes/glass_point.scene", 0.03);
+    }
+    return TEST_REPORT("aim");
+}
