@@ -2,7 +2,8 @@
 
     blender -b --factory-startup --python tools/blender_import.py -- \\
         SCENE OUT.pfm SPP [--size WxH] [--seed N] [--threads N]
-        [--max-bounces N] [--spheres mesh|points] [--split-lights R] [--emission twosided]
+        [--max-bounces N] [--spheres mesh|points] [--sphere-segments N]
+        [--split-lights R] [--emission twosided]
         [--filter box|gaussian|blackman_harris] [--save FILE.blend] [--no-render]
 
 --split-lights R cuts every emitting triangle until Cycles samples it by
@@ -35,7 +36,7 @@ calibrated by tests/crosscheck/calib.scene against a closed form
     of an untinted sharp Glossy and a tinted sharp Refraction, because
     mcpm tints the transmission only (src/bsdf.c) and Glass BSDF tints both;
   - spheres: a smooth-shaded UV sphere of 256 x 128 segments (its area is
-    within 1e-4 of the sphere's); --spheres points uses Cycles' analytic
+    1.3e-4 short of the sphere's); --spheres points uses Cycles' analytic
     point-cloud spheres, which do not refract in Cycles 3.4 (a glass sphere
     reads 12 % dark, docs/verification.md);
   - camera: mcpm's FOV is the vertical field of view, whatever the aspect;
@@ -391,12 +392,13 @@ def build_sphere_points(bpy, i, centre, radius, mat):
     mod.node_group = ng
 
 
-def build_sphere_mesh(bpy, i, centre, radius, mat):
-    """A tessellated sphere (--spheres mesh), smooth-shaded."""
+def build_sphere_mesh(bpy, i, centre, radius, mat, seg=256):
+    """A tessellated sphere (--spheres mesh), smooth-shaded: seg x seg/2
+    quads, their area 1.3e-4 short of the sphere's for 256, 2e-3 for 64."""
     import bmesh
     me = bpy.data.meshes.new('sphere%d' % i)
     bm = bmesh.new()
-    bmesh.ops.create_uvsphere(bm, u_segments=256, v_segments=128, radius=radius)
+    bmesh.ops.create_uvsphere(bm, u_segments=seg, v_segments=seg // 2, radius=radius)
     bm.to_mesh(me)
     bm.free()
     for p in me.polygons:
@@ -493,9 +495,11 @@ def build(bpy, sc, args):
             tris = [u for t in tris for u in split_triangle(t, args.split_lights)]
         if tris:
             build_mesh(bpy, n, tris, mats[n])
-    sphere = build_sphere_points if args.spheres == 'points' else build_sphere_mesh
     for i, (c, r, n) in enumerate(sc.spheres):
-        sphere(bpy, i, c, r, mats[n])
+        if args.spheres == 'points':
+            build_sphere_points(bpy, i, c, r, mats[n])
+        else:
+            build_sphere_mesh(bpy, i, c, r, mats[n], args.sphere_segments)
     for i, (p, inten) in enumerate(sc.points):
         build_point_light(bpy, i, p, inten)
     build_camera(bpy, sc)
@@ -541,6 +545,7 @@ def parse_args(argv):
     p.add_argument('--threads', type=int, default=2)
     p.add_argument('--max-bounces', type=int, default=1024)
     p.add_argument('--spheres', choices=('points', 'mesh'), default='mesh')
+    p.add_argument('--sphere-segments', type=int, default=256, metavar='N')
     p.add_argument('--split-lights', type=float, default=0.0, metavar='R')
     p.add_argument('--emission', choices=('mcpm', 'twosided'), default='mcpm')
     p.add_argument('--filter', choices=('box', 'gaussian', 'blackman_harris'), default='box')

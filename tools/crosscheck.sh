@@ -49,6 +49,9 @@ cd "$(dirname "$0")/.."
 # cent next to caustics, which is bias, not noise (README, "Limitations").
 if [ "${CROSSCHECK_QUICK:-0}" = 1 ]; then
     WIDTH=32 SPP=64 SIG=1e-4 ALGOS=pt OUT=$BUILD/crosscheck-quick WHOLE=""
+    # a 64 x 32 sphere is 2e-3 short in area, far below this budget's noise
+    # (1-3 % a region), and builds in a tenth of the time
+    BLENDER_ARGS="--sphere-segments 64 ${BLENDER_ARGS:-}"
     SCENES=${CROSSCHECK_SCENES:-calib diffuse cornell ring shapes}
 else
     WIDTH=128 SPP=512 SIG=1e-4 ALGOS="pt hybrid" OUT=$BUILD/crosscheck WHOLE="diffuse cornell"
