@@ -17,6 +17,8 @@
 #   make fuzz SECONDS=N  fuzz the scene/OBJ/MTL readers (not part of test)
 #   make crosscheck      mcpm against Blender's Cycles (installs blender if missing;
 #                        CROSSCHECK_QUICK=1: the short version CI runs)
+#   make results         docs/results.md: Fig. 3 plots, time-to-target, pictures
+#                        (tens of minutes; RESULTS_QUICK=1: a few)
 #
 # Changing any of CC, THREADS, REAL, SAN or OPT rebuilds everything (the
 # flags are stamped into build/flags.*).
@@ -144,6 +146,14 @@ mutants:
 .PHONY: crosscheck
 crosscheck: all
 	sh tools/crosscheck.sh $(BUILD)
+
+# docs/results.md and docs/results/ (tools/results.sh): the paper's Fig. 3,
+# time-to-target and equal-time tables, pictures, the balance sweep, against
+# the references in scenes/ref/ (RESULTS_REFS=rebuild makes them again);
+# about 40 minutes, RESULTS_QUICK=1 about 5.  Not part of `make test`.
+.PHONY: results
+results: all
+	sh tools/results.sh $(BUILD)
 
 onefile:
 	@mkdir -p $(BUILD)

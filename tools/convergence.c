@@ -3,7 +3,8 @@
  *
  *   convergence [--size WxH] [--seconds S] [--runs R] [--threads N]
  *               [--ref FILE.pfm | --ref-iterations N] [--algos a,b,c]
- *               [--photon-scale K] SCENE
+ *               [--photon-scale K] [--spp K] [--checkpoints N] [--seed-base B]
+ *               [--csv FILE] [--save PREFIX] SCENE
  *
  * The photon budget per pass is the paper's (50,000 stored / 400,000
  * emitted at 512x512) times K; by default K = pixels / 512^2, so photons
@@ -19,6 +20,14 @@
  * run).  The summary gives the equal-time RMSE ratios hybrid/pt and
  * hybrid/sppm, and the per-stage seconds of Table 2.
  *
+ * --csv FILE appends one line per run and checkpoint (scene, algo, seed, spp,
+ * photon scale, seconds actually elapsed, iterations, RMSE, relative RMSE),
+ * the raw material of tools/plot.c's curves, slopes and time-to-target
+ * tables; --save PREFIX writes the first run's final image of each
+ * algorithm to PREFIX-ALGO.pfm, the equal-time images of docs/results.md.
+ * --spp sets the eye samples per iteration (the balance sweep of
+ * tools/results.sh), --seed-base the first seed (default 1000).
+ *
  * Note that the reference has noise of its own: RMSE values far below the
  * reference's own noise level are not meaningful. */
 #include <math.h>
@@ -30,7 +39,7 @@
 #include "parse.h"
 #include "render.h"
 
-#define MAX_CK 12
+#define MAX_CK 16
 #define MAX_RUNS 15
 
 static double rmse(const struct img *a, const struct img *b)
@@ -79,17 +88,19 @@ static int make_reference(const struct scene *s, int threads, int iters, struct 
 }
 
 struct run_result {
-    double err[MAX_CK];
-    int iters[MAX_CK];
+    double err[MAX_CK], t[MAX_CK]; /* t: seconds actually elapsed at the checkpoint */
+    int iters[MAX_CK], spp;
     struct render_stats st;
 };
 
 /* One timed run; RMSE recorded at the first iteration past each checkpoint. */
 /* Photon budget multiplier; <= 0 means "by pixel count" (see main). */
 static double photon_scale = 0;
+static int spp_opt = 0; /* 0: render_opts_default's */
 
 static int timed_run(const struct scene *s, enum render_algo a, int threads, uint64_t seed,
-                     const double *ck, int nck, const struct img *ref, struct run_result *out)
+                     const double *ck, int nck, const struct img *ref, const char *save,
+                     struct run_result *out)
 {
     struct render_opts o;
     struct render r;
@@ -100,12 +111,15 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
     o.algo = a;
     o.threads = threads;
     o.seed = seed;
+    if (spp_opt > 0)
+        o.spp = spp_opt;
     o.photons_deposit = (long)(o.photons_deposit * photon_scale + 0.5);
     o.photons_emit = (long)(o.photons_emit * photon_scale + 0.5);
     if (o.photons_deposit < 1)
         o.photons_deposit = 1;
     if (o.photons_emit < 1)
         o.photons_emit = 1;
+    out->spp = o.spp;
     if (render_init(&r, s, &o, &e)) {
         fprintf(stderr, "convergence: %s\n", e.msg);
         return -1;
@@ -118,13 +132,31 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
         t = sched_seconds() - t0;
         while (k < nck && t >= ck[k]) {
             out->err[k] = rmse(&r.image, ref);
+            out->t[k] = t;
             out->iters[k] = r.st.iterations;
             k++;
         }
     }
     out->st = r.st;
+    if (save && img_write_file(&r.image, save, &e))
+        fprintf(stderr, "convergence: %s: %s\n", save, e.msg);
     render_free(&r);
     return 0;
+}
+
+/* One CSV line per run and checkpoint: tools/plot.c reads them by header
+ * name, so a column may be added at the end without breaking it. */
+static void write_csv(FILE *f, const char *scene, const char *algo, const struct run_result *rr,
+                      int runs, int nck, uint64_t seed_base, double ref_mean)
+{
+    int r, k;
+    for (r = 0; r < runs; r++)
+        for (k = 0; k < nck; k++)
+            if (rr[r].iters[k] > 0)
+                fprintf(f, "%s,%s,%lu,%d,%g,%.6g,%d,%.8g,%.8g\n", scene, algo,
+                        (unsigned long)(seed_base + (uint64_t)r), rr[r].spp, photon_scale,
+                        rr[r].t[k], rr[r].iters[k], rr[r].err[k],
+                        ref_mean > 0 ? rr[r].err[k] / ref_mean : 0);
 }
 
 int main(int argc, char **argv)
@@ -132,7 +164,11 @@ int main(int argc, char **argv)
     struct scene s;
     struct img ref;
     struct err e;
-    const char *scene = NULL, *refpath = NULL, *algos = "pt,hybrid,sppm";
+    const char *scene = NULL, *refpath = NULL, *algos = "pt,hybrid,sppm", *csv = NULL;
+    const char *save = NULL;
+    char savebuf[512];
+    FILE *csvf = NULL;
+    uint64_t seed_base = 1000;
     double seconds = 20, ck[MAX_CK], final_err[3] = {0, 0, 0};
     int i, a, w = 128, h = 128, runs = 3, threads = sched_cpu_count(), ref_iters = 2048, nck = 8;
     char refbuf[256];
@@ -153,19 +189,38 @@ int main(int argc, char **argv)
             photon_scale = atof(argv[++i]);
         else if (strcmp(argv[i], "--algos") == 0 && i + 1 < argc)
             algos = argv[++i];
+        else if (strcmp(argv[i], "--spp") == 0 && i + 1 < argc)
+            spp_opt = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--checkpoints") == 0 && i + 1 < argc)
+            nck = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--seed-base") == 0 && i + 1 < argc)
+            seed_base = (uint64_t)strtoul(argv[++i], NULL, 10);
+        else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc)
+            csv = argv[++i];
+        else if (strcmp(argv[i], "--save") == 0 && i + 1 < argc)
+            save = argv[++i];
         else if (argv[i][0] != '-')
             scene = argv[i];
         else {
             fprintf(stderr, "usage: convergence [--size WxH] [--seconds S] [--runs R] "
-                            "[--threads N] [--ref F.pfm | --ref-iterations N] [--algos LIST] SCENE\n");
+                            "[--threads N] [--ref F.pfm | --ref-iterations N] [--algos LIST]\n"
+                            "       [--photon-scale K] [--spp K] [--checkpoints N] [--seed-base B]"
+                            " [--csv F] [--save PREFIX] SCENE\n");
             return 2;
         }
     }
-    if (!scene || runs < 1 || runs > MAX_RUNS || w < 1 || h < 1 || seconds <= 0) {
-        fprintf(stderr, "convergence: need a scene, 1..%d runs, a size and seconds > 0\n",
-                MAX_RUNS);
+    if (!scene || runs < 1 || runs > MAX_RUNS || w < 1 || h < 1 || seconds <= 0 || nck < 2 ||
+        nck > MAX_CK) {
+        fprintf(stderr, "convergence: need a scene, 1..%d runs, 2..%d checkpoints, a size and "
+                        "seconds > 0\n", MAX_RUNS, MAX_CK);
         return 2;
     }
+    if (csv && !(csvf = fopen(csv, "a"))) {
+        fprintf(stderr, "convergence: cannot append to %s\n", csv);
+        return 1;
+    }
+    if (csvf && fseek(csvf, 0, SEEK_END) == 0 && ftell(csvf) == 0)
+        fprintf(csvf, "scene,algo,seed,spp,photon_scale,seconds,iterations,rmse,rel_rmse\n");
     scene_init(&s);
     if (parse_scene_file(scene, &s, &e)) {
         fprintf(stderr, "%s:%d: %s\n", e.file, e.line, e.msg);
@@ -203,8 +258,20 @@ int main(int argc, char **argv)
             continue;
         for (r = 0; r < runs; r++) {
             memset(&rr[r], 0, sizeof rr[r]);
-            timed_run(&s, (enum render_algo)a, threads, (uint64_t)(1000 + r), ck, nck, &ref,
-                      &rr[r]);
+            if (save && r == 0)
+                snprintf(savebuf, sizeof savebuf, "%s-%s.pfm", save,
+                         render_algo_name((enum render_algo)a));
+            timed_run(&s, (enum render_algo)a, threads, seed_base + (uint64_t)r, ck, nck, &ref,
+                      save && r == 0 ? savebuf : NULL, &rr[r]);
+            /* A progress line per run: tools/results.sh runs for tens of minutes. */
+            fprintf(stderr, "convergence: %s %s seed %lu: %d iterations, rel. RMSE %.4g\n", scene,
+                    render_algo_name((enum render_algo)a), (unsigned long)(seed_base + (uint64_t)r),
+                    rr[r].iters[nck - 1], rr[r].err[nck - 1] / compose_mean(&ref));
+        }
+        if (csvf) {
+            const char *base = strrchr(scene, '/');
+            write_csv(csvf, base ? base + 1 : scene, render_algo_name((enum render_algo)a), rr,
+                      runs, nck, seed_base, compose_mean(&ref));
         }
         for (k = 0; k < nck; k++) {
             double ev[MAX_RUNS], iv[MAX_RUNS];
@@ -235,5 +302,9 @@ int main(int argc, char **argv)
         printf("equal-time rmse ratio hybrid/sppm = %.3f\n", final_err[0] / final_err[2]);
     img_free(&ref);
     scene_free(&s);
+    if (csvf && fclose(csvf)) {
+        fprintf(stderr, "convergence: cannot write %s\n", csv);
+        return 1;
+    }
     return 0;
 }

@@ -1,0 +1,207 @@
+#!/bin/sh
+# tools/results_doc.sh -- writes docs/results.md to stdout from what
+# tools/results.sh left in BUILD/results and docs/results/ (it exports the
+# settings):  sh tools/results_doc.sh BUILD START LOAD_BEFORE LOAD_AFTER
+# The hand-written reading, docs/results/reading.md, is included as it is:
+# it says which run it was written for.
+set -e
+BUILD=$1
+W="$BUILD/results"
+START=$2
+get() { sed -n "s/^$1=//p" "$2"; }
+
+header() {
+    commit=$(git describe --always --dirty 2>/dev/null || echo unknown)
+    cpu=$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)
+    printf '# Results: what accuracy costs in time\n\n'
+    if [ -n "$QUICK" ]; then
+        printf '> **Quick pass** (`RESULTS_QUICK=1`): %s s runs and a %s s sweep, to\n' "$T" "$SWEEP_T"
+        printf '> check the pipeline. Its numbers are far from the paper'"'"'s scale; `make\n'
+        printf '> results` without it runs %s s per run.\n\n' 60
+    fi
+    printf 'Written by `make results` (tools/results.sh) on %s, commit `%s`.\n' "$START" "$commit"
+    printf 'Machine: %s, %s cores (`getconf`), %s; %s.\n' "${cpu:-unknown CPU}" \
+        "$(getconf _NPROCESSORS_ONLN 2>/dev/null || echo '?')" "$(uname -sm)" \
+        "$("${CC:-cc}" --version 2>/dev/null | head -n 1)"
+    printf 'Load average (1, 5, 15 min) before: %s, after: %s. The machine is\n' "$3" "$4"
+    printf 'shared: read ratios between algorithms run in the same session, not seconds.\n'
+    printf 'CPU share the runs got (1 = both cores all the time): %s.\n\n' "$5"
+    printf 'Every run: %s, all cores, %s seeds per algorithm (median, with min-max),\n' "$SIZE" "$RUNS"
+    printf '%s s per run, the paper'"'"'s photons per pixel (photon scale %s: %s stored /\n' \
+        "$T" "$PSCALE" "12,500"
+    printf '100,000 emitted per pass), 2 spp per iteration, alpha 0.7. Error = RMSE over\n'
+    printf 'pixels and channels against the reference in `scenes/ref/`, divided by the\n'
+    printf 'reference'"'"'s mean (relative RMSE).\n\n'
+}
+
+ttt() {
+    printf '## Time to a target error\n\n'
+    printf 'Seconds until the relative RMSE first reaches each target, interpolated on\n'
+    printf 'each run'"'"'s log-log curve between checkpoints: median over seeds (min - max).\n'
+    printf '`> t`: not reached in the run; `<= t`: reached by the first checkpoint.\n'
+    printf 'Targets below twice the reference'"'"'s own noise are left out (the reference\n'
+    printf 'cannot resolve them). Speed-up = seconds of the faster of pt and sppm /\n'
+    printf 'seconds of the hybrid.\n\n'
+    printf '| scene | target | pt (s) | sppm (s) | hybrid (s) | hybrid speed-up |\n'
+    printf '|---|---|---|---|---|---|\n'
+    cat "$W/ttt.md"
+    printf '\n'
+}
+
+# One sentence per scene on the target (hybrid <= 0.5 x the better baseline).
+verdicts() {
+    awk -F'|' '{
+        gsub(/ /, "", $0); s = $2; pt = $4; sp = $5; hy = $6; fl = $7; r = $8; c = $9
+        best = pt < sp ? "pt" : "sppm"
+        if (r <= 0.5) {
+            printf "- **%s: met**, hybrid / %s = %s.\n", s, best, r
+        } else {
+            printf "- **%s: not met**, hybrid / %s = %s", s, best, r
+            if (hy < 2 * fl)
+                printf "; the hybrid (%s) is within twice the reference noise (%s), so the reference limits what this run can show (%s with the noise removed)", hy, fl, c
+            else
+                printf " (%s with the reference noise removed)", c
+            printf ".\n"
+        }
+    }' "$W/final.md"
+}
+
+equal_time() {
+    printf '## Equal time: the target this project holds itself to\n\n'
+    printf 'On each paper scene at 256x256 and 60 s, the hybrid'"'"'s relative RMSE is\n'
+    printf 'to be at most half that of the better of pt and sppm. Medians of the seeds\n'
+    printf 'at the last checkpoint (%s s here). "Noise removed" subtracts the\n' "$T"
+    printf 'reference'"'"'s own noise in quadrature (E[measured^2] = error^2 + noise^2\n'
+    printf 'for an independent reference).\n\n'
+    printf '| scene | seconds | pt | sppm | hybrid | reference noise | hybrid / better | noise removed | target met |\n'
+    printf '|---|---|---|---|---|---|---|---|---|\n'
+    cat "$W/final.md"
+    printf '\n'
+    verdicts
+    printf '\n'
+}
+
+fig3() {
+    printf '## The paper'"'"'s Fig. 3: relative RMSE against time\n\n'
+    printf 'Median over the seeds per checkpoint; the dashed line is the reference'"'"'s\n'
+    printf 'own noise. Raw numbers: `docs/results/SCENE.csv`, one line per run and\n'
+    printf 'checkpoint (the seconds are those actually elapsed).\n\n'
+    for s in $SCENES; do
+        printf '![%s](results/%s.svg)\n\n' "$s" "$s"
+    done
+    printf 'Slopes: least squares of log error on log time over the converged part\n'
+    printf '(checkpoints with at least 8 iterations and an error at least twice the\n'
+    printf 'reference noise). Theory: PT'"'"'s RMSE falls like t^-1/2. For SPPM with\n'
+    printf 'alpha = 0.7, the radius shrinks like R^2 ~ i^(alpha-1), the noise like\n'
+    printf 'RMSE ~ i^(-alpha/2) and the bias like R^2 ~ i^(alpha-1) [Knaus & Zwicker\n'
+    printf '2011]: -0.35 while noise dominates, -0.30 in the end. The hybrid is PT plus\n'
+    printf 'a caustic SPPM estimate, so it starts at -0.5 and tends to SPPM'"'"'s rate.\n\n'
+    printf '| scene | algorithm | fitted slope | points (time range) | theory |\n'
+    printf '|---|---|---|---|---|\n'
+    cat "$W/slopes.md"
+    printf '\n'
+}
+
+pictures() {
+    printf '## Pictures at equal time\n\n'
+    printf 'Each algorithm'"'"'s image after %s s (its first seed), a caustic region and\n' "$T"
+    printf 'a region with little caustic light, 48x48 pixels shown 3x (nearest\n'
+    printf 'neighbour, so the noise is visible), and the per-pixel error map of the whole\n'
+    printf 'image, |image - reference| / reference on the channel mean (the reference\n'
+    printf 'floored at 1 %% of its mean where it is black), with the two regions outlined:\n\n'
+    printf '![colour bar](results/colorbar.svg)\n\n'
+    for s in $SCENES; do
+        set -- $(rects_names "$s")
+        printf '### %s\n\n' "$s"
+        printf '| | %s | %s | error map |\n|---|---|---|---|\n' "$1" "$2"
+        printf '| reference | ![](results/%s-ref-%s.png) | ![](results/%s-ref-%s.png) | |\n' \
+            "$s" "$1" "$s" "$2"
+        for a in pt sppm hybrid; do
+            printf '| %s | ![](results/%s-%s-%s.png) | ![](results/%s-%s-%s.png) | ![](results/%s-%s-err.png) |\n' \
+                "$a" "$s" "$a" "$1" "$s" "$a" "$2" "$s" "$a"
+        done
+        printf '\nRelative RMSE of these images inside each region (RMSE / the\n'
+        printf 'reference'"'"'s mean there) and over the whole image:\n\n'
+        printf '| algorithm | %s | %s | whole image |\n|---|---|---|---|\n' "$1" "$2"
+        grep -v '^| ref |' "$W/$s-regions.md"
+        printf '\n'
+    done
+}
+
+rects_names() {
+    case $1 in
+    cornell | ring | shapes) echo "caustic noncaustic" ;;
+    *) echo "all all" ;;
+    esac
+}
+
+# The sweep table of one scene: spp down, photons across, best in bold.
+sweep_table() {
+    awk -v spps="$SWEEP_SPP" -v ps="$SWEEP_PSCALE" '
+        { e[$1 " " $2] = $3; it[$1 " " $2] = $4; sec[$1 " " $2] = $5
+          if (best == "" || $3 < best) { best = $3; bk = $1 " " $2 } }
+        END {
+            ns = split(spps, S, " "); np = split(ps, P, " ")
+            printf "| spp \\ photons per pass |"
+            for (j = 1; j <= np; j++)
+                printf " %d stored / %d emitted |", 50000 * P[j] + 0.5, 400000 * P[j] + 0.5
+            printf "\n|---|"
+            for (j = 1; j <= np; j++) printf "---|"
+            printf "\n"
+            for (i = 1; i <= ns; i++) {
+                printf "| %s |", S[i]
+                for (j = 1; j <= np; j++) {
+                    k = S[i] " " P[j]
+                    if (k == bk) printf " **%.4f** (%d it., %.3g s) |", e[k], it[k], sec[k]
+                    else printf " %.4f (%d it., %.3g s) |", e[k], it[k], sec[k]
+                }
+                printf "\n"
+            }
+        }' "$W/$1-sweep.txt"
+}
+
+sweep() {
+    printf '## Balance: eye samples against photons per iteration\n\n'
+    printf 'The hybrid'"'"'s relative RMSE after %s s for each balance, one run each\n' "$SWEEP_T"
+    printf '(seed 2000), iterations and the seconds actually elapsed in brackets (an\n'
+    printf 'iteration is not cut short); the best of each scene in bold. The\n'
+    printf 'middle column is the paper'"'"'s photons per pixel, 2 spp mcpm'"'"'s default.\n'
+    printf 'One run per cell: differences of a few per cent are within run-to-run noise.\n\n'
+    for s in $SCENES; do
+        printf '### %s\n\n' "$s"
+        sweep_table "$s"
+        printf '\n'
+    done
+}
+
+references() {
+    printf '## The references\n\n'
+    printf 'From `scenes/ref/` (tools/refs.sh; [scenes/ref/README.md](../scenes/ref/README.md)\n'
+    printf 'has the commands). Relative RMSE throughout: between the two halves of each\n'
+    printf 'estimator; the reference'"'"'s own noise, which is the floor of the plots;\n'
+    printf 'PT'"'"'s mean against the hybrid'"'"'s, what their noise alone would give, and\n'
+    printf 'the excess in quadrature (an estimate of the bias between them).\n\n'
+    printf '| scene | s per half | PT halves | hybrid halves | reference noise | PT vs hybrid | from noise alone | excess | tiles from the hybrid |\n'
+    printf '|---|---|---|---|---|---|---|---|---|\n'
+    for s in $SCENES; do
+        f="scenes/ref/$s.txt"
+        printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s of %s |\n' "$s" \
+            "$(get seconds_per_half "$f")" "$(get pt.halves_rel_rmse "$f")" \
+            "$(get hybrid.halves_rel_rmse "$f")" "$(get ref.noise_rel_rmse "$f")" \
+            "$(get pt_hybrid.rel_rmse "$f")" "$(get pt_hybrid.expected_from_noise "$f")" \
+            "$(get pt_hybrid.excess_rel_rmse "$f")" "$(get tiles.hybrid "$f")" \
+            "$(get tiles.total "$f")"
+    done
+    printf '\n'
+}
+
+header "$@"
+ttt
+equal_time
+fig3
+pictures
+sweep
+references
+if [ -f docs/results/reading.md ]; then
+    cat docs/results/reading.md
+fi

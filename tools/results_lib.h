@@ -1,0 +1,278 @@
+/* results_lib.h -- the pure functions behind tools/plot.c: least-squares
+ * slopes on log-log curves, the time at which a curve reaches a target
+ * error, medians, the false-colour map of the error images, and a small
+ * SVG writer for log-log line plots.
+ *
+ * Why a header of static functions: the Makefile builds each tools/NAME.c
+ * as a program and each tests/test_NAME.c as a test linked with libmcpm.a
+ * only, and these functions are not the renderer's business (src/ is the
+ * library).  tools/plot.c and tests/test_results.c both include this file,
+ * so the test checks exactly the code the tool runs.
+ *
+ * Nothing here allocates or touches files except svg_plot, which writes
+ * to a FILE the caller opened. */
+#ifndef MCPM_RESULTS_LIB_H
+#define MCPM_RESULTS_LIB_H
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RL_MAX_SERIES 8
+#define RL_MAX_POINTS 64
+#define RL_INF ((double)INFINITY)
+
+/* Least squares of log(y) on log(x) over the n points with x, y > 0:
+ * y ~ c x^slope.  Returns the number of points used; the slope is set
+ * only when at least 2 distinct x were used, else it is NaN. */
+static int rl_fit_loglog(const double *x, const double *y, int n, double *slope)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, d;
+    int i, m = 0;
+    for (i = 0; i < n; i++) {
+        double lx, ly;
+        if (!(x[i] > 0 && y[i] > 0))
+            continue;
+        lx = log(x[i]);
+        ly = log(y[i]);
+        sx += lx;
+        sy += ly;
+        sxx += lx * lx;
+        sxy += lx * ly;
+        m++;
+    }
+    d = m * sxx - sx * sx;
+    *slope = m >= 2 && d > 1e-12 * (m * sxx + 1) ? (m * sxy - sx * sy) / d : (double)NAN;
+    return m;
+}
+
+/* The time at which the curve (t[i], e[i]), i = 0..n-1, t increasing,
+ * first falls to `target`, interpolating log e linearly in log t between
+ * the two points around the crossing (a power law between checkpoints).
+ * *where is 0 for an interpolated crossing, -1 if the first point is
+ * already at or below the target (the time returned, t[0], is then only
+ * an upper bound) and +1 if the curve never gets there (RL_INF). */
+static double rl_time_to_target(const double *t, const double *e, int n, double target,
+                                int *where)
+{
+    int i;
+    *where = 1;
+    if (n < 1 || !(target > 0))
+        return RL_INF;
+    if (e[0] <= target) {
+        *where = -1;
+        return t[0];
+    }
+    for (i = 1; i < n; i++) {
+        if (e[i] <= target) {
+            double a = log(e[i - 1]), b = log(e[i]), f;
+            if (!(t[i - 1] > 0 && t[i] > 0 && e[i] > 0))
+                break;
+            f = a > b ? (a - log(target)) / (a - b) : 1.0;
+            *where = 0;
+            return exp(log(t[i - 1]) + f * (log(t[i]) - log(t[i - 1])));
+        }
+    }
+    return RL_INF;
+}
+
+static int rl_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Median, min and max of v[0..n-1] (sorted in place; RL_INF sorts
+ * last, so a median of 3 with one curve that never got there is finite).
+ * The median of an even count is the mean of the middle two. */
+static double rl_median(double *v, int n, double *lo, double *hi)
+{
+    qsort(v, (size_t)n, sizeof *v, rl_cmp_double);
+    *lo = v[0];
+    *hi = v[n - 1];
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* The false-colour map of the error images: v in [0, 1] -> 8-bit sRGB,
+ * piecewise linear through black, blue, magenta, orange and light yellow
+ * (dark = small error; brightness rises monotonically, so it reads in
+ * grey too).  NaN and values outside [0, 1] are clamped, NaN to 1. */
+static void rl_colour(double v, unsigned char rgb[3])
+{
+    static const double stop[5][3] = {
+        {0, 0, 0}, {40, 40, 200}, {200, 40, 160}, {250, 140, 30}, {255, 250, 200}};
+    double f;
+    int i, c;
+    if (!(v >= 0))
+        v = v < 0 ? 0 : 1;
+    if (v > 1)
+        v = 1;
+    f = v * 4;
+    i = f >= 4 ? 3 : (int)f;
+    f -= i;
+    for (c = 0; c < 3; c++)
+        rgb[c] = (unsigned char)(stop[i][c] + f * (stop[i + 1][c] - stop[i][c]) + 0.5);
+}
+
+/* A relative error -> position on the colour bar: logarithmic from lo
+ * (0) to hi (1), clamped. */
+static double rl_errpos(double err, double lo, double hi)
+{
+    if (!(err > lo))
+        return err != err ? 1.0 : 0.0;
+    if (err >= hi)
+        return 1.0;
+    return (log(err) - log(lo)) / (log(hi) - log(lo));
+}
+
+/* One line of a plot. */
+struct rl_series {
+    const char *name, *colour;
+    int dashed, n;
+    double x[RL_MAX_POINTS], y[RL_MAX_POINTS];
+};
+
+struct rl_plot {
+    const char *title, *xlabel, *ylabel;
+    int nseries;
+    struct rl_series s[RL_MAX_SERIES];
+};
+
+/* Plot-area geometry of the SVG, in user units. */
+#define RL_W 640
+#define RL_H 440
+#define RL_L 80
+#define RL_R 150
+#define RL_T 40
+#define RL_B 60
+
+/* The range [*lo, *hi] of one axis: every positive value, with a
+ * margin of a tenth of a decade each side. */
+static void rl_range(const struct rl_plot *p, int ydim, double *lo, double *hi)
+{
+    double mn = RL_INF, mx = 0;
+    int i, k;
+    for (i = 0; i < p->nseries; i++)
+        for (k = 0; k < p->s[i].n; k++) {
+            double v = ydim ? p->s[i].y[k] : p->s[i].x[k];
+            if (v > 0 && v < mn)
+                mn = v;
+            if (v > 0 && v > mx)
+                mx = v;
+        }
+    if (!(mx > 0)) {
+        mn = 1;
+        mx = 10;
+    }
+    *lo = mn / 1.26;
+    *hi = mx * 1.26;
+}
+
+static double rl_map(double v, double lo, double hi, double a, double b)
+{
+    return a + (log10(v) - log10(lo)) / (log10(hi) - log10(lo)) * (b - a);
+}
+
+/* Tick marks and grid lines at 1, 2 and 5 times each power of ten inside
+ * one axis' range, labelled at the powers of ten, and at the 2s and 5s
+ * too when the axis spans at most two decades. */
+static void rl_ticks(FILE *f, int ydim, double lo, double hi)
+{
+    double dec;
+    int m, few = hi / lo <= 100.5;
+    static const int mult[3] = {1, 2, 5};
+    for (dec = pow(10, floor(log10(lo))); dec < hi; dec *= 10)
+        for (m = 0; m < 3; m++) {
+            double v = dec * mult[m], px;
+            if (v < lo || v > hi)
+                continue;
+            px = ydim ? rl_map(v, lo, hi, RL_H - RL_B, RL_T) : rl_map(v, lo, hi, RL_L, RL_W - RL_R);
+            if (ydim)
+                fprintf(f, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" stroke=\"#ddd\"/>\n",
+                        RL_L, px, RL_W - RL_R, px);
+            else
+                fprintf(f, "<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\" stroke=\"#ddd\"/>\n",
+                        px, RL_T, px, RL_H - RL_B);
+            if (m != 0 && !few)
+                continue;
+            if (ydim)
+                fprintf(f, "<text x=\"%d\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n", RL_L - 6,
+                        px + 4, v);
+            else
+                fprintf(f, "<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\">%g</text>\n", px,
+                        RL_H - RL_B + 18, v);
+        }
+}
+
+/* Writes a text node's content with XML's five special characters
+ * escaped (scene names and labels come from the command line). */
+static void rl_text(FILE *f, const char *s)
+{
+    for (; *s; s++) {
+        switch (*s) {
+        case '<': fputs("&lt;", f); break;
+        case '>': fputs("&gt;", f); break;
+        case '&': fputs("&amp;", f); break;
+        case '"': fputs("&quot;", f); break;
+        case '\'': fputs("&apos;", f); break;
+        default: fputc(*s, f);
+        }
+    }
+}
+
+static void rl_series_svg(FILE *f, const struct rl_series *s, int idx, const double *r)
+{
+    int k, first = 1;
+    double ly = RL_T + 20 + 22.0 * idx;
+    fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\"%s points=\"", s->colour,
+            s->dashed ? " stroke-dasharray=\"6,4\"" : "");
+    for (k = 0; k < s->n; k++) {
+        if (!(s->x[k] > 0 && s->y[k] > 0))
+            continue;
+        fprintf(f, "%s%.1f,%.1f", first ? "" : " ", rl_map(s->x[k], r[0], r[1], RL_L, RL_W - RL_R),
+                rl_map(s->y[k], r[2], r[3], RL_H - RL_B, RL_T));
+        first = 0;
+    }
+    fprintf(f, "\"/>\n<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" stroke=\"%s\" "
+               "stroke-width=\"2\"%s/>\n<text x=\"%d\" y=\"%.1f\">",
+            RL_W - RL_R + 12, ly, RL_W - RL_R + 36, ly, s->colour,
+            s->dashed ? " stroke-dasharray=\"6,4\"" : "", RL_W - RL_R + 42, ly + 4);
+    rl_text(f, s->name);
+    fputs("</text>\n", f);
+}
+
+/* A log-log line plot as a self-contained SVG document: axes with decade
+ * ticks, labels, a title, one polyline per series (dashed if asked) and
+ * a legend.  Points with x or y <= 0 are skipped.  Returns 0, or -1 if
+ * the FILE reported an error. */
+static int rl_svg_plot(FILE *f, const struct rl_plot *p)
+{
+    double r[4];
+    int i;
+    rl_range(p, 0, &r[0], &r[1]);
+    rl_range(p, 1, &r[2], &r[3]);
+    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
+               "width=\"%d\" height=\"%d\" viewBox=\"0 0 %d %d\" font-family=\"sans-serif\" "
+               "font-size=\"12\">\n<rect width=\"%d\" height=\"%d\" fill=\"white\"/>\n",
+            RL_W, RL_H, RL_W, RL_H, RL_W, RL_H);
+    rl_ticks(f, 0, r[0], r[1]);
+    rl_ticks(f, 1, r[2], r[3]);
+    fprintf(f, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"black\"/>\n",
+            RL_L, RL_T, RL_W - RL_R - RL_L, RL_H - RL_B - RL_T);
+    for (i = 0; i < p->nseries; i++)
+        rl_series_svg(f, &p->s[i], i, r);
+    fprintf(f, "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\" font-size=\"14\">",
+            (RL_L + RL_W - RL_R) / 2, RL_T - 14);
+    rl_text(f, p->title);
+    fprintf(f, "</text>\n<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">", (RL_L + RL_W - RL_R) / 2,
+            RL_H - 16);
+    rl_text(f, p->xlabel);
+    fprintf(f, "</text>\n<text x=\"18\" y=\"%d\" text-anchor=\"middle\" "
+               "transform=\"rotate(-90 18 %d)\">", (RL_T + RL_H - RL_B) / 2, (RL_T + RL_H - RL_B) / 2);
+    rl_text(f, p->ylabel);
+    fputs("</text>\n</svg>\n", f);
+    return ferror(f) ? -1 : 0;
+}
+
+#endif
