@@ -148,6 +148,70 @@ MCPM_INLINE int kd_walk(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, voi
     return found;
 }
 
+/* Squared distance from q to the box [a, b], summed x, y, z like kd_dist2
+ * (for a = b = p it is kd_dist2(q, p) bit for bit: (p - x)^2 = (x - p)^2). */
+MCPM_INLINE real kd_box_dist2(vec3 q, vec3 a, vec3 b)
+{
+    return kd_gap2(q.x, a.x, b.x) + kd_gap2(q.y, a.y, b.y) + kd_gap2(q.z, a.z, b.z);
+}
+
+/* Squared gap between the intervals [a, b] and [lo, hi] (0 if they meet). */
+MCPM_INLINE real kd_gap2_box(real a, real b, real lo, real hi)
+{
+    real d = b < lo ? lo - b : a > hi ? a - hi : 0;
+    return d * d;
+}
+
+/* kd_walk with a box for the point: a child beyond a plane the box does
+ * not reach gets that gap as its bound on the axis, as a point's far child
+ * does; a plane through the box bounds neither child. */
+int kd_query_box(const struct kd *t, vec3 a, vec3 b, real r2, int max, int *slots)
+{
+    struct kd_cell stk[KD_STACK];
+    int sp = 0, i, lo = 0, hi = t->n, n = 0;
+    const real pa[3] = {a.x, a.y, a.z}, pb[3] = {b.x, b.y, b.z};
+    real g0 = kd_gap2_box(a.x, b.x, t->lo.x, t->hi.x), g1 = kd_gap2_box(a.y, b.y, t->lo.y, t->hi.y);
+    real g2 = kd_gap2_box(a.z, b.z, t->lo.z, t->hi.z);
+    if (t->n == 0 || !(g0 + g1 + g2 <= r2))
+        hi = 0;
+    for (;;) {
+        while (hi - lo > KD_LEAF_SIZE) {
+            int m = lo + (hi - lo) / 2, ax = t->axis[m];
+            real s = v3_get(t->pos[m], ax), dl = s - pb[ax], dr = pa[ax] - s;
+            real dd = dl > 0 ? dl * dl : dr > 0 ? dr * dr : 0;
+            struct kd_cell *f = &stk[sp];
+            if (kd_box_dist2(t->pos[m], a, b) <= r2) {
+                if (n == max)
+                    return -1;
+                slots[n++] = m;
+            }
+            f->g0 = ax == 0 ? dd : g0;
+            f->g1 = ax == 1 ? dd : g1;
+            f->g2 = ax == 2 ? dd : g2;
+            /* the far child: right when the box is left of or through the plane */
+            f->lo = dr > 0 ? lo : m + 1;
+            f->hi = dr > 0 ? m : hi;
+            lo = dr > 0 ? m + 1 : lo;
+            hi = dr > 0 ? hi : m;
+            sp += f->g0 + f->g1 + f->g2 <= r2;
+        }
+        for (i = lo; i < hi; i++)
+            if (kd_box_dist2(t->pos[i], a, b) <= r2) {
+                if (n == max)
+                    return -1;
+                slots[n++] = i;
+            }
+        if (sp == 0)
+            return n;
+        sp--;
+        lo = stk[sp].lo;
+        hi = stk[sp].hi;
+        g0 = stk[sp].g0;
+        g1 = stk[sp].g1;
+        g2 = stk[sp].g2;
+    }
+}
+
 void kd_query(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx)
 {
     (void)kd_walk(t, p, r2, fn, ctx, NULL, 0);

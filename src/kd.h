@@ -115,6 +115,12 @@ void kd_query(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx);
  * per-point data in slot order reads it where the query reads the tree. */
 void kd_query_slots(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx);
 
+/* The slots s whose point q has squared distance <= r2 to the box [a, b]
+ * (per axis the rounded gap, squared, summed x, y, z), into slots[] in a
+ * fixed order; returns their number, or -1 (and stops) once there are more
+ * than max.  Every point within r2 of a point of the box is among them. */
+int kd_query_box(const struct kd *t, vec3 a, vec3 b, real r2, int max, int *slots);
+
 /* Number of points kd_query would visit. */
 int kd_count(const struct kd *t, vec3 p, real r2);
 

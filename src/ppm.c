@@ -109,25 +109,59 @@ void ppm_variance(const struct ppm_state *st, size_t i, double out[3])
     }
 }
 
-static void gather_pixel(const struct ppm_pass *g, size_t pix, struct ppm_counters *cnt)
+/* The gather works on blocks of PPM_BLOCK x PPM_BLOCK pixels of a tile:
+ * one kd_query_box over the block's hitpoints (their box, the largest R^2)
+ * lists the candidates, at most PPM_CANDIDATES, and each pixel tests only
+ * those, so the block's queries share one descent of the tree instead of
+ * making one each (1.6x faster on Cornell: docs/performance.md, "The
+ * gather and stage scaling").  Every photon within a pixel's R is a
+ * candidate (kd.h), so each pixel finds the same photons as its own
+ * query; they are summed in the candidates' order, which depends on the
+ * block's hitpoints only, never on the thread.  A block with more
+ * candidates (an edge in depth, a large R) queries per pixel. */
+#define PPM_BLOCK 8
+#define PPM_CANDIDATES 64
+
+struct gather_block {
+    int n; /* candidates, or -1: query per pixel */
+    int slot[PPM_CANDIDATES];
+};
+
+/* R_0 at the pixel's first hitpoint (radius.h); 0 if it gathers nothing. */
+static int pixel_ready(const struct ppm_pass *g, size_t pix)
+{
+    struct ppm_pixel *px = &g->st->px[pix];
+    if (!g->hit[pix].valid)
+        return 0;
+    if (px->R2 <= 0) {
+        double r = radius_initial(g->radius, g->hit_dist[2 * pix], g->hit_dist[2 * pix + 1]);
+        if (!(r > 0))
+            return 0;
+        px->R2 = r * r;
+    }
+    return 1;
+}
+
+static void gather_pixel(const struct ppm_pass *g, const struct gather_block *b, size_t pix,
+                         struct ppm_counters *cnt)
 {
     const struct pt_hitpoint *hp = &g->hit[pix];
     struct ppm_pixel *px = &g->st->px[pix];
     struct gather_acc a;
-    if (!hp->valid)
-        return;
-    if (px->R2 <= 0) { /* the first hitpoint: R_0 (radius.h) */
-        double r = radius_initial(g->radius, g->hit_dist[2 * pix], g->hit_dist[2 * pix + 1]);
-        if (!(r > 0))
-            return;
-        px->R2 = r * r;
-    }
+    real r2 = (real)px->R2;
+    int k;
     a.ph = g->st->tph;
     a.m = &g->scene->mats[hp->mat];
     a.hp = hp;
     a.phi[0] = a.phi[1] = a.phi[2] = 0;
     a.M = 0;
-    kd_query_slots(&g->st->kd, hp->p, (real)px->R2, visit, &a);
+    if (b->n < 0)
+        kd_query_slots(&g->st->kd, hp->p, r2, visit, &a);
+    for (k = 0; k < b->n; k++) {
+        real d2 = kd_dist2(g->st->kd.pos[b->slot[k]], hp->p);
+        if (d2 <= r2)
+            visit(&a, b->slot[k], d2);
+    }
     a.phi[0] *= (double)hp->weight.x;
     a.phi[1] *= (double)hp->weight.y;
     a.phi[2] *= (double)hp->weight.z;
@@ -138,14 +172,46 @@ static void gather_pixel(const struct ppm_pass *g, size_t pix, struct ppm_counte
     cnt->photons_found += (uint64_t)a.M;
 }
 
+/* Gather the block [x0, x1) x [y0, y1). */
+static void gather_block(const struct ppm_pass *g, int x0, int y0, int x1, int y1,
+                         struct ppm_counters *cnt)
+{
+    struct gather_block b;
+    vec3 lo = v3(0, 0, 0), hi = lo;
+    real r2max = 0;
+    int x, y, any = 0;
+    size_t w = (size_t)g->st->w;
+    for (y = y0; y < y1; y++)
+        for (x = x0; x < x1; x++) {
+            size_t pix = (size_t)y * w + (size_t)x;
+            vec3 p = g->hit[pix].p;
+            if (!pixel_ready(g, pix))
+                continue;
+            lo = any ? v3_min(lo, p) : p;
+            hi = any ? v3_max(hi, p) : p;
+            r2max = (real)g->st->px[pix].R2 > r2max ? (real)g->st->px[pix].R2 : r2max;
+            any = 1;
+        }
+    if (!any)
+        return;
+    b.n = kd_query_box(&g->st->kd, lo, hi, r2max, PPM_CANDIDATES, b.slot);
+    for (y = y0; y < y1; y++)
+        for (x = x0; x < x1; x++) {
+            size_t pix = (size_t)y * w + (size_t)x;
+            if (g->hit[pix].valid && g->st->px[pix].R2 > 0)
+                gather_pixel(g, &b, pix, cnt);
+        }
+}
+
 static void gather_job(void *ctx, int job, int worker)
 {
     const struct ppm_pass *g = ctx;
     struct sched_tile t = sched_tile_rect(g->st->w, g->st->h, g->tile, job);
     int x, y;
-    for (y = t.y0; y < t.y1; y++)
-        for (x = t.x0; x < t.x1; x++)
-            gather_pixel(g, (size_t)y * (size_t)g->st->w + (size_t)x, &g->counters[worker]);
+    for (y = t.y0; y < t.y1; y += PPM_BLOCK)
+        for (x = t.x0; x < t.x1; x += PPM_BLOCK)
+            gather_block(g, x, y, x + PPM_BLOCK < t.x1 ? x + PPM_BLOCK : t.x1,
+                         y + PPM_BLOCK < t.y1 ? y + PPM_BLOCK : t.y1, &g->counters[worker]);
 }
 
 /* The copies around the kd build, in fixed chunks on the pool. */

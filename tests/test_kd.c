@@ -15,7 +15,9 @@
  * very arrays of kd_build on pools of 1, 2 and 3 threads, on clouds at and
  * above its size threshold, including one whose pivot sample misleads (the
  * in-place fallback); kd_query_slots must report the slots of kd_query's
- * points in kd_query's order.
+ * points in kd_query's order; kd_query_box must report exactly the points
+ * within r2 of its box (brute force), a superset of every query ball inside
+ * it, and stop at its limit.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -551,6 +553,76 @@ static void check_pools(struct kd *ref, const vec3 *pts, int n, const char *what
     TEST_ASSERT(bad == 0, "%s n=%d: %d slot queries disagree with kd_query", what, n, bad);
 }
 
+/* Squared distance from q to the box [a, b] as kd.h defines it. */
+static real box_dist2(vec3 q, vec3 a, vec3 b)
+{
+    real g[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        real x = v3_get(q, k), lo = v3_get(a, k), hi = v3_get(b, k);
+        real d = x < lo ? lo - x : x > hi ? x - hi : 0;
+        g[k] = d * d;
+    }
+    return g[0] + g[1] + g[2];
+}
+
+/* kd_query_box against brute force: each slot of the box's set once, and
+ * the set of kd_query for every point of the box with a radius <= r2
+ * (here: its corners and centre) inside it; -1 past max. */
+static int check_box(const struct kd *t, vec3 a, vec3 b, real r2, int *slots, int *mark)
+{
+    int n = kd_query_box(t, a, b, r2, t->n, slots), i, expect = 0, bad = 0, c;
+    for (i = 0; i < t->n; i++)
+        mark[i] = 0;
+    for (i = 0; i < n; i++)
+        bad += slots[i] < 0 || slots[i] >= t->n || mark[slots[i]]++ != 0;
+    for (i = 0; i < t->n; i++) {
+        int in = box_dist2(t->pos[i], a, b) <= r2;
+        expect += in;
+        bad += in != (mark[i] != 0);
+    }
+    for (c = 0; c < 3; c++) {
+        vec3 p = c == 0 ? a : c == 1 ? b : v3_scale(v3_add(a, b), R(0.5));
+        for (i = 0; i < t->n; i++)
+            bad += kd_dist2(t->pos[i], p) <= r2 && !mark[i];
+    }
+    if (expect > 0)
+        bad += kd_query_box(t, a, b, r2, expect - 1, slots) != -1 ||
+               kd_query_box(t, a, b, r2, expect, slots) != expect;
+    return bad || n != expect;
+}
+
+static void test_box_query(struct kd *t)
+{
+    static const enum cloud clouds[] = {CLOUD_UNIFORM, CLOUD_GAUSS, CLOUD_DUPS, CLOUD_GRID,
+                                        CLOUD_PLANE_Z, CLOUD_SAME, CLOUD_TINY};
+    int n = 3000, c, q, bad = 0, found = 0;
+    vec3 *pts = malloc((size_t)n * sizeof *pts);
+    int *slots = malloc((size_t)n * sizeof *slots), *mark = malloc((size_t)n * sizeof *mark);
+    struct err e;
+    TEST_ASSERT(pts && slots && mark, "out of memory");
+    for (c = 0; pts && slots && mark && c < (int)(sizeof clouds / sizeof clouds[0]); c++) {
+        struct rng g = rng_make(9, RNG_STREAM_TEST, 500 + (uint64_t)c, 0);
+        make_cloud(clouds[c], pts, n, 21);
+        kd_build(t, pts, n, &e);
+        for (q = 0; q < 64; q++) {
+            vec3 p, a, b, s;
+            real r2;
+            pick_query(pts, n, q, &g, &p, &r2);
+            s = v3_scale(urand3(&g, 0, 1), q % 3 == 0 ? 0 : R(0.05)); /* a point, or a box */
+            a = v3_sub(p, s);
+            b = v3_add(p, v3_scale(s, R(0.5)));
+            bad += check_box(t, a, b, r2, slots, mark);
+            found += kd_query_box(t, a, b, r2, n, slots) > 0;
+        }
+    }
+    TEST_ASSERT(bad == 0, "%d box queries differ from brute force", bad);
+    TEST_ASSERT(found > 50, "only %d box queries found points", found);
+    free(pts);
+    free(slots);
+    free(mark);
+}
+
 static void test_pool_build(struct kd *t)
 {
     static const enum cloud clouds[] = {CLOUD_UNIFORM, CLOUD_GAUSS, CLOUD_DUPS, CLOUD_PLANE_Z,
@@ -591,6 +663,7 @@ int main(void)
     test_errors(&t);
     test_threads(&t);
     test_pool_build(&t);
+    test_box_query(&t);
     kd_free(&t);
     kd_free(&t); /* idempotent */
     TEST_ASSERT(t.n == 0 && t.pos == NULL && kd_memory_bytes(&t) == 0, "kd_free resets");
