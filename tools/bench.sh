@@ -19,6 +19,7 @@
 # `key=median min max` over the runs, for tools/bench_compare
 # (docs/performance.md, "make bench: build/bench.txt").  BENCH_QUICK=1 (about
 # a minute): 64k rays, 128x128 with 3 iterations, no steps 3 and 4.
+# BENCH_KEEP=1 keeps the scratch folder (every run's --stats) in TMPDIR.
 # Numbers are for this machine at this moment: compare ratios from one run,
 # never absolute times from different runs (docs/performance.md).
 set -e
