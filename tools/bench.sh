@@ -116,6 +116,9 @@ stage_figures() {
     sample "$k.memory.peak_bytes" "$(get memory.peak_bytes "$tmp/run-$THREADS.txt")"
     sample "$k.cpu_share.1t" "$(cpu_share 1)"
     sample "$k.cpu_share.${THREADS}t" "$(cpu_share "$THREADS")"
+    # CPU seconds per iteration (set-up included): the load on a shared
+    # machine stretches wall time but hardly the CPU time a run needs
+    sample "$k.cpu_seconds.1t" "$(awk -v it="$STAGE_ITERS" '{ printf "%.6g", $1 / it }' "$tmp/cpu-1")"
 }
 
 # cpu_share N: CPU seconds / (wall seconds x N) of the last N-thread run
