@@ -200,12 +200,30 @@ static int collect_round(struct photon_map *pm, int nb, const struct photon_pass
     return 0;
 }
 
+/* Batches in the pass's next round.  Where a pass ends never depends on
+ * the rounds (collect_round scans in photon order and cuts at the same
+ * photon), so the round size may follow the work: the first round of a
+ * pass is as many batches as the previous pass needed, plus an eighth and
+ * one, never fewer than the pool's threads, and each later round doubles,
+ * up to PHOTON_BATCHES.  A round of 32 batches when the budget needs 4
+ * traced 8 times the photons that were kept (small images: the budget
+ * scales with the pixels). */
+static int round_batches(long prev_emitted, int round, int nthreads)
+{
+    long nb = prev_emitted > 0 ? (prev_emitted + prev_emitted / 8) / PHOTON_BATCH + 1 : PHOTON_BATCHES;
+    if (nb < nthreads)
+        nb = nthreads;
+    for (; round > 0 && nb < PHOTON_BATCHES; round--)
+        nb *= 2;
+    return nb < PHOTON_BATCHES ? (int)nb : PHOTON_BATCHES;
+}
+
 int photon_run(const struct photon_pass *pp, int iteration, struct sched *pool, struct err *e)
 {
     struct photon_map *pm = pp->pm;
     struct pass_ctx c;
-    long next = 0;
-    int status = 0;
+    long next = 0, prev = pm->emitted;
+    int status = 0, round = 0;
     if (!pm->batch) {
         pm->batch = calloc(PHOTON_BATCHES, sizeof *pm->batch);
         if (!pm->batch)
@@ -220,9 +238,9 @@ int photon_run(const struct photon_pass *pp, int iteration, struct sched *pool, 
         return 0;
     c.pp = pp;
     c.iteration = iteration;
-    for (;;) {
-        int nb = 0;
-        while (nb < PHOTON_BATCHES && next < pp->emit_max) {
+    for (;; round++) {
+        int nb = 0, want = round_batches(prev, round, sched_nthreads(pool));
+        while (nb < want && next < pp->emit_max) {
             pm->batch[nb].first = next;
             next += PHOTON_BATCH;
             nb++;

@@ -3,8 +3,8 @@
  *
  *   convergence [--size WxH] [--seconds S] [--runs R] [--threads N]
  *               [--ref FILE.pfm | --ref-iterations N] [--algos a,b,c]
- *               [--photon-scale K] [--spp K] [--checkpoints N] [--seed-base B]
- *               [--csv FILE] [--save PREFIX] SCENE
+ *               [--photon-scale K] [--photon-aim on|off] [--spp K] [--checkpoints N]
+ *               [--seed-base B] [--csv FILE] [--save PREFIX] SCENE
  *
  * The photon budget per pass is the paper's (50,000 stored / 400,000
  * emitted at 512x512) times K; by default K = pixels / 512^2, so photons
@@ -97,6 +97,7 @@ struct run_result {
 /* Photon budget multiplier; <= 0 means "by pixel count" (see main). */
 static double photon_scale = 0;
 static int spp_opt = 0; /* 0: render_opts_default's */
+static int photon_aim = 1; /* --photon-aim on|off: the hybrid's aimed photons (aim.h) */
 
 static int timed_run(const struct scene *s, enum render_algo a, int threads, uint64_t seed,
                      const double *ck, int nck, const struct img *ref, const char *save,
@@ -113,6 +114,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
     o.seed = seed;
     if (spp_opt > 0)
         o.spp = spp_opt;
+    o.photon_aim = photon_aim;
     o.photons_deposit = (long)(o.photons_deposit * photon_scale + 0.5);
     o.photons_emit = (long)(o.photons_emit * photon_scale + 0.5);
     if (o.photons_deposit < 1)
@@ -199,13 +201,15 @@ int main(int argc, char **argv)
             csv = argv[++i];
         else if (strcmp(argv[i], "--save") == 0 && i + 1 < argc)
             save = argv[++i];
+        else if (strcmp(argv[i], "--photon-aim") == 0 && i + 1 < argc)
+            photon_aim = strcmp(argv[++i], "off") != 0;
         else if (argv[i][0] != '-')
             scene = argv[i];
         else {
             fprintf(stderr, "usage: convergence [--size WxH] [--seconds S] [--runs R] "
                             "[--threads N] [--ref F.pfm | --ref-iterations N] [--algos LIST]\n"
-                            "       [--photon-scale K] [--spp K] [--checkpoints N] [--seed-base B]"
-                            " [--csv F] [--save PREFIX] SCENE\n");
+                            "       [--photon-scale K] [--photon-aim on|off] [--spp K] "
+                            "[--checkpoints N] [--seed-base B] [--csv F] [--save PREFIX] SCENE\n");
             return 2;
         }
     }
