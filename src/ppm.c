@@ -303,6 +303,8 @@ void ppm_counters_collect(struct ppm_counters *total, struct ppm_counters *worke
 
 size_t ppm_memory_bytes(const struct ppm_state *st)
 {
-    return (size_t)st->w * (size_t)st->h * sizeof *st->px + kd_memory_bytes(&st->kd) +
-           (size_t)st->pos_cap * (sizeof *st->pos + sizeof *st->tph);
+    size_t np = (size_t)st->w * (size_t)st->h;
+    return np * sizeof *st->px + kd_memory_bytes(&st->kd) +
+           (size_t)st->pos_cap * (sizeof *st->pos + sizeof *st->tph) +
+           (st->z2 ? 2 * (3 * np + 1) * sizeof *st->z2 : 0); /* the error-bar sums */
 }
