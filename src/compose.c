@@ -45,12 +45,3 @@ void compose_variance(struct img *out, const double *pt_sum, const double *pt_su
             out->rgb[3 * i + c] = (float)v[c];
     }
 }
-
-double compose_mean(const struct img *im)
-{
-    size_t i, n = (size_t)im->w * (size_t)im->h * 3;
-    double s = 0;
-    for (i = 0; i < n; i++)
-        s += (double)im->rgb[i];
-    return n ? s / (double)n : 0;
-}

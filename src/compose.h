@@ -33,7 +33,5 @@ void compose_image(struct img *out, const double *pt_sum, double pt_samples,
 void compose_variance(struct img *out, const double *pt_sum, const double *pt_sum2, int n,
                       int spp, const struct ppm_state *ppm);
 
-/* Mean of all pixels and channels of an image, in double (tests, tools). */
-double compose_mean(const struct img *im);
 
 #endif

@@ -425,6 +425,15 @@ int img_read_pfm(const char *path, struct img *im, struct err *e)
     return rc;
 }
 
+double img_mean(const struct img *im)
+{
+    size_t i, n = (size_t)im->w * (size_t)im->h * 3;
+    double sum = 0;
+    for (i = 0; i < n; i++)
+        sum += (double)im->rgb[i];
+    return n ? sum / (double)n : 0;
+}
+
 int img_difference(const struct img *a, const struct img *b, struct img_diff *d, struct err *e)
 {
     size_t i, n = (size_t)a->w * (size_t)a->h * 3;

@@ -75,11 +75,15 @@ int img_write_to(const struct img *im, struct io_out *o, struct err *e);
  * Bytes after the pixel data are ignored.  On failure *im is left empty. */
 int img_read_pfm(const char *path, struct img *im, struct err *e);
 
+/* Mean of all pixels and channels, in double (0 for an empty image). */
+double img_mean(const struct img *im);
+
 /* How far image a is from image b (over every channel of every pixel, in
  * double): the RMSE, the RMSE relative to b's mean (b is the reference:
  * +Inf if b is black and a is not, NaN if either holds a NaN), both means
  * and the largest absolute difference.  The one place mcpm's tools
- * measure an image error (tools/rmse, tools/convergence). */
+ * measure an image error (tools/rmse, tools/convergence); img_mean the
+ * one mean. */
 struct img_diff {
     double rmse, rel_rmse, mean_a, mean_b, max_abs;
 };

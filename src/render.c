@@ -507,7 +507,7 @@ void render_free(struct render *r)
 
 double render_rel_rmse_estimate(const struct render *r)
 {
-    double m = compose_mean(&r->image), v = r->opt.variance ? compose_mean(&r->variance) : -1;
+    double m = img_mean(&r->image), v = r->opt.variance ? img_mean(&r->variance) : -1;
     return v < 0 ? -1 : m > 0 ? sqrt(v) / m : (double)INFINITY;
 }
 

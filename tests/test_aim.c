@@ -135,7 +135,7 @@ static int caustic_mean(const char *path, int aim, int size, int iters, double *
     for (i = 0; rc == 0 && i < iters; i++)
         rc = render_iterate(&r, &e);
     if (rc == 0) {
-        *mean = compose_mean(&r.aov_image[0]);
+        *mean = img_mean(&r.aov_image[0]);
         *st = r.st;
     }
     render_free(&r);

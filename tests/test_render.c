@@ -106,7 +106,7 @@ static void test_furnace(void)
         return;
     o.rr_depth = 0;
     TEST_ASSERT(run(&s, &o, 32, &im, NULL, NULL) == 0, "furnace render");
-    TEST_NEAR(compose_mean(&im), 2.0, 0.02, "white furnace: Le/(1-a) within 1%");
+    TEST_NEAR(img_mean(&im), 2.0, 0.02, "white furnace: Le/(1-a) within 1%");
     img_free(&im);
     scene_free(&s);
 
@@ -123,7 +123,7 @@ static void test_furnace(void)
             int iters = a == RENDER_PT ? 32 : 24;
             TEST_ASSERT(run(&s, &og, iters, &im, NULL, NULL) == 0, "glass furnace render");
             snprintf(what, sizeof what, "glass furnace (%s): Le/(1-a) within 1%%", algo_name[a]);
-            TEST_NEAR(compose_mean(&im), 2.0, 0.02, what);
+            TEST_NEAR(img_mean(&im), 2.0, 0.02, what);
             img_free(&im);
         }
         scene_free(&s);
@@ -144,7 +144,7 @@ static void test_furnace(void)
             TEST_ASSERT(run(&s, &og, 24, &im, NULL, NULL) == 0, "camera-in-glass render");
             snprintf(what, sizeof what, "camera inside glass (%s): eta^2 Le/(1-a) within 1%%",
                      algo_name[a]);
-            TEST_NEAR(compose_mean(&im), 4.5, 0.045, what);
+            TEST_NEAR(img_mean(&im), 4.5, 0.045, what);
             img_free(&im);
         }
         scene_free(&s);
@@ -204,8 +204,8 @@ static void test_split_identity(void)
     o.naov = 1;
     o.aov_expr[0] = "caustic";
     run(&s, &o, 2, &all, &aov, NULL);
-    TEST_ASSERT(compose_mean(&aov) == 0.0, "caustic AOV of a diffuse scene is exactly 0");
-    TEST_ASSERT(compose_mean(&all) > 0, "diffuse scene is lit");
+    TEST_ASSERT(img_mean(&aov) == 0.0, "caustic AOV of a diffuse scene is exactly 0");
+    TEST_ASSERT(img_mean(&all) > 0, "diffuse scene is lit");
     img_free(&all);
     img_free(&aov);
     scene_free(&s);
@@ -271,14 +271,14 @@ static void test_agreement(void)
     if (load_file(&s, "scenes/cornell.scene", 32, 32))
         return;
     run(&s, &o, 512, &ref, NULL, NULL); /* 1024 spp reference */
-    mref = compose_mean(&ref);
+    mref = img_mean(&ref);
     for (a = 0; a < 3; a += 2) {
         struct render_opts oa = opts((enum render_algo)a, 2);
         double m, e4, e32;
         oa.seed = 7;
         run(&s, &oa, 4, &im4, NULL, NULL);
         run(&s, &oa, 48, &im32, NULL, NULL);
-        m = compose_mean(&im32);
+        m = img_mean(&im32);
         e4 = block_rmse(&im4, &ref);
         e32 = block_rmse(&im32, &ref);
         TEST_NEAR(m / mref, 1.0, 0.02, a == 0 ? "hybrid mean == PT mean (2%)"
@@ -309,9 +309,9 @@ static void test_glass_point(void)
     run(&s, &o, 8, &hy, NULL, NULL);
     o = opts(RENDER_SPPM, 2);
     run(&s, &o, 8, &sp, NULL, NULL);
-    TEST_ASSERT(compose_mean(&pt) == 0.0, "PT sees nothing of a point light inside glass (%g)",
-                compose_mean(&pt));
-    TEST_ASSERT(compose_mean(&hy) > 0.01, "hybrid renders the caustic (%g)", compose_mean(&hy));
+    TEST_ASSERT(img_mean(&pt) == 0.0, "PT sees nothing of a point light inside glass (%g)",
+                img_mean(&pt));
+    TEST_ASSERT(img_mean(&hy) > 0.01, "hybrid renders the caustic (%g)", img_mean(&hy));
     /* Every photon path here starts L S+, so hybrid (unaimed) and SPPM
      * store the same photons: identical images by construction.  That checks that the two
      * filters agree, not that either is right; the photon estimate itself
@@ -380,9 +380,9 @@ static void test_scale(void)
         load_file(&t, "scenes/cornell.scene", 24, 24);
         scene_scale(&t, k[i]);
         run(&t, &o, 8, &im, NULL, NULL);
-        TEST_NEAR(compose_mean(&im) / compose_mean(&base), 1.0, 0.01,
+        TEST_NEAR(img_mean(&im) / img_mean(&base), 1.0, 0.01,
                   i ? "scene x 1e4: same image mean" : "scene x 1e-3: same image mean");
-        TEST_ASSERT(block_rmse(&im, &base) < 0.02 * compose_mean(&base),
+        TEST_ASSERT(block_rmse(&im, &base) < 0.02 * img_mean(&base),
                     "scaled scene: same image (block rmse %g)", block_rmse(&im, &base));
         img_free(&im);
         scene_free(&t);

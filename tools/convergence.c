@@ -284,7 +284,7 @@ int main(int argc, char **argv)
                 iv[r] = rr[r].iters[k];
             }
             {
-                double m = median(ev, runs), mean = compose_mean(&ref);
+                double m = median(ev, runs), mean = img_mean(&ref);
                 printf("  %-7s %9.3f %11.0f %12.6g %10.4f\n", render_algo_name((enum render_algo)a),
                        ck[k], median(iv, runs), m, mean > 0 ? m / mean : 0);
                 if (k == nck - 1)
