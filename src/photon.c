@@ -2,8 +2,10 @@
  *
  * Layout: pm->batch[b] holds the photons stored by the photons of batch b
  * of the current round, in photon order, each tagged with its photon's
- * index.  A round traces PHOTON_BATCHES batches of PHOTON_BATCH photons;
- * both constants are fixed, never derived from the thread count.
+ * index.  A batch is PHOTON_BATCH photons, a round up to PHOTON_BATCHES
+ * batches (round_batches).  The batch size is fixed; the round size may
+ * follow the thread count and the previous pass, because it only decides
+ * how much work is traced past the cut, never where the cut is.
  */
 #include <stdlib.h>
 #include <string.h>

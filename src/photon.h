@@ -14,7 +14,7 @@
  * Budget [docs/algorithm.md, "Determinism under a budget"]: photons are
  * numbered 0, 1, 2, ... within a pass; photon q uses rng_make(seed,
  * RNG_STREAM_PHOTON, iteration, q) only.  They are traced in fixed-size
- * batches, a fixed number of batches per round, in parallel; after each
+ * batches, some batches per round, in parallel; after each
  * round the deposits are scanned in photon order and the pass stops at the
  * photon whose deposit reaches `deposit_max`, or at photon `emit_max`.
  * Everything after that photon is discarded, so the stored set and the
