@@ -34,10 +34,18 @@ static int setup(const char *text, const char *path, struct scene *s, struct bvh
     return 0;
 }
 
-static struct photon_pass popts(long dep, long emit)
+/* A photon pass over the scene (s, b, ls) storing by `store`. */
+static struct photon_pass popts(const struct scene *s, const struct bvh *b,
+                                const struct light_set *ls, const struct pathexpr *store,
+                                uint64_t seed, long dep, long emit)
 {
     struct photon_pass o;
     memset(&o, 0, sizeof o);
+    o.scene = s;
+    o.bvh = b;
+    o.lights = ls;
+    o.store = store;
+    o.seed = seed;
     o.deposit_max = dep;
     o.emit_max = emit;
     o.max_depth = 1024;
@@ -60,7 +68,7 @@ static void test_flux_through_glass(void)
     struct light_set ls;
     struct pathexpr first;
     struct err e;
-    struct photon_pass o = popts(1 << 30, 1 << 30);
+    struct photon_pass o;
     struct collect c;
     double sum = 0, power = 4 * MCPM_PI * 2;
     uint64_t rays = 0;
@@ -70,15 +78,11 @@ static void test_flux_through_glass(void)
     if (setup(text, NULL, &s, &b, &ls))
         return;
     pathexpr_compile("LS*D", &first, &e);
+    o = popts(&s, b, &ls, &first, 5, 1 << 30, 1 << 30);
     c.cap = 4;
     c.ph = malloc(4 * sizeof *c.ph);
     for (q = 0; q < N; q++) {
         c.n = 0;
-        o.scene = &s;
-        o.bvh = b;
-        o.lights = &ls;
-        o.store = &first;
-        o.seed = 5;
         photon_trace_one(&o, 0, q, keep, &c, &rays);
         stored += c.n;
         if (c.n == 1)
@@ -105,7 +109,7 @@ static void test_filter(void)
     struct light_set ls;
     struct pathexpr all, caus;
     struct err e;
-    struct photon_pass o = popts(1 << 30, 1 << 30);
+    struct photon_pass oa, oc;
     struct collect ca, cc;
     long q;
     int bad = 0, ncaus = 0, nall = 0;
@@ -114,6 +118,8 @@ static void test_filter(void)
         return;
     pathexpr_compile("photon_all", &all, &e);
     pathexpr_compile("photon_caustic", &caus, &e);
+    oa = popts(&s, b, &ls, &all, 3, 1 << 30, 1 << 30);
+    oc = popts(&s, b, &ls, &caus, 3, 1 << 30, 1 << 30);
     ca.cap = cc.cap = 4096;
     ca.ph = malloc(4096 * sizeof *ca.ph);
     cc.ph = malloc(4096 * sizeof *cc.ph);
@@ -121,18 +127,8 @@ static void test_filter(void)
         int i, j = 0;
         uint64_t rays = 0;
         ca.n = cc.n = 0;
-        o.scene = &s;
-        o.bvh = b;
-        o.lights = &ls;
-        o.store = &all;
-        o.seed = 3;
-        photon_trace_one(&o, 1, q, keep, &ca, &rays);
-        o.scene = &s;
-        o.bvh = b;
-        o.lights = &ls;
-        o.store = &caus;
-        o.seed = 3;
-        photon_trace_one(&o, 1, q, keep, &cc, &rays);
+        photon_trace_one(&oa, 1, q, keep, &ca, &rays);
+        photon_trace_one(&oc, 1, q, keep, &cc, &rays);
         for (i = 0; i < cc.n; i++) {
             while (j < ca.n && memcmp(&ca.ph[j], &cc.ph[i], sizeof(struct photon)) != 0)
                 j++;
@@ -163,7 +159,7 @@ static void test_budget(void)
     struct err e;
     struct photon_map m1, m2;
     struct sched *p1, *p2;
-    struct photon_pass o = popts(5000, 1000000);
+    struct photon_pass o;
     scene_init(&s);
     if (setup(NULL, "scenes/cornell.scene", &s, &b, &ls))
         return;
@@ -172,30 +168,16 @@ static void test_budget(void)
     sched_create(&p2, 2, &e);
     photon_map_init(&m1);
     photon_map_init(&m2);
-    o.scene = &s;
-    o.bvh = b;
-    o.lights = &ls;
-    o.store = &caus;
-    o.seed = 9;
+    o = popts(&s, b, &ls, &caus, 9, 5000, 1000000);
     o.pm = &m1;
     photon_run(&o, 2, p1, &e);
-    o.scene = &s;
-    o.bvh = b;
-    o.lights = &ls;
-    o.store = &caus;
-    o.seed = 9;
     o.pm = &m2;
     photon_run(&o, 2, p2, &e);
     TEST_ASSERT(m1.n >= 5000 && m1.n < 5010, "deposit cap: %ld stored", m1.n);
     TEST_ASSERT(m1.n == m2.n && m1.emitted == m2.emitted &&
                     memcmp(m1.ph, m2.ph, (size_t)m1.n * sizeof *m1.ph) == 0,
                 "same photons for 1 and 2 threads (%ld/%ld emitted)", m1.emitted, m2.emitted);
-    o = popts(1 << 30, 3000);
-    o.scene = &s;
-    o.bvh = b;
-    o.lights = &ls;
-    o.store = &caus;
-    o.seed = 9;
+    o = popts(&s, b, &ls, &caus, 9, 1 << 30, 3000);
     o.pm = &m1;
     photon_run(&o, 2, p2, &e);
     TEST_ASSERT(m1.emitted == 3000, "emit cap: %ld emitted", m1.emitted);
