@@ -391,8 +391,8 @@ int io_read_file(const char *path, size_t limit, char **data, size_t *len, struc
         free(buf);
         if (f)
             fclose(f);
-        return err_set(e, NULL, 0, "cannot open '%s': %s", path,
-                       f ? "out of memory" : strerror(errno ? errno : EIO));
+        return f ? io_oom(e, path, 1)
+                 : err_set(e, NULL, 0, "cannot open '%s': %s", path, strerror(errno ? errno : EIO));
     }
     for (;;) {
         if (n < cap) {

@@ -125,7 +125,7 @@ static int sched_start(struct sched *s, struct err *e)
     int i, rc;
     s->workers = calloc((size_t)s->nthreads, sizeof *s->workers);
     if (!s->workers)
-        return err_set(e, NULL, 0, "out of memory for %d workers", s->nthreads);
+        return err_oom(e, NULL, 0, "the worker pool", (size_t)s->nthreads * sizeof *s->workers);
     if ((rc = sys_mutex_new(&s->mu)) != 0 || (rc = sys_cond_new(&s->wake)) != 0 ||
         (rc = sys_cond_new(&s->idle)) != 0) {
         sched_free_sync(s);
@@ -158,7 +158,7 @@ int sched_create(struct sched **out, int nthreads, struct err *e)
                        SCHED_MAX_THREADS);
     s = calloc(1, sizeof *s);
     if (!s)
-        return err_set(e, NULL, 0, "out of memory");
+        return err_oom(e, NULL, 0, "the worker pool", sizeof *s);
 #if MCPM_HAVE_THREADS
     s->nthreads = nthreads;
     if (nthreads > 1 && sched_start(s, e) != 0) {
