@@ -7,7 +7,7 @@
 # half.  The halves measure the estimate's own noise (their RMSE / 2 is the
 # RMSE of their mean, if they are independent); PT against the hybrid
 # measures the two methods' disagreement, which bounds the bias of either.
-# build/plot ref-combine then writes scenes/ref/SCENE.pfm from the four:
+# build/refcombine then writes scenes/ref/SCENE.pfm from the four:
 # PT's mean of halves, except in the 16x16 tiles where PT's own noise is
 # more than twice the hybrid's (the Ring's cardioid under its small light),
 # which take the hybrid's mean [scenes/ref/README.md].  glass_point's light
@@ -65,10 +65,10 @@ stats() {
 for s in $SCENES; do
     r="$OUT/$s.txt"
     if [ "$s" = glass_point ]; then
-        "$BUILD/plot" ref-combine --out "$OUT/$s.pfm" --report "$r.tmp" \
+        "$BUILD/refcombine" --out "$OUT/$s.pfm" --report "$r.tmp" \
             --hybrid "$D/$s-hybrid-911.pfm" "$D/$s-hybrid-912.pfm"
     else
-        "$BUILD/plot" ref-combine --out "$OUT/$s.pfm" --report "$r.tmp" \
+        "$BUILD/refcombine" --out "$OUT/$s.pfm" --report "$r.tmp" \
             --pt "$D/$s-pt-901.pfm" "$D/$s-pt-902.pfm" \
             --hybrid "$D/$s-hybrid-911.pfm" "$D/$s-hybrid-912.pfm"
     fi
@@ -128,7 +128,7 @@ half is reproduced exactly by
         --photons-deposit 12500 --photons-emit 100000 -o half.pfm scenes/SCENE.scene
 
 with N from the table (the runs themselves used `--time SECONDS`), and
-`build/plot ref-combine --out SCENE.pfm --pt PT1 PT2 --hybrid H1 H2`
+`build/refcombine --out SCENE.pfm --pt PT1 PT2 --hybrid H1 H2`
 combines them. Relative RMSE = RMSE over pixels and channels / the
 reference's mean.
 

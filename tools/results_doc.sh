@@ -11,7 +11,8 @@ START=$2
 get() { sed -n "s/^$1=//p" "$2"; }
 
 header() {
-    commit=$(git describe --always --dirty 2>/dev/null || echo unknown)
+    # RESULTS_COMMIT names the commit of an exported tree (no .git there).
+    commit=${RESULTS_COMMIT:-$(git describe --always --dirty 2>/dev/null || echo unknown)}
     cpu=$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)
     printf '# Results: what accuracy costs in time\n\n'
     if [ -n "$QUICK" ]; then
