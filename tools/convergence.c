@@ -270,12 +270,12 @@ int main(int argc, char **argv)
             /* A progress line per run: tools/results.sh runs for tens of minutes. */
             fprintf(stderr, "convergence: %s %s seed %lu: %d iterations, rel. RMSE %.4g\n", scene,
                     render_algo_name((enum render_algo)a), (unsigned long)(seed_base + (uint64_t)r),
-                    rr[r].iters[nck - 1], rr[r].err[nck - 1] / compose_mean(&ref));
+                    rr[r].iters[nck - 1], rr[r].err[nck - 1] / img_mean(&ref));
         }
         if (csvf) {
             const char *base = strrchr(scene, '/');
             write_csv(csvf, base ? base + 1 : scene, render_algo_name((enum render_algo)a), rr,
-                      runs, nck, seed_base, compose_mean(&ref));
+                      runs, nck, seed_base, img_mean(&ref));
         }
         for (k = 0; k < nck; k++) {
             double ev[MAX_RUNS], iv[MAX_RUNS];
