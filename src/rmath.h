@@ -10,9 +10,11 @@
  * Method: x = k pi/2 + r with pi/2 in three parts (Cody and Waite), r kept
  * as a double-double, then the Taylor series of sin and cos on |r| <=
  * pi/4 (degree 17 and 16: the truncation is below 2^-58 relative), and the
- * quadrant k mod 4 picks the sign and function.  The float versions (inline,
- * below) do the same in double with shorter series and round once.  Accuracy, measured by tests/test_rmath.c
- * against libm and asserted there: double sin/cos within 1 ulp, tan within
+ * quadrant k mod 4 picks the sign and function.  The float versions do
+ * the same in double with shorter series and round once.  All are inline
+ * here but the double tangent (rmath.c), so that sin and cos of one angle
+ * side by side share one reduction.  Accuracy, measured by
+ * tests/test_rmath.c against libm and asserted there: double sin/cos within 1 ulp, tan within
  * 2.5 ulp (0.77, 0.78 and 2.01 measured); float sin/cos/tan within 0.5 ulp
  * plus the one double rounding (correctly rounded in >99.9 % of cases).
  * The reduction is exact for |x| < 2^19 pi (k fits in 20 bits); beyond it
@@ -28,8 +30,6 @@
 /* port.h includes this file before it defines MCPM_INLINE. */
 #define MCPM_RM_INLINE static inline
 
-double rm_sin(double x);
-double rm_cos(double x);
 double rm_tan(double x);
 
 /* Every constant is a hexadecimal literal: C99 lets a decimal constant
@@ -60,6 +60,89 @@ double rm_tan(double x);
 #define RM_C6 0x1.1eed8eff8d898p-29
 #define RM_C7 -0x1.93974a8c07c9dp-37
 #define RM_C8 0x1.ae7f3e733b81fp-45
+
+/* r = x - k pi/2 as hi + lo (|hi| <= pi/4 + tiny); returns k mod 4.
+ * x - k*RM_PIO2_1 is exact (Sterbenz: the two are within a factor 2 for
+ * k != 0), the subtraction of k*RM_PIO2_2 keeps its rounding error exactly
+ * (Knuth's TwoSum), and k*RM_PIO2_3 only feeds the low part. */
+MCPM_RM_INLINE int rm_reduce(double x, double *hi, double *lo)
+{
+    double kf, t, w, s, bb, err;
+    long k;
+    if (x > -0x1.921fb54442d18p-1 && x < 0x1.921fb54442d18p-1) { /* |x| < pi/4 */
+        *hi = x;
+        *lo = 0;
+        return 0;
+    }
+    kf = x * RM_INV_PIO2;
+    /* Large arguments: clamp k to what the pieces handle exactly; the
+     * answer stays deterministic but no longer accurate (rmath.h). */
+    if (kf > RM_K_MAX)
+        kf = RM_K_MAX;
+    if (kf < -RM_K_MAX)
+        kf = -RM_K_MAX;
+    k = (long)(kf + (kf >= 0 ? 0.5 : -0.5));
+    kf = (double)k;
+    t = x - kf * RM_PIO2_1;
+    w = kf * RM_PIO2_2;
+    s = t - w;
+    bb = s - t;
+    err = (t - (s - bb)) + (-w - bb);
+    err -= kf * RM_PIO2_3;
+    *hi = s + err;
+    *lo = err - (*hi - s);
+    return (int)(k & 3);
+}
+
+/* |x| < 2^-27: sin x and tan x round to x itself (the next term, x^3/6
+ * or x^3/3, is below 2^-54 of x), and -0 keeps its sign. */
+#define RM_TINY(x) ((x) > -0x1p-27 && (x) < 0x1p-27)
+
+/* sin(hi + lo) for |hi| <= pi/4: sin(hi) + lo cos(hi), cos(hi) ~ 1 - hi^2/2. */
+MCPM_RM_INLINE double rm_ksin(double hi, double lo)
+{
+    double z = hi * hi;
+    double p = RM_S2 + z * (RM_S3 + z * (RM_S4 + z * (RM_S5 + z * (RM_S6 + z * (RM_S7 + z * RM_S8)))));
+    return hi + ((hi * z) * (RM_S1 + z * p) + (lo - 0.5 * z * lo));
+}
+
+/* cos(hi + lo) for |hi| <= pi/4: cos(hi) - lo sin(hi).  1 - z/2 loses up
+ * to 2 bits to rounding; w + ((1 - w) - h) gets them back exactly (1 - w
+ * is exact by Sterbenz, w lying in [0.69, 1]). */
+MCPM_RM_INLINE double rm_kcos(double hi, double lo)
+{
+    double z = hi * hi, h = 0.5 * z, w = 1.0 - h;
+    double q = RM_C2 + z * (RM_C3 + z * (RM_C4 + z * (RM_C5 + z * (RM_C6 + z * (RM_C7 + z * RM_C8)))));
+    return w + (((1.0 - w) - h) + (z * z * q - hi * lo));
+}
+
+/* The quadrant picks the kernel and the sign by indexing, not branching
+ * (a sampled angle's quadrant is random). */
+MCPM_RM_INLINE double rm_sin(double x)
+{
+    double hi, lo, sc[2];
+    int q;
+    if (x != x || x - x != 0)
+        return x - x; /* NaN for NaN and the infinities */
+    if (RM_TINY(x))
+        return x;
+    q = rm_reduce(x, &hi, &lo);
+    sc[0] = rm_ksin(hi, lo);
+    sc[1] = rm_kcos(hi, lo);
+    return sc[q & 1] * (double)(1 - (q & 2));
+}
+
+MCPM_RM_INLINE double rm_cos(double x)
+{
+    double hi, lo, sc[2];
+    int q;
+    if (x != x || x - x != 0)
+        return x - x;
+    q = rm_reduce(x, &hi, &lo);
+    sc[0] = rm_ksin(hi, lo);
+    sc[1] = rm_kcos(hi, lo);
+    return sc[(q & 1) ^ 1] * (double)(1 - ((q + 1) & 2));
+}
 
 /* The float versions, inline so that r_sin(phi) and r_cos(phi) side by
  * side share one reduction and both series (the compiler merges the
