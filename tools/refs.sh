@@ -17,7 +17,8 @@
 # present (REFS_FORCE=1 renders them again), so a run that was stopped
 # resumes.  An image depends only on scene, seed and iterations, so the
 # iterations written to BUILD/refs/*.txt reproduce each half exactly with
-# --iterations instead of --time.
+# --iterations instead of --time.  REFS_COMMIT names the commit in an
+# exported tree (no .git there).
 set -e
 BUILD=${1:-build}
 T=${REFS_SECONDS:-120}
@@ -30,6 +31,7 @@ D="$BUILD/refs"
 mkdir -p "$D" "$OUT"
 
 get() { sed -n "s/^$1=//p" "$2"; }
+getd() { v=$(get "$1" "$2"); printf '%s' "${v:--}"; } # "-" where a key is absent
 
 # half SCENE ALGO SEED: one half, skipped when its image and stats exist.
 half() {
@@ -75,7 +77,7 @@ for s in $SCENES; do
     {
         printf 'scene=scenes/%s.scene\nsize=%s\nseconds_per_half=%s\nphotons=%s\n' \
             "$s" "$SIZE" "$T" "$PH"
-        printf 'commit=%s\n' "$(git describe --always --dirty 2>/dev/null || echo unknown)"
+        printf 'commit=%s\n' "${REFS_COMMIT:-$(git describe --always --dirty 2>/dev/null || echo unknown)}"
         if [ "$s" != glass_point ]; then
             stats "$s" pt 901
             stats "$s" pt 902
@@ -139,13 +141,13 @@ HEAD
         [ -f "$f" ] || continue
         s=$(basename "$f" .txt)
         printf '| %s | %s | %s, %s | %s, %s | %s | %s | %s | %s | %s | %s | %s of %s | %s |\n' "$s" \
-            "$(get seconds_per_half "$f")" \
-            "$(get pt.901.iterations "$f")" "$(get pt.902.iterations "$f")" \
-            "$(get hybrid.911.iterations "$f")" "$(get hybrid.912.iterations "$f")" \
-            "$(get pt.halves_rel_rmse "$f")" "$(get hybrid.halves_rel_rmse "$f")" \
-            "$(get ref.noise_rel_rmse "$f")" "$(get pt_hybrid.rel_rmse "$f")" \
-            "$(get pt_hybrid.expected_from_noise "$f")" "$(get pt_hybrid.excess_rel_rmse "$f")" \
-            "$(get tiles.hybrid "$f")" "$(get tiles.total "$f")" "$(get commit "$f")"
+            "$(getd seconds_per_half "$f")" \
+            "$(getd pt.901.iterations "$f")" "$(getd pt.902.iterations "$f")" \
+            "$(getd hybrid.911.iterations "$f")" "$(getd hybrid.912.iterations "$f")" \
+            "$(getd pt.halves_rel_rmse "$f")" "$(getd hybrid.halves_rel_rmse "$f")" \
+            "$(getd ref.noise_rel_rmse "$f")" "$(getd pt_hybrid.rel_rmse "$f")" \
+            "$(getd pt_hybrid.expected_from_noise "$f")" "$(getd pt_hybrid.excess_rel_rmse "$f")" \
+            "$(getd tiles.hybrid "$f")" "$(getd tiles.total "$f")" "$(getd commit "$f")"
     done
     printf '\nThe wall seconds of each half (%s per half was asked):\n\n' "$T"
     for f in "$OUT"/*.txt; do
