@@ -119,7 +119,7 @@ cpu_share() {
     sed -n 2p "$W/times.txt" | awk -v w="$wall" -v n="$n" '{
         c = 0
         for (i = 1; i <= 2; i++) { split($i, a, "m"); c += a[1] * 60 + a[2] }
-        printf "%.2f (%.0f CPU s in %d wall s on %d cores)", w > 0 ? c / (w * n) : 0, c, w, n }'
+        printf "%.2f (%.0f CPU s in %d wall s on %d cores)", (w > 0 ? c / (w * n) : 0), c, w, n }'
 }
 
 main() {
