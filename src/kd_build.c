@@ -418,13 +418,15 @@ static void kd_offsets(struct kd_par *p)
 }
 
 /* One top level: every node's median at its slot, then the next level's
- * nodes (left child, right child, in node order). */
-static void kd_level(struct kd_par *p, struct sched *pool)
+ * nodes (left child, right child, in node order).  The root's chunks are
+ * the load's, whose boxes are already taken. */
+static void kd_level(struct kd_par *p, struct sched *pool, int boxed)
 {
     struct kd_top next[KD_TOP_NODES];
     int k, nn = 0;
     kd_cut(p);
-    kd_for(pool, p->nchunk, kd_box_job, p);
+    if (!boxed)
+        kd_for(pool, p->nchunk, kd_box_job, p);
     for (k = 0; k < p->nnode; k++)
         kd_pivots(p, &p->node[k], k);
     kd_for(pool, p->nchunk, kd_count_job, p);
@@ -462,7 +464,7 @@ static int kd_build_par(struct kd *t, const vec3 *pts, int n, struct sched *pool
         t->hi = v3_max(t->hi, t->chunk[c].b);
     }
     for (level = 0; level < KD_TOP; level++)
-        kd_level(&p, pool);
+        kd_level(&p, pool, level == 0);
     kd_for(pool, p.nnode, kd_subtree_job, &p);
     return 0;
 }
