@@ -280,7 +280,9 @@ static void ttt_rows(FILE *f, const char *scene, const struct curves *cs, const 
             ttt_cell(f, r[a], t_last);
         }
         best = r[0].med < r[1].med ? r[0].med : r[1].med;
-        if (r[2].med == RL_INF || r[2].all_before)
+        if (r[2].all_before) /* the hybrid's time is at most r[2].hi */
+            fprintf(f, " ≥ %.2g |\n", (best == RL_INF ? t_last : best) / r[2].hi);
+        else if (r[2].med == RL_INF)
             fprintf(f, " – |\n");
         else if (best == RL_INF)
             fprintf(f, " > %.2g |\n", t_last / r[2].med);
