@@ -176,11 +176,11 @@ static double rl_map(double v, double lo, double hi, double a, double b)
 
 /* Tick marks and grid lines at 1, 2 and 5 times each power of ten inside
  * one axis' range, labelled at the powers of ten, and at the 2s and 5s
- * too when the axis spans at most two decades. */
+ * too when the axis spans at most three decades. */
 static void rl_ticks(FILE *f, int ydim, double lo, double hi)
 {
     double dec;
-    int m, few = hi / lo <= 100.5;
+    int m, few = hi / lo <= 1000.5;
     static const int mult[3] = {1, 2, 5};
     for (dec = pow(10, floor(log10(lo))); dec < hi; dec *= 10)
         for (m = 0; m < 3; m++) {
