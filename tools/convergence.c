@@ -21,7 +21,9 @@
  * hybrid/sppm, and the per-stage seconds of Table 2.
  *
  * --csv FILE appends one line per run and checkpoint (scene, algo, seed, spp,
- * photon scale, seconds actually elapsed, iterations, RMSE, relative RMSE),
+ * photon scale, seconds actually elapsed, iterations, RMSE, relative RMSE,
+ * the process's CPU seconds in the run), and the runs are interleaved
+ * across the algorithms (seed 1 of each, then seed 2, ...),
  * the raw material of tools/plot.c's curves, slopes and time-to-target
  * tables; --save PREFIX writes the first run's final image of each
  * algorithm to PREFIX-ALGO.pfm, the equal-time images of docs/results.md.
@@ -35,6 +37,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "parse.h"
 #include "render.h"
@@ -89,9 +92,20 @@ static int make_reference(const struct scene *s, int threads, int iters, struct 
 
 struct run_result {
     double err[MAX_CK], t[MAX_CK]; /* t: seconds actually elapsed at the checkpoint */
+    double cpu[MAX_CK];            /* the process's CPU seconds since the run began */
     int iters[MAX_CK], spp;
     struct render_stats st;
 };
+
+/* CPU seconds of this process (all threads): on a shared machine the wall
+ * time a run had says little without the CPU it got. */
+static double cpu_seconds(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts))
+        return (double)NAN;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 /* One timed run; RMSE recorded at the first iteration past each checkpoint. */
 /* Photon budget multiplier; <= 0 means "by pixel count" (see main). */
@@ -106,7 +120,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
     struct render_opts o;
     struct render r;
     struct err e;
-    double t0;
+    double t0, c0;
     int k = 0;
     render_opts_default(&o);
     o.algo = a;
@@ -127,6 +141,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
         return -1;
     }
     t0 = sched_seconds();
+    c0 = cpu_seconds();
     while (k < nck) {
         double t;
         if (render_iterate(&r, &e))
@@ -135,6 +150,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
         while (k < nck && t >= ck[k]) {
             out->err[k] = rmse(&r.image, ref);
             out->t[k] = t;
+            out->cpu[k] = cpu_seconds() - c0;
             out->iters[k] = r.st.iterations;
             k++;
         }
@@ -155,10 +171,39 @@ static void write_csv(FILE *f, const char *scene, const char *algo, const struct
     for (r = 0; r < runs; r++)
         for (k = 0; k < nck; k++)
             if (rr[r].iters[k] > 0)
-                fprintf(f, "%s,%s,%lu,%d,%g,%.6g,%d,%.8g,%.8g\n", scene, algo,
+                fprintf(f, "%s,%s,%lu,%d,%g,%.6g,%d,%.8g,%.8g,%.6g\n", scene, algo,
                         (unsigned long)(seed_base + (uint64_t)r), rr[r].spp, photon_scale,
                         rr[r].t[k], rr[r].iters[k], rr[r].err[k],
-                        ref_mean > 0 ? rr[r].err[k] / ref_mean : 0);
+                        ref_mean > 0 ? rr[r].err[k] / ref_mean : 0, rr[r].cpu[k]);
+}
+
+static struct run_result all_rr[3][MAX_RUNS]; /* [enum render_algo][run] */
+
+/* Every run, the algorithms interleaved (seed 1 of each, then seed 2 of
+ * each, ...), so that a load that drifts during the minutes this takes on
+ * a shared machine falls on all of them alike, not on whichever ran first. */
+static void run_all(const struct scene *s, const char *algos, int threads, uint64_t seed_base,
+                    int runs, const double *ck, int nck, const struct img *ref, const char *scene,
+                    const char *save)
+{
+    char savebuf[512];
+    int r, a;
+    for (r = 0; r < runs; r++)
+        for (a = 0; a < 3; a++) {
+            const char *name = render_algo_name((enum render_algo)a);
+            struct run_result *rr = &all_rr[a][r];
+            if (!strstr(algos, name))
+                continue;
+            memset(rr, 0, sizeof *rr);
+            if (save && r == 0)
+                snprintf(savebuf, sizeof savebuf, "%s-%s.pfm", save, name);
+            timed_run(s, (enum render_algo)a, threads, seed_base + (uint64_t)r, ck, nck, ref,
+                      save && r == 0 ? savebuf : NULL, rr);
+            /* A progress line per run: tools/results.sh runs for tens of minutes. */
+            fprintf(stderr, "convergence: %s %s seed %lu: %d iterations, rel. RMSE %.4g, "
+                            "%.1f CPU s\n", scene, name, (unsigned long)(seed_base + (uint64_t)r),
+                    rr->iters[nck - 1], rr->err[nck - 1] / img_mean(ref), rr->cpu[nck - 1]);
+        }
 }
 
 int main(int argc, char **argv)
@@ -168,7 +213,6 @@ int main(int argc, char **argv)
     struct err e;
     const char *scene = NULL, *refpath = NULL, *algos = "pt,hybrid,sppm", *csv = NULL;
     const char *save = NULL;
-    char savebuf[512];
     FILE *csvf = NULL;
     uint64_t seed_base = 1000;
     double seconds = 20, ck[MAX_CK], final_err[3] = {0, 0, 0};
@@ -224,7 +268,8 @@ int main(int argc, char **argv)
         return 1;
     }
     if (csvf && fseek(csvf, 0, SEEK_END) == 0 && ftell(csvf) == 0)
-        fprintf(csvf, "scene,algo,seed,spp,photon_scale,seconds,iterations,rmse,rel_rmse\n");
+        fprintf(csvf, "scene,algo,seed,spp,photon_scale,seconds,iterations,rmse,rel_rmse,"
+                      "cpu_seconds\n");
     scene_init(&s);
     if (parse_scene_file(scene, &s, &e)) {
         fprintf(stderr, "%s:%d: %s\n", e.file, e.line, e.msg);
@@ -254,24 +299,13 @@ int main(int argc, char **argv)
            "reference %s\n", scene, w, h, threads, runs, photon_scale, refpath);
     printf("# %-7s %9s %11s %12s %10s\n", "algo", "seconds", "iterations", "rmse(median)",
            "rel_rmse");
+    run_all(&s, algos, threads, seed_base, runs, ck, nck, &ref, scene, save);
     for (a = 0; a < 3; a++) {
-        struct run_result rr[MAX_RUNS];
+        struct run_result *rr = all_rr[a];
         double pt = 0, ph = 0, ga = 0;
         int r, k;
         if (!strstr(algos, render_algo_name((enum render_algo)a)))
             continue;
-        for (r = 0; r < runs; r++) {
-            memset(&rr[r], 0, sizeof rr[r]);
-            if (save && r == 0)
-                snprintf(savebuf, sizeof savebuf, "%s-%s.pfm", save,
-                         render_algo_name((enum render_algo)a));
-            timed_run(&s, (enum render_algo)a, threads, seed_base + (uint64_t)r, ck, nck, &ref,
-                      save && r == 0 ? savebuf : NULL, &rr[r]);
-            /* A progress line per run: tools/results.sh runs for tens of minutes. */
-            fprintf(stderr, "convergence: %s %s seed %lu: %d iterations, rel. RMSE %.4g\n", scene,
-                    render_algo_name((enum render_algo)a), (unsigned long)(seed_base + (uint64_t)r),
-                    rr[r].iters[nck - 1], rr[r].err[nck - 1] / img_mean(&ref));
-        }
         if (csvf) {
             const char *base = strrchr(scene, '/');
             write_csv(csvf, base ? base + 1 : scene, render_algo_name((enum render_algo)a), rr,
