@@ -5,7 +5,36 @@
 #include "aim.h"
 #include "bsdf.h"
 
-/* Group the specular primitives by material into bounding spheres. */
+/* The box of specular primitive i. */
+static void prim_box(const struct scene *s, int i, vec3 *lo, vec3 *hi)
+{
+    if (i < s->ntris) {
+        const int *v = s->tris[i].v;
+        *lo = v3_min(v3_min(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]);
+        *hi = v3_max(v3_max(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]);
+    } else {
+        const struct scene_sphere *sp = &s->spheres[i - s->ntris];
+        vec3 rr = v3(sp->radius, sp->radius, sp->radius);
+        *lo = v3_sub(sp->center, rr);
+        *hi = v3_add(sp->center, rr);
+    }
+}
+
+/* How far primitive i reaches from c: its farthest vertex, or its sphere's
+ * far side (so a lone sphere's target is the sphere itself). */
+static real prim_reach(const struct scene *s, int i, vec3 c)
+{
+    if (i < s->ntris) {
+        const int *v = s->tris[i].v;
+        real r0 = v3_len(v3_sub(s->verts[v[0]], c)), r1 = v3_len(v3_sub(s->verts[v[1]], c));
+        real r2 = v3_len(v3_sub(s->verts[v[2]], c));
+        return r_fmax(r0, r_fmax(r1, r2));
+    }
+    return v3_len(v3_sub(s->spheres[i - s->ntris].center, c)) + s->spheres[i - s->ntris].radius;
+}
+
+/* Group the specular primitives by material; each group's target is the
+ * sphere around its box's centre that holds all of it. */
 static void find_targets(struct aim *a, const struct scene *s)
 {
     vec3 lo[AIM_MAX_TARGETS], hi[AIM_MAX_TARGETS];
@@ -21,16 +50,7 @@ static void find_targets(struct aim *a, const struct scene *s)
         vec3 plo, phi;
         if (!bsdf_is_specular(&s->mats[m]))
             continue;
-        if (i < s->ntris) {
-            const int *v = s->tris[i].v;
-            plo = v3_min(v3_min(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]);
-            phi = v3_max(v3_max(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]);
-        } else {
-            const struct scene_sphere *sp = &s->spheres[i - s->ntris];
-            vec3 rr = v3(sp->radius, sp->radius, sp->radius);
-            plo = v3_sub(sp->center, rr);
-            phi = v3_add(sp->center, rr);
-        }
+        prim_box(s, i, &plo, &phi);
         if (group[m] < 0 && a->ntargets < AIM_MAX_TARGETS) { /* a new group */
             group[m] = a->ntargets++;
             lo[group[m]] = plo;
@@ -44,23 +64,36 @@ static void find_targets(struct aim *a, const struct scene *s)
     }
     for (k = 0; k < a->ntargets; k++) {
         a->t[k].c = v3_scale(v3_add(lo[k], hi[k]), R(0.5));
-        a->t[k].r = R(0.5) * v3_len(v3_sub(hi[k], lo[k]));
+        a->t[k].r = 0;
     }
+    for (i = 0; i < np; i++) /* the radii, second pass */
+        if (bsdf_is_specular(&s->mats[scene_prim_mat(s, i)])) {
+            struct aim_target *t = &a->t[group[scene_prim_mat(s, i)]];
+            t->r = r_fmax(t->r, prim_reach(s, i, t->c) * (1 + 4 * REAL_EPSILON));
+        }
     free(group);
 }
 
 /* The cone of target t seen from x: unit axis *dir and 1 - cos(half
  * angle) in *omc; returns 0 when x is inside the bounding sphere (the cone
  * is the whole sphere of directions). */
-static int cone(const struct aim_target *t, vec3 x, vec3 *dir, double *omc)
+static int cone(const struct aim_target *t, vec3 x, double dir[3], double *omc)
 {
-    vec3 d = v3_sub(t->c, x);
-    double d2 = (double)v3_dot(d, d), r2 = (double)t->r * (double)t->r, s2;
+    double d[3], d2, r2 = (double)t->r * (double)t->r, s2, len;
+    d[0] = (double)t->c.x - (double)x.x;
+    d[1] = (double)t->c.y - (double)x.y;
+    d[2] = (double)t->c.z - (double)x.z;
+    d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     if (!(d2 > r2))
         return 0;
     s2 = r2 / d2;
     *omc = s2 / (1 + sqrt(1 - s2)); /* 1 - sqrt(1 - s2) without cancellation */
-    *dir = v3_scale(d, (real)(1 / sqrt(d2)));
+    if (*omc < AIM_OMC_MIN)         /* a tiny target: a wider cone (aim.h) */
+        *omc = AIM_OMC_MIN;
+    len = sqrt(d2);
+    dir[0] = d[0] / len;
+    dir[1] = d[1] / len;
+    dir[2] = d[2] / len;
     return 1;
 }
 
@@ -70,8 +103,8 @@ static double target_share(const struct scene *s, const struct light_set *ls, in
                            const struct aim_target *t)
 {
     const struct light *L = &ls->lights[l];
-    vec3 x, n = v3(0, 0, 0), dir;
-    double omc, g, two;
+    vec3 x, n = v3(0, 0, 0);
+    double omc, g, two, dir[3];
     if (L->kind == LIGHT_TRI) {
         const int *v = s->tris[L->index].v;
         x = v3_scale(v3_add(v3_add(s->verts[v[0]], s->verts[v[1]]), s->verts[v[2]]), R(1.0) / 3);
@@ -79,12 +112,12 @@ static double target_share(const struct scene *s, const struct light_set *ls, in
     } else {
         x = L->kind == LIGHT_SPHERE ? s->spheres[L->index].center : s->points[L->index].pos;
     }
-    if (!cone(t, x, &dir, &omc))
+    if (!cone(t, x, dir, &omc))
         return 1;
     if (L->kind != LIGHT_TRI) /* all around: the cone's share of the sphere */
         return omc / 2;
     /* the cosine toward the cone, generous by its half-angle's sine */
-    g = (double)v3_dot(n, dir);
+    g = (double)n.x * dir[0] + (double)n.y * dir[1] + (double)n.z * dir[2];
     two = s->mats[s->tris[L->index].mat].two_sided;
     g = (two ? fabs(g) : g) + sqrt(omc * (2 - omc));
     if (g <= 0)
@@ -154,26 +187,54 @@ static vec3 sphere_dir(real u0, real u1)
 }
 
 /* A direction uniform in the cone (axis dir, 1 - cos = omc). */
-static vec3 cone_sample(vec3 dir, double omc, real u0, real u1)
+static vec3 cone_sample(const double dir[3], double omc, real u0, real u1)
 {
     double c = 1 - (double)u0 * omc, sn = sqrt((double)u0 * omc * (2 - (double)u0 * omc));
-    real phi = 2 * R_PI * u1;
-    return v3_norm(v3_from_local(dir, v3((real)sn * r_cos(phi), (real)sn * r_sin(phi), (real)c)));
+    double phi = 2 * MCPM_PI * (double)u1, cp = (double)r_cos((real)phi) * sn;
+    double sp = (double)r_sin((real)phi) * sn, t[3], b[3], w[3], tl;
+    int i;
+    /* an orthonormal frame around dir, in double: the cone test in
+     * aimed_pdf must see this direction inside the cone */
+    if (fabs(dir[0]) > 0.5) {
+        t[0] = -dir[1], t[1] = dir[0], t[2] = 0;
+    } else {
+        t[0] = 0, t[1] = -dir[2], t[2] = dir[1];
+    }
+    tl = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    for (i = 0; i < 3; i++)
+        t[i] /= tl;
+    b[0] = dir[1] * t[2] - dir[2] * t[1];
+    b[1] = dir[2] * t[0] - dir[0] * t[2];
+    b[2] = dir[0] * t[1] - dir[1] * t[0];
+    for (i = 0; i < 3; i++)
+        w[i] = cp * t[i] + sp * b[i] + c * dir[i];
+    tl = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    return v3((real)(w[0] / tl), (real)(w[1] / tl), (real)(w[2] / tl));
 }
 
 /* The aimed technique's pdf of w at x: sum over targets of the share
  * times the cone pdf [aim.h]; sh[] holds the shares, summing to 1. */
 static double aimed_pdf(const struct aim *a, const double *sh, vec3 x, vec3 w)
 {
-    double p = 0, omc;
-    vec3 dir;
+    double p = 0, omc, dir[3];
     int k;
     for (k = 0; k < a->ntargets; k++) {
+        double dot;
         if (sh[k] <= 0)
             continue;
-        if (!cone(&a->t[k], x, &dir, &omc))
+        if (!cone(&a->t[k], x, dir, &omc)) {
             p += sh[k] / (4 * MCPM_PI);
-        else if (1 - (double)v3_dot(w, dir) <= omc)
+            continue;
+        }
+        /* in double, of w's own direction (its length is 1 only to within
+         * rounding, which would move 1 - cos by eps whatever the cone), with
+         * room for the rounding of w's direction to real: a few ulps of
+         * angle move 1 - cos by about sqrt(2 omc) eps.  A direction drawn in
+         * the cone must never be judged outside it: its flux would then
+         * divide by the small beta term alone. */
+        dot = ((double)w.x * dir[0] + (double)w.y * dir[1] + (double)w.z * dir[2]) /
+              sqrt((double)w.x * (double)w.x + (double)w.y * (double)w.y + (double)w.z * (double)w.z);
+        if (1 - dot <= omc + 8 * (double)REAL_EPSILON * sqrt(2 * omc))
             p += sh[k] / (2 * MCPM_PI * omc);
     }
     return p;
@@ -193,11 +254,11 @@ static double shares(const struct aim *a, const struct scene *s, const struct li
 }
 
 int aim_emit(const struct aim *a, const struct scene *s, const struct light_set *ls, double u_light,
-             const real u[6], struct ray *r, vec3 *flux)
+             double u_target, const real u[5], struct ray *r, vec3 *flux)
 {
     struct light_sample ps;
-    double sh[AIM_MAX_TARGETS], pdf, omc = 0;
-    vec3 w, dir = v3(0, 0, 1);
+    double sh[AIM_MAX_TARGETS], pdf, omc = 0, dir[3];
+    vec3 w;
     int l, k, aimed = a->on && (double)u[4] >= AIM_BETA;
     if (!a->on)
         return light_emit(s, ls, u_light, u, r, flux);
@@ -207,12 +268,12 @@ int aim_emit(const struct aim *a, const struct scene *s, const struct light_set 
     light_sample_point(s, ls, l, u[0], u[1], &ps);
     shares(a, s, ls, l, sh);
     if (aimed) {
-        /* the target by its share: the first whose running sum passes u[5] */
-        for (pdf = 0, k = 0; k < a->ntargets - 1 && (pdf += sh[k]) <= (double)u[5]; k++)
+        /* the target by its share: the first whose running sum passes u_target */
+        for (pdf = 0, k = 0; k < a->ntargets - 1 && (pdf += sh[k]) <= u_target; k++)
             ;
-        while (k > 0 && sh[k] <= 0) /* rounding left u[5] past the last share */
+        while (k > 0 && sh[k] <= 0) /* rounding left u_target past the last share */
             k--;
-        w = cone(&a->t[k], ps.p, &dir, &omc) ? cone_sample(dir, omc, u[2], u[3])
+        w = cone(&a->t[k], ps.p, dir, &omc) ? cone_sample(dir, omc, u[2], u[3])
                                               : sphere_dir(u[2], u[3]); /* x inside its sphere */
     } else {
         w = light_emit_dir(s, ls, l, &ps, u[2], u[3]);

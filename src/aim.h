@@ -24,8 +24,9 @@
  * has probability zero, and the estimate stays unbiased.
  *
  * Targets: the specular primitives grouped by material, each group by the
- * bounding sphere of its box (at most AIM_MAX_TARGETS; further groups are
- * merged into the last).  Caustic power of light l toward t: its power
+ * sphere about its box's centre that holds every primitive of it (a lone
+ * sphere is its own target; at most AIM_MAX_TARGETS groups, further ones
+ * are merged into the last).  Caustic power of light l toward t: its power
  * times the fraction of its emission that the target's cone receives seen
  * from the light's centre (an estimate: occlusion is ignored, a light
  * behind a wall still aims at the target and wastes those photons).  A
@@ -43,6 +44,12 @@
 
 #define AIM_MAX_TARGETS 64
 #define AIM_BETA 0.25 /* share of photons emitted the light's own way */
+/* Cones narrower than this (1 - cos of the half-angle; 0.26 degrees) are
+ * widened to it: the cone test must hold for every direction drawn inside
+ * (aim.c, aimed_pdf), and rounding a direction to float moves 1 - cos by
+ * about 1e-7 times the angle -- a relative error that would grow without
+ * bound as a target's cone shrinks.  A wider cone only wastes photons. */
+#define AIM_OMC_MIN 1e-5
 
 struct aim_target {
     vec3 c;  /* bounding sphere of a group of specular primitives */
@@ -62,11 +69,13 @@ struct aim {
 int aim_build(struct aim *a, const struct scene *s, const struct light_set *ls, struct err *e);
 void aim_free(struct aim *a);
 
-/* Emit one photon (like light_emit): u_light (full precision) chooses the
- * light, u[0..1] the point, u[2..3] the direction, u[4] the technique and
- * u[5] the target.  Returns 0 if there is nothing to emit or the photon
- * carries no flux (a direction its face does not emit into). */
+/* Emit one photon (like light_emit): u_light chooses the light, u_target
+ * the target (both full precision, as light_pick explains: a 24-bit
+ * uniform cannot pick a share below 2^-24 with its exact probability),
+ * u[0..1] the point, u[2..3] the direction, u[4] the technique.  Returns 0
+ * if there is nothing to emit or the photon carries no flux (a direction
+ * its face does not emit into). */
 int aim_emit(const struct aim *a, const struct scene *s, const struct light_set *ls, double u_light,
-             const real u[6], struct ray *r, vec3 *flux);
+             double u_target, const real u[5], struct ray *r, vec3 *flux);
 
 #endif

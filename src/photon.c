@@ -58,12 +58,13 @@ int photon_trace_one(const struct photon_pass *pp, int iteration, long q,
     struct path pa;
     struct path_vertex v;
     vec3 flux0;
-    real u[6];
-    double u_light = rng_uniform_d(&r);
+    real u[5];
+    double u_light = rng_uniform_d(&r), u_target;
     int i, state, stored = 0;
-    for (i = 0; i < (pp->aim ? 6 : 4); i++)
+    for (i = 0; i < (pp->aim ? 5 : 4); i++)
         u[i] = rng_uniform(&r);
-    if (!(pp->aim ? aim_emit(pp->aim, pp->scene, pp->lights, u_light, u, &ray, &flux0)
+    u_target = pp->aim ? rng_uniform_d(&r) : 0;
+    if (!(pp->aim ? aim_emit(pp->aim, pp->scene, pp->lights, u_light, u_target, u, &ray, &flux0)
                   : light_emit(pp->scene, pp->lights, u_light, u, &ray, &flux0)))
         return 0;
     path_start(&pa, ray, BSDF_IMPORTANCE, pp->rr_depth);

@@ -50,12 +50,13 @@ static void emit_many(const struct scene *s, const struct bvh *b, const struct l
         struct ray ray;
         struct bvh_hit h;
         vec3 flux;
-        real u[6];
-        double u_light = rng_uniform_d(&r), f;
+        real u[5];
+        double u_light = rng_uniform_d(&r), u_target = rng_uniform_d(&r), f;
         int i, ok;
-        for (i = 0; i < 6; i++)
+        for (i = 0; i < 5; i++)
             u[i] = rng_uniform(&r);
-        ok = a ? aim_emit(a, s, ls, u_light, u, &ray, &flux) : light_emit(s, ls, u_light, u, &ray, &flux);
+        ok = a ? aim_emit(a, s, ls, u_light, u_target, u, &ray, &flux)
+               : light_emit(s, ls, u_light, u, &ray, &flux);
         fs->n += 1;
         if (!ok)
             continue;
@@ -79,7 +80,8 @@ static int agree(double sa, double sa2, double sb, double sb2, double n, double 
     return fabs(*z) <= k;
 }
 
-static void test_emission(const char *path)
+/* Scene `path`, or the text `text` named `path`. */
+static void test_emission(const char *path, const char *text)
 {
     struct scene s;
     struct bvh *b = NULL;
@@ -88,15 +90,21 @@ static void test_emission(const char *path)
     struct err e;
     struct flux_stats fu, fa;
     long n = quick() ? 50000 : 1000000;
-    double z1, z2;
-    if (parse_scene_file(path, &s, &e) || bvh_build(&s, &b, &e) || light_build(&s, &ls, &e) ||
-        aim_build(&a, &s, &ls, &e)) {
+    double z1, z2, z0, m, sd;
+    if ((text ? parse_scene_string(text, path, &s, &e) : parse_scene_file(path, &s, &e)) ||
+        bvh_build(&s, &b, &e) || light_build(&s, &ls, &e) || aim_build(&a, &s, &ls, &e)) {
         TEST_ASSERT(0, "%s: setup: %s", path, e.msg);
         return;
     }
     TEST_ASSERT(a.on && a.ntargets > 0, "%s: aiming on, %d targets", path, a.ntargets);
     emit_many(&s, b, &ls, NULL, n, &fu);
     emit_many(&s, b, &ls, &a, n, &fa);
+    /* the exact answer: the mean flux is the total power (light.h) */
+    m = fa.all / (double)n;
+    sd = sqrt((fa.all2 / (double)n - m * m) / (double)n);
+    z0 = (m - ls.total_power) / (sd > 0 ? sd : 1e-300);
+    TEST_ASSERT(fabs(z0) <= 4, "%s: aimed mean flux %.6g vs the total power %.6g (z = %.2f)", path, m,
+                ls.total_power, z0);
     TEST_ASSERT(agree(fa.all, fa.all2, fu.all, fu.all2, (double)n, 4, &z1),
                 "%s: total flux aimed %.5g vs uniform %.5g (z = %.2f)", path, fa.all / n,
                 fu.all / n, z1);
@@ -164,6 +172,17 @@ static const char *two_lamps =
     "use l\nv -0.2 2 -0.2\nv 0.2 2 -0.2\nv 0.2 2 0.2\nv -0.2 2 0.2\nf 5 6 7 8\n"
     "v 2.8 2 2.8\nv 3.2 2 2.8\nv 3.2 2 3.2\nv 2.8 2 3.2\nf 9 12 11 10\n";
 
+/* A small lamp and two small mirror spheres 3 m away: cones of 1 - cos =
+ * 2.8e-6 (widened to AIM_OMC_MIN) and 1.1e-4, where rounding a direction
+ * to float once biased the flux (by +0.2 % at 1e-5, +2.5 % at 1e-6). */
+static const char *far_targets =
+    "size 8 8\ncamera 0 1 -4  0 1 0  0 1 0  50\n"
+    "material w diffuse 0.7 0.7 0.7\nmaterial m mirror 0.9 0.9 0.9\nmaterial c mirror 0.5 0.9 0.5\n"
+    "material l emissive 5 5 5\n"
+    "use w\nv -3 -2 -3\nv 3 -2 -3\nv 3 -2 3\nv -3 -2 3\nf 1 4 3 2\n"
+    "use m\nsphere 0 -1 0 0.005\nuse c\nsphere 0.5 -1 0.2 0.03\n"
+    "use l\nv -0.05 2 -0.05\nv 0.05 2 -0.05\nv 0.05 2 0.05\nv -0.05 2 0.05\nf 5 6 7 8\n";
+
 static void test_who_aims(void)
 {
     struct scene s;
@@ -202,10 +221,12 @@ static void test_who_aims(void)
 
 int main(void)
 {
-    test_emission("scenes/cornell.scene");
-    test_emission("scenes/ring.scene");
-    test_emission("scenes/shapes.scene");
-    test_emission("scenes/glass_point.scene");
+    test_emission("scenes/cornell.scene", NULL);
+    test_emission("scenes/ring.scene", NULL);
+    test_emission("scenes/shapes.scene", NULL);
+    test_emission("scenes/glass_point.scene", NULL);
+    test_emission("two_lamps.scene", two_lamps); /* caustic and power shares differ */
+    test_emission("far_targets.scene", far_targets); /* cones at and below AIM_OMC_MIN */
     test_who_aims();
     if (!quick()) {
         test_caustic_image("scenes/cornell.scene", 0.03);
