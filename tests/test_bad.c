@@ -198,7 +198,8 @@ static void check_harness(const struct bad_case *cases, int ncases)
     snprintf(fuzz, sizeof fuzz, "%.*s/fuzz_scene", slash ? (int)(slash - bin) : 1,
              slash ? bin : ".");
     /* tests/fuzz/seeds/ holds the harness's own regressions */
-    rc = run_harness(fuzz, "scenes/* tests/bad/* tests/fuzz/seeds/*", out, 1 << 18);
+    /* every file of scenes/ (names with a dot), not the folder scenes/ref */
+    rc = run_harness(fuzz, "scenes/*.* tests/bad/* tests/fuzz/seeds/*", out, 1 << 18);
     TEST_ASSERT(rc == 0, "fuzz_scene over scenes/, tests/bad/ and tests/fuzz/seeds/ exited %d:\n%s",
                 rc, out);
     n = list_dir("scenes", ".scene", scenes);
