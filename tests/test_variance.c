@@ -6,9 +6,11 @@
  * q = (sum over pixels and channels of the empirical variance across the
  * seeds) / (sum of the mean estimated variance).  On the caustic close-up
  * (tests/ref/cornell_caustic.scene) q must be 1 within 20 % for pt and
- * within a factor of 2 for the hybrid (the progressive caustic estimate's
+ * in [0.85, 1.25] for the hybrid (the progressive caustic estimate's
  * passes are nearly, not exactly, independent; ppm.h); measured 1.00 and
- * 1.06.  On the whole Cornell box at 16x16 the sub-pixel positions, which
+ * 1.06.  The issue asked for a factor of 2 for the hybrid; that would let
+ * a caustic variance off by 1.8x pass (review), so the bound is the
+ * measured value's noise.  On the whole Cornell box at 16x16 the sub-pixel positions, which
  * are stratified across iterations (camera.h), carry most of each pixel's
  * variance: the iterations are then negatively correlated and the
  * estimate is conservative -- q measured 0.32 (pt) and 0.18 (hybrid), so
@@ -109,7 +111,7 @@ int main(void)
 {
     check("tests/ref/cornell_caustic.scene", RENDER_PT, 0.8, 1.2, 1);
     if (!quick()) {
-        check("tests/ref/cornell_caustic.scene", RENDER_HYBRID, 0.5, 2.0, 1);
+        check("tests/ref/cornell_caustic.scene", RENDER_HYBRID, 0.85, 1.25, 1);
         check("scenes/cornell.scene", RENDER_PT, 0.1, 1.2, 0);
         check("scenes/cornell.scene", RENDER_HYBRID, 0.1, 1.2, 0);
     }

@@ -22,7 +22,7 @@
 set -u
 BUILD=${1:-build}
 [ $# -gt 0 ] && shift
-TESTS=${MUTANT_TESTS:-"test_bsdf test_photon test_ppm test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert"}
+TESTS=${MUTANT_TESTS:-"test_bsdf test_photon test_ppm test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert test_variance"}
 JOBS=${JOBS:-2}
 root=$(pwd)
 scratch=$BUILD/mutants
