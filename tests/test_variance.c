@@ -95,7 +95,7 @@ static double variance_ratio(const char *path, enum render_algo algo, int seeds,
  * the estimate is expected to be unbiased). */
 static void check(const char *path, enum render_algo algo, double lo, double hi, int rel)
 {
-    int seeds = quick() ? 8 : SEEDS;
+    int seeds = quick() ? 8 : rel ? SEEDS : SEEDS / 2; /* the loose bounds need fewer */
     double re = 0, rm = 0, q = variance_ratio(path, algo, seeds, 16, &re, &rm);
     printf("variance %s %s: empirical / estimated = %.3f over %d seeds; relative RMSE "
            "estimated %.4f, measured %.4f\n",

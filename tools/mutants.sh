@@ -62,11 +62,16 @@ if ! build "$base"; then
     echo "mutants: the unmutated tree does not build (see $base/make.log)"
     exit 1
 fi
-if failed=$(run "$base"); then :; else
+# MUTANTS_TRUST_BASE=1 (CI, where make test has just passed on this very
+# tree) skips running the unmutated suite: a minute saved, nothing lost.
+if [ "${MUTANTS_TRUST_BASE:-0}" = 1 ]; then
+    echo "mutants: unmutated suite not rerun (MUTANTS_TRUST_BASE=1); $TESTS"
+elif failed=$(run "$base"); then
+    echo "mutants: unmutated suite passes ($(($(date +%s) - t0)) s); $TESTS"
+else
     echo "mutants: the unmutated tree fails $failed (see $base/b/$failed.log)"
     exit 1
 fi
-echo "mutants: unmutated suite passes ($(($(date +%s) - t0)) s); $TESTS"
 
 if [ $# -eq 0 ]; then set -- tests/mutants/*.patch; fi
 pass=0
