@@ -1,4 +1,6 @@
 /* compose.c -- see compose.h. */
+#include <stdlib.h>
+
 #include "compose.h"
 
 void compose_image(struct img *out, const double *pt_sum, double pt_samples,
@@ -22,26 +24,90 @@ void compose_image(struct img *out, const double *pt_sum, double pt_samples,
     }
 }
 
-void compose_variance(struct img *out, const double *pt_sum, const double *pt_sum2, int n,
+int compose_bars_alloc(struct compose_bars *b, size_t np, size_t *bytes)
+{
+    b->sum2 = calloc(3 * np + 1, sizeof(double));
+    b->rep = calloc(3 * np + 1, sizeof(double));
+    b->work = calloc(2 * np + 1, sizeof(double));
+    *bytes += (8 * np + 3) * sizeof(double);
+    return b->sum2 && b->rep && b->work ? 0 : -1;
+}
+
+void compose_bars_free(struct compose_bars *b)
+{
+    free(b->sum2);
+    free(b->rep);
+    free(b->work);
+    b->sum2 = b->rep = b->work = NULL;
+}
+
+/* Pixel i's two variance estimates (compose.h): v_iid per channel, and
+ * v_rep summed over the channels. */
+static void pixel_bars(const double *sum, const struct compose_bars *b, int n, int spp,
+                       const struct ppm_state *ppm, size_t i, double viid[3], double *vrep)
+{
+    double dn = (double)n, n0 = (double)((n + 1) / 2), n1 = (double)(n / 2);
+    double x0[3] = {0, 0, 0}, x1[3] = {0, 0, 0};
+    int c;
+    for (c = 0; c < 3; c++) {
+        double s = b->sum2[3 * i + c] - sum[3 * i + c] * sum[3 * i + c] / dn;
+        viid[c] = (s > 0 ? s : 0) / ((double)spp * (double)spp * dn * (dn - 1));
+        x0[c] = b->rep[3 * i + c] / (spp * n0);
+        x1[c] = (sum[3 * i + c] - b->rep[3 * i + c]) / (spp * n1);
+    }
+    if (ppm) {
+        double vc[3], c0[3], c1[3];
+        ppm_variance(ppm, i, vc);
+        ppm_replicates(ppm, i, c0, c1);
+        for (c = 0; c < 3; c++) {
+            viid[c] += vc[c];
+            x0[c] += c0[c];
+            x1[c] += c1[c];
+        }
+    }
+    *vrep = 0;
+    for (c = 0; c < 3; c++)
+        *vrep += (n0 / dn) * (n1 / dn) * (x0[c] - x1[c]) * (x0[c] - x1[c]);
+}
+
+/* kappa at pixel (x, y): sum of v_rep over sum of v_iid in the window. */
+static double window_kappa(const double *work, int w, int h, int x, int y)
+{
+    int i, j, r = COMPOSE_WINDOW / 2;
+    double si = 0, sr = 0;
+    for (j = y - r; j <= y + r; j++)
+        for (i = x - r; i <= x + r; i++)
+            if (i >= 0 && i < w && j >= 0 && j < h) {
+                si += work[2 * ((size_t)j * (size_t)w + (size_t)i)];
+                sr += work[2 * ((size_t)j * (size_t)w + (size_t)i) + 1];
+            }
+    return si > 0 ? sr / si : 0;
+}
+
+void compose_variance(struct img *out, const double *pt_sum, const struct compose_bars *b, int n,
                       int spp, const struct ppm_state *ppm)
 {
     size_t i, np = (size_t)out->w * (size_t)out->h;
-    double dn = (double)n, den = (double)spp * (double)spp * dn * (dn - 1);
-    for (i = 0; i < np; i++) {
-        double v[3] = {0, 0, 0};
-        int c;
-        if (pt_sum && pt_sum2)
-            for (c = 0; c < 3; c++) {
-                double s = pt_sum2[3 * i + c] - pt_sum[3 * i + c] * pt_sum[3 * i + c] / dn;
-                v[c] = n < 2 ? (double)INFINITY : (s > 0 ? s : 0) / den;
-            }
-        if (ppm) {
-            double vc[3];
-            ppm_variance(ppm, i, vc);
-            for (c = 0; c < 3; c++)
-                v[c] += vc[c];
-        }
+    int x, y, c;
+    for (i = 0; i < 3 * np && n < 2; i++) /* unknown */
+        out->rgb[i] = (float)INFINITY;
+    for (i = 0; i < np && n >= 2; i++) {
+        double v[3], vrep;
+        pixel_bars(pt_sum, b, n, spp, ppm, i, v, &vrep);
         for (c = 0; c < 3; c++)
             out->rgb[3 * i + c] = (float)v[c];
+        if (!isfinite(v[0] + v[1] + v[2] + vrep)) /* unknown here: not in the windows */
+            v[0] = v[1] = v[2] = vrep = 0;
+        b->work[2 * i] = v[0] + v[1] + v[2];
+        b->work[2 * i + 1] = vrep;
     }
+    for (y = 0; y < out->h && n >= 2; y++)
+        for (x = 0; x < out->w; x++) {
+            double k = window_kappa(b->work, out->w, out->h, x, y);
+            i = (size_t)y * (size_t)out->w + (size_t)x;
+            for (c = 0; c < 3; c++) {
+                double v = (double)out->rgb[3 * i + c] * k;
+                out->rgb[3 * i + c] = isfinite(v) ? (float)v : (float)INFINITY;
+            }
+        }
 }

@@ -22,16 +22,35 @@
 void compose_image(struct img *out, const double *pt_sum, double pt_samples,
                    const struct ppm_state *ppm);
 
-/* Per-pixel variance of compose_image's estimate into out.  PT part: the
- * iterations are independent, so with n iterations of spp samples and d_i
- * a pixel's sum in iteration i (sum = sum_i d_i, sum2 = sum_i d_i^2),
- * Var(mean) = (sum2 - sum^2 / n) / (spp^2 n (n - 1)), the sample variance
- * of the iterations' means over n.  Caustic part: ppm_variance.  The two
- * are added as if independent (the hitpoint is one of the PT samples: the
- * covariance is left out).  Needs n >= 2 (else +Inf); the progressive
- * estimate's remaining bias is not in it. */
-void compose_variance(struct img *out, const double *pt_sum, const double *pt_sum2, int n,
-                      int spp, const struct ppm_state *ppm);
+/* The PT part's error-bar sums, 3 doubles per pixel each, and scratch.
+ * sum2: over iterations, the square of the pixel's own sum in that
+ * iteration; rep: the pixel's sum over replicate 0's iterations (pt.h,
+ * PT_REPLICATES: iterations 0, 2, 4, ...); work: 2 per pixel for
+ * compose_variance. */
+struct compose_bars {
+    double *sum2, *rep, *work;
+};
 
+/* Allocate zeroed sums for np pixels (adds their bytes to *bytes); -1 when
+ * out of memory (then compose_bars_free what is there). */
+int compose_bars_alloc(struct compose_bars *b, size_t np, size_t *bytes);
+void compose_bars_free(struct compose_bars *b);
+
+/* Per-pixel variance of compose_image's estimate into out (n iterations
+ * of spp samples; +Inf with fewer than 2).  Two estimates are combined
+ * (docs/error-bars.md):
+ * - v_iid, smooth but too large where the samples are stratified: PT
+ *   part (sum2 - sum^2 / n) / (spp^2 n (n - 1)), the sample variance of
+ *   the iterations' means over n, plus the caustic part ppm_variance;
+ * - v_rep, unbiased but with one degree of freedom: the two replicates
+ *   x_0, x_1 (each a whole estimate: its PT mean plus its photon passes,
+ *   ppm_replicates) are independent, so with shares w_r = n_r / n,
+ *   E[w_0 w_1 (x_0 - x_1)^2] = Var(w_0 x_0 + w_1 x_1).
+ * The result is v_iid scaled by kappa = sum v_rep / sum v_iid over the
+ * COMPOSE_WINDOW^2 pixels around (all channels): v_iid's shape, v_rep's
+ * level.  The progressive estimate's remaining bias is not in it. */
+#define COMPOSE_WINDOW 5
+void compose_variance(struct img *out, const double *pt_sum, const struct compose_bars *b, int n,
+                      int spp, const struct ppm_state *ppm);
 
 #endif

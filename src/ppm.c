@@ -18,8 +18,9 @@ int ppm_init(struct ppm_state *st, int w, int h, int variance, struct err *e)
     if (variance) {
         st->z2 = calloc(3 * n + 1, sizeof *st->z2);
         st->nz = calloc(3 * n + 1, sizeof *st->nz);
-        if (!st->z2 || !st->nz)
-            return err_oom(e, NULL, 0, "the photon error bars", 6 * n * sizeof *st->z2);
+        st->zrep = calloc(3 * n + 1, sizeof *st->zrep);
+        if (!st->z2 || !st->nz || !st->zrep)
+            return err_oom(e, NULL, 0, "the photon error bars", 9 * n * sizeof *st->z2);
     }
     return 0;
 }
@@ -29,6 +30,7 @@ void ppm_free(struct ppm_state *st)
     free(st->px);
     free(st->z2);
     free(st->nz);
+    free(st->zrep);
     free(st->pos);
     free(st->tph);
     kd_free(&st->kd);
@@ -85,7 +87,8 @@ static void visit(void *ctx, int i, real d2)
     a->phi[2] += (double)f.z * (double)p->flux.z;
 }
 
-/* This pass's z = Phi / (pi R^2) into the error-bar sums (ppm_variance). */
+/* This pass's z = Phi / (pi R^2) into the error-bar sums (ppm_variance,
+ * ppm_replicates; ppm_run has counted the pass). */
 static void add_pass_estimate(struct ppm_state *st, size_t pix, const double phi[3], double n,
                               double R2)
 {
@@ -94,6 +97,20 @@ static void add_pass_estimate(struct ppm_state *st, size_t pix, const double phi
         double z = phi[c] / (MCPM_PI * R2);
         st->z2[3 * pix + c] += z * z;
         st->nz[3 * pix + c] += n * z;
+        if ((st->passes - 1) % PT_REPLICATES == 0)
+            st->zrep[3 * pix + c] += z;
+    }
+}
+
+void ppm_replicates(const struct ppm_state *st, size_t i, double c0[3], double c1[3])
+{
+    double L[3], e1 = st->emitted - st->emitted_rep;
+    int c;
+    ppm_radiance(&st->px[i], st->emitted, L);
+    for (c = 0; c < 3; c++) { /* sum z over all passes = L_c N_e (Eq. 5) */
+        double z = st->zrep[3 * i + c];
+        c0[c] = st->emitted_rep > 0 ? z / st->emitted_rep : 0;
+        c1[c] = e1 > 0 ? (L[c] * st->emitted - z) / e1 : 0;
     }
 }
 
@@ -286,6 +303,8 @@ int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e)
         return -1;
     st->emitted += (double)gp->pm->emitted;
     st->n2 += (double)gp->pm->emitted * (double)gp->pm->emitted;
+    if (st->passes % PT_REPLICATES == 0)
+        st->emitted_rep += (double)gp->pm->emitted;
     st->passes++;
     sched_for(pool, sched_tile_count(st->w, st->h, gp->tile), gather_job, (void *)gp);
     return 0;
@@ -306,5 +325,5 @@ size_t ppm_memory_bytes(const struct ppm_state *st)
     size_t np = (size_t)st->w * (size_t)st->h;
     return np * sizeof *st->px + kd_memory_bytes(&st->kd) +
            (size_t)st->pos_cap * (sizeof *st->pos + sizeof *st->tph) +
-           (st->z2 ? 2 * (3 * np + 1) * sizeof *st->z2 : 0); /* the error-bar sums */
+           (st->z2 ? 3 * (3 * np + 1) * sizeof *st->z2 : 0); /* the error-bar sums */
 }

@@ -53,6 +53,10 @@ struct ppm_state {
      * (3 each), and over the passes the sum of n_i^2 and their count */
     double *z2, *nz;
     double n2;
+    /* ... and for ppm_replicates: the sum of z over replicate 0's passes
+     * (3 per pixel) and the photons those passes emitted */
+    double *zrep;
+    double emitted_rep;
     int passes;
     struct kd kd;   /* over pos[0 .. n) of the last pass's photons */
     vec3 *pos;
@@ -81,6 +85,13 @@ void ppm_radiance(const struct ppm_pixel *px, double emitted, double out[3]);
  * y_i includes the small drift of their mean as R shrinks.  +Inf with
  * fewer than 2 passes. */
 void ppm_variance(const struct ppm_state *st, size_t i, double out[3]);
+
+/* Pixel i's L_c as two independent estimates, c0 from the passes of
+ * replicate 0 (the even passes, whose hitpoints come from PT replicate 0:
+ * pt.h, PT_REPLICATES) and c1 from the odd ones, each sum z / its own
+ * photons emitted (0 where a replicate has none).  Needs ppm_init's
+ * `variance`. */
+void ppm_replicates(const struct ppm_state *st, size_t i, double c0[3], double c1[3]);
 
 /* Per-worker gather counters. */
 struct ppm_counters {

@@ -280,8 +280,11 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
 {
     int k, w = pp->cam->w, khit = 0;
     size_t pix = (size_t)y * (size_t)w + (size_t)x;
+    int rep = iteration % PT_REPLICATES; /* pt.h: this iteration's copy of the sequence */
     uint64_t scramble = rng_mix64(rng_mix64(pp->seed ^ UINT64_C(0x5ca1ab1e)) ^ (uint64_t)pix);
     double before[3] = {0, 0, 0};
+    if (rep > 0) /* an independent scramble of the same sequence */
+        scramble = rng_mix64(scramble ^ (uint64_t)rep);
     if (pp->hit) {
         pp->hit[pix].valid = 0;
         khit = hitpoint_sample(pp, iteration, pix);
@@ -290,7 +293,7 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         for (k = 0; k < 3; k++)
             before[k] = pp->sum[3 * pix + k];
     for (k = 0; k < pp->spp; k++) {
-        uint64_t n = (uint64_t)iteration * (uint64_t)pp->spp + (uint64_t)k;
+        uint64_t n = (uint64_t)(iteration / PT_REPLICATES) * (uint64_t)pp->spp + (uint64_t)k;
         struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)iteration,
                                 (uint64_t)pix * (uint64_t)pp->spp + (uint64_t)k);
         real u, v;
@@ -301,6 +304,8 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         for (k = 0; k < 3; k++) {
             double d = pp->sum[3 * pix + k] - before[k];
             pp->sum2[3 * pix + k] += d * d;
+            if (rep == 0) /* replicate 0's own sum: the other is sum minus it */
+                pp->sum_rep[3 * pix + k] += d;
         }
 }
 

@@ -38,6 +38,19 @@
 
 #define PT_MAX_AOV 16
 
+/* The sub-pixel positions of the iterations come from PT_REPLICATES
+ * independently scrambled copies of the (0,2)-sequence, used in turn:
+ * iteration i takes point (i / PT_REPLICATES) * spp + k of copy
+ * i % PT_REPLICATES.  One copy would stratify better across iterations,
+ * but its iterations would be negatively correlated and no error bar
+ * could be computed from the image's own samples; independent copies
+ * (the replicates of randomised quasi-Monte Carlo [L'Ecuyer & Lemieux
+ * 2002]) give compose_variance an unbiased estimate.  Measured on the
+ * Cornell box (PT, 32 samples a pixel): two copies instead of one cost
+ * +5 % variance at 64x64 and 256x256, +12 % at 16x16; four would cost
+ * +48 % at 16x16 (docs/error-bars.md). */
+#define PT_REPLICATES 2
+
 /* The eye vertex the photon gather needs (one per pixel per iteration). */
 struct pt_hitpoint {
     vec3 p;      /* position */
@@ -77,6 +90,8 @@ struct pt_pass {
     double *sum;                /* 3 per pixel: sum of kept contributions */
     double *sum2;               /* 3 per pixel: sum over iterations of the square of
                                    the iteration's own sum (error bars), or NULL */
+    double *sum_rep;            /* 3 per pixel: the sum over replicate 0's iterations
+                                   (PT_REPLICATES), with sum2 */
     double *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;    /* the hitpoint sample's first diffuse vertex */
     double *hit_dist;           /* 2 per pixel: sum and count of path lengths to E S* D */

@@ -178,9 +178,10 @@ static int alloc_buffers(struct render *r, struct err *e)
         if (!r->hit || !r->hit_dist)
             return err_oom(e, NULL, 0, "the render buffers", total);
     }
-    if (r->opt.variance && (!(r->sum2 = zalloc(np * 3, sizeof(double), &total)) ||
-                            img_alloc(&r->variance, r->w, r->h, e)))
-        return r->sum2 ? -1 : err_oom(e, NULL, 0, "the error bars", total);
+    if (r->opt.variance && compose_bars_alloc(&r->bars, np, &total))
+        return err_oom(e, NULL, 0, "the error bars", total);
+    if (r->opt.variance && img_alloc(&r->variance, r->w, r->h, e))
+        return -1;
     if (img_alloc(&r->image, r->w, r->h, e))
         return -1;
     r->st.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov + r->opt.variance);
@@ -344,7 +345,8 @@ static void setup_pt(struct render *r)
     pp->tile = r->opt.tile;
     pp->radius = &r->radius;
     pp->sum = r->sum;
-    pp->sum2 = r->sum2;
+    pp->sum2 = r->bars.sum2;
+    pp->sum_rep = r->bars.rep;
     pp->hit = r->an.run_photons ? r->hit : NULL;
     pp->hit_dist = r->an.run_photons ? r->hit_dist : NULL;
     pp->counters = r->pt_cnt;
@@ -441,7 +443,7 @@ static void phase_compose(struct render *r)
     int i;
     compose_image(&r->image, r->sum, n, ppm);
     if (r->opt.variance)
-        compose_variance(&r->variance, r->sum, r->sum2, r->st.iterations, r->opt.spp, ppm);
+        compose_variance(&r->variance, r->sum, &r->bars, r->st.iterations, r->opt.spp, ppm);
     for (i = 0; i < r->opt.naov; i++)
         compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL);
 }
@@ -493,7 +495,7 @@ void render_free(struct render *r)
         img_free(&r->aov_image[i]);
     }
     free(r->sum);
-    free(r->sum2);
+    compose_bars_free(&r->bars);
     img_free(&r->variance);
     free(r->hit);
     free(r->hit_dist);

@@ -110,7 +110,7 @@ struct render {
     struct ppm_counters *ppm_cnt;
     /* output */
     struct img image, aov_image[PT_MAX_AOV];
-    double *sum2;             /* the PT error-bar sums (opt.variance) */
+    struct compose_bars bars; /* the PT error-bar sums (opt.variance) */
     struct img variance;      /* per-pixel variance of image (opt.variance) */
     struct render_stats st;
 };
