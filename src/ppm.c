@@ -224,11 +224,13 @@ static void gather_job(void *ctx, int job, int worker)
 {
     const struct ppm_pass *g = ctx;
     struct sched_tile t = sched_tile_rect(g->st->w, g->st->h, g->tile, job);
+    struct ppm_counters c = {0, 0}; /* on the stack: no shared cache line (pt.c) */
     int x, y;
     for (y = t.y0; y < t.y1; y += PPM_BLOCK)
         for (x = t.x0; x < t.x1; x += PPM_BLOCK)
             gather_block(g, x, y, x + PPM_BLOCK < t.x1 ? x + PPM_BLOCK : t.x1,
-                         y + PPM_BLOCK < t.y1 ? y + PPM_BLOCK : t.y1, &g->counters[worker]);
+                         y + PPM_BLOCK < t.y1 ? y + PPM_BLOCK : t.y1, &c);
+    ppm_counters_collect(&g->counters[worker], &c, 1);
 }
 
 /* The copies around the kd build, in fixed chunks on the pool. */

@@ -319,10 +319,16 @@ static void tile_job(void *ctx, int job, int worker)
     const struct pt_job *j = ctx;
     const struct pt_pass *pp = j->pp;
     struct sched_tile t = sched_tile_rect(pp->cam->w, pp->cam->h, pp->tile, job);
+    struct pt_counters c;
     int x, y;
+    /* Count on the stack and add once per tile: the workers' counters are
+     * neighbours in one array, and incrementing them per ray made the two
+     * cores fight over their cache line (docs/performance.md). */
+    memset(&c, 0, sizeof c);
     for (y = t.y0; y < t.y1; y++)
         for (x = t.x0; x < t.x1; x++)
-            pt_pixel(pp, j->iteration, x, y, &pp->counters[worker]);
+            pt_pixel(pp, j->iteration, x, y, &c);
+    pt_counters_collect(&pp->counters[worker], &c, 1);
 }
 
 void pt_run(const struct pt_pass *pp, int iteration, struct sched *pool)
