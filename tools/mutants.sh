@@ -14,6 +14,10 @@
 # BROKEN (does not compile); the last line is "N passed, N failed", where a
 # killed mutant is a pass.  Exit 1 if any mutant was not killed.
 #
+# A patch may name, in a line `# first: test_NAME`, the binary expected to
+# kill it: that one runs first (the others still run if it passes), so a
+# mutant that only a late, slow test sees does not wait for all before it.
+#
 # Only the test binaries that can see an estimator error run (the parser,
 # image, DFA, scheduler and CLI tests cannot); cheapest first.
 # MUTANT_TESTS="test_a test_b" runs others instead (e.g. one binary alone,
@@ -46,9 +50,14 @@ build() {
     (cd "$1" && make -j"$JOBS" OPT=-O2 BUILD=b $targets >make.log 2>&1)
 }
 
-# run DIR: run the tests in DIR in order; prints the first failing one.
+# run DIR [FIRST]: run the tests in DIR in order, FIRST (if it is one of
+# them) before the others; prints the first failing one.
 run() {
-    for t in $TESTS; do
+    order=$TESTS
+    if [ -n "${2:-}" ] && case " $TESTS " in *" $2 "*) true ;; *) false ;; esac; then
+        order="$2 $(printf '%s\n' $TESTS | grep -vx "$2" | tr '\n' ' ')"
+    fi
+    for t in $order; do
         if ! (cd "$1" && MCPM_TMP=b ./b/"$t" >"b/$t.log" 2>&1); then
             printf '%s\n' "$t"
             return 1
@@ -89,7 +98,7 @@ for p in "$@"; do
     elif ! build "$m"; then
         printf 'BROKEN   %-24s does not compile (%s)\n' "$name" "$(grep -m1 error "$m/make.log")"
         fail=$((fail + 1))
-    elif killer=$(run "$m"); then
+    elif killer=$(run "$m" "$(sed -n 's/^# first: *//p' "$abs" | head -n 1)"); then
         printf 'SURVIVED %-24s every test passed (%d s)\n' "$name" $(($(date +%s) - s))
         fail=$((fail + 1))
     else
