@@ -134,6 +134,7 @@ static void batch_job(void *vctx, int job, int worker)
     struct photon_batch *bt = &c->pp->pm->batch[job];
     struct batch_sink k;
     long q, end = bt->first + PHOTON_BATCH;
+    uint64_t rays = 0;
     (void)worker;
     bt->n = 0;
     bt->rays = 0;
@@ -142,10 +143,11 @@ static void batch_job(void *vctx, int job, int worker)
     if (end > c->pp->emit_max)
         end = c->pp->emit_max;
     k.bt = bt;
-    for (q = bt->first; q < end; q++) {
+    for (q = bt->first; q < end; q++) { /* rays counted on the stack: pt.c, tile_job */
         k.q = q;
-        photon_trace_one(c->pp, c->iteration, q, batch_store, &k, &bt->rays);
+        photon_trace_one(c->pp, c->iteration, q, batch_store, &k, &rays);
     }
+    bt->rays = rays;
 }
 
 static int append(struct photon_map *pm, const struct photon *p, struct err *e)
