@@ -42,14 +42,18 @@ void compose_bars_free(struct compose_bars *b);
  * - v_iid, smooth but too large where the samples are stratified: PT
  *   part (sum2 - sum^2 / n) / (spp^2 n (n - 1)), the sample variance of
  *   the iterations' means over n, plus the caustic part ppm_variance;
- * - v_rep, unbiased but with one degree of freedom: the two replicates
- *   x_0, x_1 (each a whole estimate: its PT mean plus its photon passes,
- *   ppm_replicates) are independent, so with shares w_r = n_r / n,
- *   E[w_0 w_1 (x_0 - x_1)^2] = Var(w_0 x_0 + w_1 x_1).
+ * - v_rep, right on average but with one degree of freedom: the two
+ *   replicates (each a whole estimate: its PT mean plus its photon
+ *   passes, ppm_replicates) are independent, so with w_r = n_r / n the
+ *   iterations' shares and u_r = N_r / N_e the photons',
+ *   E[(sqrt(w_0 w_1) (PT_0 - PT_1) + sqrt(u_0 u_1) (c_0 - c_1))^2] is the
+ *   image's variance (exactly for equal shares; pixel_bars).
  * The result is v_iid scaled by kappa = sum v_rep / sum v_iid over the
- * COMPOSE_WINDOW^2 pixels around (all channels): v_iid's shape, v_rep's
- * level.  The progressive estimate's remaining bias is not in it. */
+ * pixels of the COMPOSE_WINDOW^2 around whose v_iid is within
+ * COMPOSE_SIMILAR times the pixel's own (all channels): v_iid's shape,
+ * v_rep's level.  The progressive estimate's remaining bias is not in it. */
 #define COMPOSE_WINDOW 5
+#define COMPOSE_SIMILAR 2.0
 void compose_variance(struct img *out, const double *pt_sum, const struct compose_bars *b, int n,
                       int spp, const struct ppm_state *ppm);
 

@@ -102,7 +102,7 @@ static void add_pass_estimate(struct ppm_state *st, size_t pix, const double phi
     }
 }
 
-void ppm_replicates(const struct ppm_state *st, size_t i, double c0[3], double c1[3])
+double ppm_replicates(const struct ppm_state *st, size_t i, double c0[3], double c1[3])
 {
     double L[3], e1 = st->emitted - st->emitted_rep;
     int c;
@@ -112,6 +112,7 @@ void ppm_replicates(const struct ppm_state *st, size_t i, double c0[3], double c
         c0[c] = st->emitted_rep > 0 ? z / st->emitted_rep : 0;
         c1[c] = e1 > 0 ? (L[c] * st->emitted - z) / e1 : 0;
     }
+    return st->emitted > 0 ? st->emitted_rep / st->emitted : 0;
 }
 
 void ppm_variance(const struct ppm_state *st, size_t i, double out[3])

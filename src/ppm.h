@@ -89,9 +89,10 @@ void ppm_variance(const struct ppm_state *st, size_t i, double out[3]);
 /* Pixel i's L_c as two independent estimates, c0 from the passes of
  * replicate 0 (the even passes, whose hitpoints come from PT replicate 0:
  * pt.h, PT_REPLICATES) and c1 from the odd ones, each sum z / its own
- * photons emitted (0 where a replicate has none).  Needs ppm_init's
- * `variance`. */
-void ppm_replicates(const struct ppm_state *st, size_t i, double c0[3], double c1[3]);
+ * photons emitted (0 where a replicate has none); returns replicate 0's
+ * share of the photons emitted, N_0 / N_e (0 before any).  Needs
+ * ppm_init's `variance`. */
+double ppm_replicates(const struct ppm_state *st, size_t i, double c0[3], double c1[3]);
 
 /* Per-worker gather counters. */
 struct ppm_counters {

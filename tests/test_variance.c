@@ -1,26 +1,29 @@
 /* test_variance.c -- the error bars of --variance (compose_variance,
  * ppm_variance, ppm_replicates) against the truth: the empirical
- * per-pixel variance of the image across independent seeds.
+ * per-pixel variance of the image across 32 renders that differ only in
+ * --seed.  q = (the empirical variance, summed) / (the mean estimated
+ * variance, summed), 1 when the error bars are right, above 1 when they
+ * are too small; each case checks it
+ * - on the whole image: within 20 % for pt (the issue's bound; eight
+ *   independent 32-seed batches gave 1.015-1.100), [0.8, 1.3] for the
+ *   hybrid (the issue asked for a factor of 2; 0.999-1.185 measured,
+ *   sd 0.06), [0.85, 1.25] on the caustic close-up;
+ * - on each 8x8 block of the whole box (its noisiest pixels dominate a
+ *   block, so the bounds are wider);
+ * - next to the noisiest 3 % of the pixels (the light's rim), where a
+ *   window that lets the rim set its neighbours' level made them 1.40
+ *   (pt) and 1.44 (hybrid); at most 1.25;
+ * - the median of z^2 = (value - mean)^2 / (estimated variance): error
+ *   bars right on average but noisy pixel by pixel (one pixel's v_rep
+ *   alone) raise it, 1.02 -> 1.64 (pt), 0.56 -> 0.86 (hybrid); PT's
+ *   caustics are rare bright samples, so its median sits above a
+ *   normal's 0.45 even when right;
+ * - at an odd number of iterations, where the replicates' shares differ
+ *   (swapping them gave q 0.14).
+ * Measured figures and the mutants the test kills: docs/error-bars.md.
  *
- * For each algorithm and scene, renders that differ only in --seed, and
- * two figures:
- * - q = (sum over pixels and channels of the empirical variance across
- *   the seeds) / (sum of the mean estimated variance): is the error bar
- *   right on the whole image (dominated by its noisiest pixels)?
- * - z2 = the mean over seeds, pixels and channels of (value - mean over
- *   the seeds)^2 / (the seed's estimated variance), times s / (s - 1):
- *   is it right pixel by pixel?  1 if it is; above 1 by a few per cent
- *   even then, because 1 / v_est is noisy (Jensen).
- * The caustic close-up (tests/ref/cornell_caustic.scene, 16x16): q within
- * 20 % for pt, [0.85, 1.25] for the hybrid (the issue asked for a factor
- * of 2; that would let a caustic variance off by 1.8x pass).  The whole
- * Cornell box (32x32): the sub-pixel positions are stratified across
- * iterations, and only the replicates (pt.h, PT_REPLICATES) see it -- the
- * iterations' own spread made q 0.32 (pt) and 0.18 (hybrid) before them;
- * q within 20 % for pt, a factor of 2 for the hybrid, as the issue asks,
- * and z2 in [0.8, 1.4].  Measured: docs/error-bars.md.
- *
- * MCPM_TEST_QUICK=1 (the sanitizer build) renders 8 seeds of pt only. */
+ * MCPM_TEST_QUICK=1 (the sanitizer build) renders 8 seeds of the first
+ * case only. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,8 +35,21 @@
 
 #define SEEDS 32
 
+/* One case: what is rendered, and the bounds its figures must meet (a
+ * bound of 0 is not checked). */
+struct vcase {
+    const char *path;
+    enum render_algo algo;
+    int size, iters;
+    double lo, hi;    /* q of the whole image */
+    double blo, bhi;  /* q of each BLOCK x BLOCK block */
+    double near_hi;   /* q next to the noisiest pixels */
+    double zmed_hi;   /* the median z^2 */
+    int rel;          /* --stats' relative RMSE against the measured one */
+};
+
 struct figures {
-    double q, qmin, qmax, rel_est, rel_emp;
+    double q, qmin, qmax, qnear, zmed, rel_est, rel_emp;
 };
 
 static int quick(void)
@@ -42,12 +58,11 @@ static int quick(void)
     return q && strcmp(q, "1") == 0;
 }
 
-/* Render `seeds` seeds of `path` at size x size into img[] and var[]
- * (seeds * n values each); 0 or -1. */
-static int render_seeds(const char *path, enum render_algo algo, int seeds, int size,
-                        double *img, double *var, double *rel)
+/* Render `seeds` seeds of the case into img[] and var[] (seeds * n values
+ * each); 0 or -1. */
+static int render_seeds(const struct vcase *vc, int seeds, double *img, double *var, double *rel)
 {
-    size_t k, n = (size_t)size * (size_t)size * 3;
+    size_t k, n = (size_t)vc->size * (size_t)vc->size * 3;
     int seed, i, rc = 0;
     for (seed = 0; rc == 0 && seed < seeds; seed++) {
         struct scene s;
@@ -55,19 +70,19 @@ static int render_seeds(const char *path, enum render_algo algo, int seeds, int 
         struct render_opts o;
         struct err e;
         render_opts_default(&o);
-        o.algo = algo;
+        o.algo = vc->algo;
         o.seed = (uint64_t)seed + 1;
         o.threads = 2;
         o.variance = 1;
         o.photons_deposit = 1000;
         o.photons_emit = 20000;
-        if ((rc = parse_scene_file(path, &s, &e)) != 0) {
-            printf("%s: %s\n", path, e.msg);
+        if ((rc = parse_scene_file(vc->path, &s, &e)) != 0) {
+            printf("%s: %s\n", vc->path, e.msg);
             break;
         }
-        s.width = s.height = size;
+        s.width = s.height = vc->size;
         rc = render_init(&r, &s, &o, &e);
-        for (i = 0; rc == 0 && i < 16; i++)
+        for (i = 0; rc == 0 && i < vc->iters; i++)
             rc = render_iterate(&r, &e);
         for (k = 0; rc == 0 && k < n; k++) {
             img[(size_t)seed * n + k] = (double)r.image.rgb[k];
@@ -81,85 +96,186 @@ static int render_seeds(const char *path, enum render_algo algo, int seeds, int 
     return rc;
 }
 
-/* Empirical and mean estimated variance of value k, summed into *emp, *est. */
-static void pixel_figures(const double *img, const double *var, size_t n, int seeds, size_t k,
-                          double *emp, double *est, double *mean)
+/* Value k's empirical variance across the seeds and mean estimated
+ * variance (emp[k], est[k]) and mean over the seeds (mu[k]). */
+static void value_figures(const double *img, const double *var, size_t n, int seeds,
+                          double *emp, double *est, double *mu)
 {
-    double mu = 0;
+    size_t k;
     int s;
-    for (s = 0; s < seeds; s++)
-        mu += img[(size_t)s * n + k] / seeds;
-    for (s = 0; s < seeds; s++) {
-        double d = img[(size_t)s * n + k] - mu;
-        *emp += d * d / (seeds - 1);
-        *est += var[(size_t)s * n + k] / seeds;
+    for (k = 0; k < n; k++) {
+        double m = 0, e = 0, v = 0;
+        for (s = 0; s < seeds; s++)
+            m += img[(size_t)s * n + k] / seeds;
+        for (s = 0; s < seeds; s++) {
+            double d = img[(size_t)s * n + k] - m;
+            e += d * d / (seeds - 1);
+            v += var[(size_t)s * n + k] / seeds;
+        }
+        emp[k] = e;
+        est[k] = v;
+        mu[k] = m;
     }
-    *mean += mu;
 }
 
-/* q of the whole image, and the least and largest q of its BLOCK x BLOCK
- * blocks (when size is a multiple of BLOCK). */
+/* q of the BLOCK x BLOCK blocks: their least and largest. */
 #define BLOCK 8
-static void figures(const double *img, const double *var, int size, int seeds, struct figures *f)
+static void block_figures(const double *emp, const double *est, int size, struct figures *f)
 {
-    size_t n = (size_t)size * (size_t)size * 3;
-    double emp = 0, est = 0, mean = 0;
     int bx, by, x, y, c, nb = size % BLOCK ? 0 : size / BLOCK;
     f->qmin = 1e300;
     f->qmax = 0;
     for (by = 0; by < nb; by++)
         for (bx = 0; bx < nb; bx++) {
-            double be = 0, bv = 0, bm = 0;
+            double be = 0, bv = 0;
             for (y = by * BLOCK; y < (by + 1) * BLOCK; y++)
                 for (x = bx * BLOCK; x < (bx + 1) * BLOCK; x++)
-                    for (c = 0; c < 3; c++)
-                        pixel_figures(img, var, n, seeds, ((size_t)y * (size_t)size + (size_t)x) * 3 + (size_t)c,
-                                      &be, &bv, &bm);
+                    for (c = 0; c < 3; c++) {
+                        size_t k = ((size_t)y * (size_t)size + (size_t)x) * 3 + (size_t)c;
+                        be += emp[k];
+                        bv += est[k];
+                    }
             f->qmin = be / bv < f->qmin ? be / bv : f->qmin;
             f->qmax = be / bv > f->qmax ? be / bv : f->qmax;
         }
-    for (x = 0; x < (int)n; x++)
-        pixel_figures(img, var, n, seeds, (size_t)x, &emp, &est, &mean);
-    f->q = emp / est;
-    f->rel_emp = sqrt(emp / (double)n) / (mean / (double)n);
 }
 
-/* q within [lo, hi] on the whole image and each block within [blo, bhi]
- * (unless blo is 0); rel: also check --stats' relative RMSE against the
- * measured one. */
-static void check(const char *path, enum render_algo algo, int size, double lo, double hi,
-                  double blo, double bhi, int rel)
+/* q next to the noisiest pixels: "hot" are the NEAR_HOT share of the
+ * pixels with the largest empirical variance (the light's rim on the
+ * Cornell box), "near" those within NEAR_PX pixels of one, not hot
+ * themselves.  That is where a window shared with the hot pixels would
+ * set a wrong level (compose.c, window_kappa). */
+#define NEAR_HOT 0.03
+#define NEAR_PX 2
+static int cmp_desc(const void *a, const void *b)
 {
-    int seeds = quick() ? 8 : SEEDS;
-    size_t n = (size_t)size * (size_t)size * 3;
-    double *img = calloc((size_t)seeds * n, sizeof *img), *var = calloc((size_t)seeds * n, sizeof *var);
-    struct figures f = {0, 0, 0, 0, 0};
-    int rc = img && var ? render_seeds(path, algo, seeds, size, img, var, &f.rel_est) : -1;
-    if (rc == 0)
-        figures(img, var, size, seeds, &f);
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? 1 : x > y ? -1 : 0;
+}
+
+static double near_figure(const double *emp, const double *est, int size)
+{
+    size_t np = (size_t)size * (size_t)size, p;
+    double *pe = malloc(np * sizeof *pe), *sorted = malloc(np * sizeof *sorted), cut, e = 0, v = 0;
+    int x, y, i, j;
+    for (p = 0; pe && sorted && p < np; p++)
+        sorted[p] = pe[p] = emp[3 * p] + emp[3 * p + 1] + emp[3 * p + 2];
+    if (!pe || !sorted) {
+        free(pe);
+        free(sorted);
+        return -1;
+    }
+    qsort(sorted, np, sizeof *sorted, cmp_desc);
+    cut = sorted[(size_t)(NEAR_HOT * (double)np)];
+    for (y = 0; y < size; y++)
+        for (x = 0; x < size; x++) {
+            int near = 0;
+            if (pe[(size_t)y * (size_t)size + (size_t)x] > cut)
+                continue;
+            for (j = y - NEAR_PX; j <= y + NEAR_PX; j++)
+                for (i = x - NEAR_PX; i <= x + NEAR_PX; i++)
+                    near |= i >= 0 && i < size && j >= 0 && j < size &&
+                            pe[(size_t)j * (size_t)size + (size_t)i] > cut;
+            p = (size_t)y * (size_t)size + (size_t)x;
+            e += near ? emp[3 * p] + emp[3 * p + 1] + emp[3 * p + 2] : 0;
+            v += near ? est[3 * p] + est[3 * p + 1] + est[3 * p + 2] : 0;
+        }
+    free(pe);
+    free(sorted);
+    return v > 0 ? e / v : -1;
+}
+
+/* The median over seeds and values of z^2 = (value - mean)^2 / (its
+ * estimated variance) * s / (s - 1): near 0.45 (a chi-square's median)
+ * when each pixel's error bar is right and its noise near normal; larger
+ * when the error bars are right on average but noisy pixel by pixel. */
+static double zmed_figure(const double *img, const double *var, const double *mu, size_t n,
+                          int seeds)
+{
+    size_t k, m = 0, ns = (size_t)seeds;
+    double *z = malloc(ns * n * sizeof *z), r;
+    int s;
+    for (k = 0; z && k < n; k++)
+        for (s = 0; s < seeds; s++) {
+            double d = img[(size_t)s * n + k] - mu[k], v = var[(size_t)s * n + k];
+            if (v > 0 && isfinite(v))
+                z[m++] = d * d / v * seeds / (seeds - 1);
+        }
+    if (!z || m == 0) {
+        free(z);
+        return -1;
+    }
+    qsort(z, m, sizeof *z, cmp_desc);
+    r = z[m / 2];
+    free(z);
+    return r;
+}
+
+static int measure(const struct vcase *vc, int seeds, struct figures *f)
+{
+    size_t k, n = (size_t)vc->size * (size_t)vc->size * 3, ns = (size_t)seeds;
+    double *img = calloc(ns * n, sizeof *img), *var = calloc(ns * n, sizeof *var);
+    double *emp = calloc(n, sizeof *emp), *est = calloc(n, sizeof *est), *mu = calloc(n, sizeof *mu);
+    double se = 0, sv = 0, sm = 0;
+    int rc = img && var && emp && est && mu ? render_seeds(vc, seeds, img, var, &f->rel_est) : -1;
+    if (rc == 0) {
+        value_figures(img, var, n, seeds, emp, est, mu);
+        for (k = 0; k < n; k++) {
+            se += emp[k];
+            sv += est[k];
+            sm += mu[k] / (double)n;
+        }
+        f->q = se / sv;
+        f->rel_emp = sqrt(se / (double)n) / sm;
+        block_figures(emp, est, vc->size, f);
+        f->qnear = near_figure(emp, est, vc->size);
+        f->zmed = zmed_figure(img, var, mu, n, seeds);
+    }
     free(img);
     free(var);
-    printf("variance %s %s %dx%d: empirical / estimated = %.3f (blocks %.2f .. %.2f) over %d "
-           "seeds; relative RMSE estimated %.4f, measured %.4f\n",
-           render_algo_name(algo), path, size, size, f.q, f.qmin, f.qmax, seeds, f.rel_est, f.rel_emp);
-    TEST_ASSERT(rc == 0 && f.q >= lo && f.q <= hi,
-                "%s %s: empirical / estimated variance %.3f, want [%.2f, %.2f]",
-                render_algo_name(algo), path, f.q, lo, hi);
-    TEST_ASSERT(blo == 0 || (f.qmin >= blo && f.qmax <= bhi),
-                "%s %s: blocks' empirical / estimated variance %.2f .. %.2f, want [%.2f, %.2f]",
-                render_algo_name(algo), path, f.qmin, f.qmax, blo, bhi);
-    TEST_ASSERT(!rel || (f.rel_est > 0 && fabs(f.rel_est / f.rel_emp - 1) < (hi - lo) / 2),
-                "%s %s: --stats' relative RMSE %.4f vs measured %.4f", render_algo_name(algo), path,
-                f.rel_est, f.rel_emp);
+    free(emp);
+    free(est);
+    free(mu);
+    return rc;
+}
+
+static void check(const struct vcase *vc)
+{
+    int seeds = quick() ? 8 : SEEDS;
+    const char *a = render_algo_name(vc->algo);
+    struct figures f = {0, 0, 0, 0, 0, 0, 0};
+    int rc = measure(vc, seeds, &f);
+    printf("variance %s %s %dx%d, %d iterations, %d seeds: q = empirical / estimated = %.3f "
+           "(blocks %.2f .. %.2f, near the noisiest %.3f), median z2 %.3f; relative RMSE "
+           "estimated %.4f, measured %.4f\n",
+           a, vc->path, vc->size, vc->size, vc->iters, seeds, f.q, f.qmin, f.qmax, f.qnear, f.zmed,
+           f.rel_est, f.rel_emp);
+    TEST_ASSERT(rc == 0 && f.q >= vc->lo && f.q <= vc->hi, "%s %s: q %.3f, want [%.2f, %.2f]", a,
+                vc->path, f.q, vc->lo, vc->hi);
+    TEST_ASSERT(vc->bhi == 0 || (f.qmin >= vc->blo && f.qmax <= vc->bhi),
+                "%s %s: blocks' q %.2f .. %.2f, want [%.2f, %.2f]", a, vc->path, f.qmin, f.qmax,
+                vc->blo, vc->bhi);
+    TEST_ASSERT(vc->near_hi == 0 || (f.qnear > 0 && f.qnear <= vc->near_hi),
+                "%s %s: q next to the noisiest pixels %.3f, want <= %.2f", a, vc->path, f.qnear,
+                vc->near_hi);
+    TEST_ASSERT(vc->zmed_hi == 0 || (f.zmed > 0 && f.zmed <= vc->zmed_hi),
+                "%s %s: median z2 %.3f, want <= %.2f", a, vc->path, f.zmed, vc->zmed_hi);
+    TEST_ASSERT(!vc->rel || (f.rel_est > 0 && fabs(f.rel_est / f.rel_emp - 1) < 0.2),
+                "%s %s: --stats' relative RMSE %.4f vs measured %.4f", a, vc->path, f.rel_est,
+                f.rel_emp);
 }
 
 int main(void)
 {
-    check("tests/ref/cornell_caustic.scene", RENDER_PT, 16, 0.8, 1.2, 0, 0, 1);
-    if (!quick()) {
-        check("tests/ref/cornell_caustic.scene", RENDER_HYBRID, 16, 0.85, 1.25, 0, 0, 1);
-        check("scenes/cornell.scene", RENDER_PT, 32, 0.8, 1.2, 0.7, 1.5, 1);
-        check("scenes/cornell.scene", RENDER_HYBRID, 32, 0.5, 2.0, 0.5, 2.0, 0);
-    }
+    static const struct vcase cases[] = {
+        {"tests/ref/cornell_caustic.scene", RENDER_PT, 16, 16, 0.8, 1.2, 0, 0, 0, 0, 1},
+        {"tests/ref/cornell_caustic.scene", RENDER_HYBRID, 16, 16, 0.85, 1.25, 0, 0, 0, 0, 1},
+        {"scenes/cornell.scene", RENDER_PT, 32, 16, 0.8, 1.2, 0.7, 1.5, 1.25, 1.3, 1},
+        {"scenes/cornell.scene", RENDER_HYBRID, 32, 16, 0.8, 1.3, 0.6, 1.7, 1.25, 0.7, 0},
+        {"scenes/cornell.scene", RENDER_HYBRID, 32, 15, 0.8, 1.3, 0, 0, 0, 0, 0},
+    };
+    int i, n = quick() ? 1 : (int)(sizeof cases / sizeof cases[0]);
+    for (i = 0; i < n; i++)
+        check(&cases[i]);
     return TEST_REPORT("variance");
 }
