@@ -345,13 +345,31 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
  * current node; returns 0 when no child is hit.  Keys live in scalars,
  * not an array, so they stay in registers; pushes are unconditional, so
  * the only unpredictable branch is the caller's "any child hit?". */
-MCPM_INLINE int bvh_step4(const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,
+/* Ask for both cache lines of child node `ref` (leaf refs ask for the
+ * root, which is cached anyway: a select, not a branch).  Called for all
+ * four children before their boxes are tested: the misses of the siblings
+ * then overlap with each other and with this step's work instead of each
+ * stalling the traversal when it is popped.  On the 1M-triangle scene,
+ * whose 12 MiB of nodes miss the caches, this bought 1.2-1.5x
+ * (docs/performance.md). */
+MCPM_INLINE void bvh_prefetch(const struct bvh *b, int ref)
+{
+    const char *p = (const char *)(b->nodes + (ref >= 0 ? ref : 0));
+    MCPM_PREFETCH(p);
+    MCPM_PREFETCH(p + 64);
+}
+
+MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,
                           struct bvh_stack *st, int *spp, int *ref)
 {
     const bvh_key miss = bvh_key_of(BVH_MISS), low = 3;
     real t[4];
     bvh_key k0, k1, k2, k3;
     int sp = *spp;
+    bvh_prefetch(b, nd->ref[0]);
+    bvh_prefetch(b, nd->ref[1]);
+    bvh_prefetch(b, nd->ref[2]);
+    bvh_prefetch(b, nd->ref[3]);
     bvh_box4_enter(nd, r, tlim, t);
     k0 = (bvh_key_of(t[0]) & ~low) | 0;
     k1 = (bvh_key_of(t[1]) & ~low) | 1;
@@ -389,7 +407,7 @@ static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax,
             }
             if (bvh_leaf(b, first, count, r, tmax, any, h))
                 return 1;
-        } else if (bvh_step4(&b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, st, &sp, &ref)) {
+        } else if (bvh_step4(b, &b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, st, &sp, &ref)) {
             continue;
         }
         do {

@@ -323,10 +323,11 @@ static void bvh_collapse(const struct bvh_bnode *bn, int bi, struct bvh_node4 *o
             bvh_collapse(bn, kids[k], out, nd->ref[k], next);
 }
 
-/* A 64-byte aligned array of n 4-wide nodes; *block receives what to free. */
+/* A 128-byte aligned array of n 4-wide nodes (see bvh_impl.h); *block
+ * receives what to free. */
 static struct bvh_node4 *bvh_nodes_alloc(int n, void **block)
 {
-    size_t a = 64;
+    size_t a = 128;
     char *p = malloc((size_t)n * sizeof(struct bvh_node4) + a);
     *block = p;
     if (!p)
@@ -445,7 +446,7 @@ void bvh_free(struct bvh *b)
 
 size_t bvh_memory_bytes(const struct bvh *b)
 {
-    return sizeof *b + (size_t)b->nnodes * sizeof(struct bvh_node4) + (b->node_block ? 64 : 0) +
+    return sizeof *b + (size_t)b->nnodes * sizeof(struct bvh_node4) + (b->node_block ? 128 : 0) +
            (size_t)b->nprims * sizeof(struct bvh_prim);
 }
 

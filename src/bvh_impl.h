@@ -7,7 +7,8 @@
  *
  * Data layout (flat arrays, one malloc each, no per-node allocation):
  *   nodes[]  4-wide nodes, 128 bytes (two cache lines) in the float build,
- *            64-byte aligned: the four child boxes stored by plane and
+ *            128-byte aligned (a node is one aligned pair of lines, which
+ *            the hardware's adjacent-line prefetch fetches together): the four child boxes stored by plane and
  *            child, b[plane][child] (planes lo x y z, hi x y z), so one
  *            visit tests four boxes in a loop the compiler vectorises, and
  *            four child refs: >= 0 a node index, < 0 a leaf ~(first << 4 |

@@ -73,6 +73,17 @@ typedef float real;
  * spelling that every compiler of the last 25 years accepts. */
 #define MCPM_INLINE static inline
 
+/* MCPM_PREFETCH(p): a hint to start loading the cache line at p, which
+ * must point into (or one past) an object.  It changes no result, only
+ * when memory arrives: the BVH traversal asks for the nodes it will visit
+ * next while it still works on the current one (docs/performance.md).
+ * gcc and clang have the builtin; elsewhere it is nothing. */
+#if defined(__GNUC__) || defined(__clang__)
+#define MCPM_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define MCPM_PREFETCH(p) ((void)(p))
+#endif
+
 /* isfinite() is a C99 macro; wrap it so the call sites read as intent. */
 #define r_isfinite(x) (isfinite(x))
 
