@@ -354,19 +354,28 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
  * current node; returns 0 when no child is hit.  Keys live in scalars,
  * not an array, so they stay in registers; pushes are unconditional, so
  * the only unpredictable branch is the caller's "any child hit?". */
-/* Ask for both cache lines of child node `ref` (leaf refs ask for the
- * root, which is cached anyway: a select, not a branch).  Called for all
- * four children before their boxes are tested: the misses of the siblings
- * then overlap with each other and with this step's work instead of each
- * stalling the traversal when it is popped.  On the 1M-triangle scene,
- * whose 12 MiB of nodes miss the caches, this bought 1.2-1.5x
- * (docs/performance.md).  A macro, not a function: gcc 12 finds a void
- * function that only prefetches "pure" and may delete its calls. */
-#define BVH_PREFETCH(b, ref)                                                 \
+/* Ask for the eight cache lines from nd's first interior child on: its
+ * interior children, which are consecutive (bvh_impl.h), and, when it has
+ * fewer than four, the start of the next block, the children of its first
+ * child.  Issued before the boxes are tested, so the misses of the
+ * siblings overlap with each other and with this step's work instead of
+ * each stalling the traversal when it is popped.  Eight fixed addresses
+ * from one load, no per-child select: fewer instructions than prefetching
+ * each child ref, and 1.3-1.5x on the 1M-triangle scene, whose 12 MiB of
+ * nodes miss the caches (docs/performance.md).  A macro, not a function:
+ * gcc 12 finds a void function that only prefetches "pure" and may delete
+ * its calls. */
+#define BVH_PREFETCH_KIDS(b, nd)                                             \
     do {                                                                     \
-        const char *p_ = (const char *)((b)->nodes + ((ref) >= 0 ? (ref) : 0)); \
+        const char *p_ = (const char *)((b)->nodes + (nd)->kids);            \
         MCPM_PREFETCH(p_);                                                   \
         MCPM_PREFETCH(p_ + 64);                                              \
+        MCPM_PREFETCH(p_ + 128);                                             \
+        MCPM_PREFETCH(p_ + 192);                                             \
+        MCPM_PREFETCH(p_ + 256);                                             \
+        MCPM_PREFETCH(p_ + 320);                                             \
+        MCPM_PREFETCH(p_ + 384);                                             \
+        MCPM_PREFETCH(p_ + 448);                                             \
     } while (0)
 
 MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,
@@ -376,10 +385,7 @@ MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const
     real t[4];
     bvh_key k0, k1, k2, k3;
     int sp = *spp;
-    BVH_PREFETCH(b, nd->ref[0]);
-    BVH_PREFETCH(b, nd->ref[1]);
-    BVH_PREFETCH(b, nd->ref[2]);
-    BVH_PREFETCH(b, nd->ref[3]);
+    BVH_PREFETCH_KIDS(b, nd);
     bvh_box4_enter(nd, r, tlim, t);
     k0 = (bvh_key_of(t[0]) & ~low) | 0;
     k1 = (bvh_key_of(t[1]) & ~low) | 1;

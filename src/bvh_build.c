@@ -313,11 +313,14 @@ static void bvh_collapse(const struct bvh_bnode *bn, int bi, struct bvh_node4 *o
         kids[open] = bn[kids[open]].first;
     }
     memset(nd->pad, 0, sizeof nd->pad);
+    nd->kids = *next;
     for (k = 0; k < 4; k++) {
         bvh_node4_slot(nd, k, k < n ? &bn[kids[k]] : NULL);
         if (k < n && !bn[kids[k]].count)
             nd->ref[k] = (*next)++;
     }
+    if (nd->kids == *next) /* leaves only: point at the root, always cached */
+        nd->kids = 0;
     for (k = 0; k < n; k++)
         if (!bn[kids[k]].count)
             bvh_collapse(bn, kids[k], out, nd->ref[k], next);
@@ -328,7 +331,7 @@ static void bvh_collapse(const struct bvh_bnode *bn, int bi, struct bvh_node4 *o
 static struct bvh_node4 *bvh_nodes_alloc(int n, void **block)
 {
     size_t a = 128;
-    char *p = malloc((size_t)n * sizeof(struct bvh_node4) + a);
+    char *p = malloc(((size_t)n + BVH_NODE_SLACK) * sizeof(struct bvh_node4) + a);
     *block = p;
     if (!p)
         return NULL;
@@ -446,7 +449,8 @@ void bvh_free(struct bvh *b)
 
 size_t bvh_memory_bytes(const struct bvh *b)
 {
-    return sizeof *b + (size_t)b->nnodes * sizeof(struct bvh_node4) + (b->node_block ? 128 : 0) +
+    return sizeof *b + (size_t)b->nnodes * sizeof(struct bvh_node4) +
+           (b->node_block ? BVH_NODE_SLACK * sizeof(struct bvh_node4) + 128 : 0) +
            (size_t)b->nprims * sizeof(struct bvh_prim);
 }
 

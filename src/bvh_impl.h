@@ -14,7 +14,8 @@
  *            four child refs: >= 0 a node index, < 0 a leaf ~(first << 4 |
  *            count) of count <= 15 primitives from prims[first]; an empty
  *            slot is a 0-primitive leaf behind an inverted box.  Node 0 is
- *            the root; the interior children of a node are consecutive.
+ *            the root; the interior children of a node are consecutive,
+ *            from kids on (what the traversal prefetches).
  *   prims[]  the geometry in leaf order, copied from the scene: triangle
  *            p0 p1 p2 (9 reals) or sphere centre + radius, and the scene
  *            primitive id (id < ntris: triangle).
@@ -32,11 +33,15 @@
 #define BVH_MAX_DEPTH 64 /* of SAH splits; halving oversize leaves adds <= 24 */
 #define BVH_LEAF_CAP 15  /* any leaf: the count is 4 bits of a ref */
 #define BVH_STACK (3 * (BVH_MAX_DEPTH + 24) + 4)
+/* Nodes allocated past the last one, so that the traversal's prefetch of
+ * 512 bytes from any node's kids stays inside the block (bvh.c). */
+#define BVH_NODE_SLACK 4
 
 struct bvh_node4 {
     real b[6][4]; /* child boxes b[plane][child]: lo x y z, hi x y z */
     int ref[4];   /* >= 0: child node; < 0: leaf ~(first << 4 | count) */
-    int pad[4];   /* to 128 bytes (float build): two whole cache lines */
+    int kids;     /* the first interior child (the others follow it); 0: none */
+    int pad[3];   /* to 128 bytes (float build): two whole cache lines */
 };
 
 struct bvh_prim {
