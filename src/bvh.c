@@ -354,32 +354,28 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
  * current node; returns 0 when no child is hit.  Keys live in scalars,
  * not an array, so they stay in registers; pushes are unconditional, so
  * the only unpredictable branch is the caller's "any child hit?". */
-/* Ask for the sixteen cache lines from nd's first interior child on: its
- * interior children, which are consecutive (bvh_impl.h), then the next
- * block in depth-first order, the children of that first child.  Issued
- * before the boxes are tested, so the misses of the siblings (and of some
- * grandchildren) overlap with each other and with this step's work
- * instead of each stalling the traversal when it is popped.  Sixteen
- * fixed addresses from one load, written out (gcc -O2 keeps a loop), no
- * per-child select.  On the 1M-triangle
- * scene, whose 12 MiB of nodes miss the caches, this bought 1.4-1.6x
- * (8 lines, the children alone: 1.3-1.5x; docs/performance.md).  A
- * macro, not a function: gcc 12 finds a void function that only
- * prefetches "pure" and may delete its calls. */
-#define BVH_PREFETCH_4(p)                                                    \
-    do {                                                                     \
-        MCPM_PREFETCH(p);                                                    \
-        MCPM_PREFETCH((p) + 64);                                             \
-        MCPM_PREFETCH((p) + 128);                                            \
-        MCPM_PREFETCH((p) + 192);                                            \
-    } while (0)
+/* Ask for the eight cache lines from nd's first interior child on: its
+ * interior children, which are consecutive (bvh_impl.h), and, when it has
+ * fewer than four, the start of the next block, the children of its first
+ * child.  Issued before the boxes are tested, so the misses of the
+ * siblings overlap with each other and with this step's work instead of
+ * each stalling the traversal when it is popped.  Eight fixed addresses
+ * from one load, no per-child select: fewer instructions than prefetching
+ * each child ref, and 1.3-1.5x on the 1M-triangle scene, whose 12 MiB of
+ * nodes miss the caches (docs/performance.md).  A macro, not a function:
+ * gcc 12 finds a void function that only prefetches "pure" and may delete
+ * its calls. */
 #define BVH_PREFETCH_KIDS(b, nd)                                             \
     do {                                                                     \
         const char *p_ = (const char *)((b)->nodes + (nd)->kids);            \
-        BVH_PREFETCH_4(p_);                                                  \
-        BVH_PREFETCH_4(p_ + 256);                                            \
-        BVH_PREFETCH_4(p_ + 512);                                            \
-        BVH_PREFETCH_4(p_ + 768);                                            \
+        MCPM_PREFETCH(p_);                                                   \
+        MCPM_PREFETCH(p_ + 64);                                              \
+        MCPM_PREFETCH(p_ + 128);                                             \
+        MCPM_PREFETCH(p_ + 192);                                             \
+        MCPM_PREFETCH(p_ + 256);                                             \
+        MCPM_PREFETCH(p_ + 320);                                             \
+        MCPM_PREFETCH(p_ + 384);                                             \
+        MCPM_PREFETCH(p_ + 448);                                             \
     } while (0)
 
 MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,

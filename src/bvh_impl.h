@@ -34,8 +34,8 @@
 #define BVH_LEAF_CAP 15  /* any leaf: the count is 4 bits of a ref */
 #define BVH_STACK (3 * (BVH_MAX_DEPTH + 24) + 4)
 /* Nodes allocated past the last one, so that the traversal's prefetch of
- * 1 KiB from any node's kids stays inside the block (bvh.c). */
-#define BVH_NODE_SLACK 8
+ * 512 bytes from any node's kids stays inside the block (bvh.c). */
+#define BVH_NODE_SLACK 4
 
 struct bvh_node4 {
     real b[6][4]; /* child boxes b[plane][child]: lo x y z, hi x y z */
