@@ -360,9 +360,10 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
  * child.  Issued before the boxes are tested, so the misses of the
  * siblings overlap with each other and with this step's work instead of
  * each stalling the traversal when it is popped.  Eight fixed addresses
- * from one load, no per-child select: fewer instructions than prefetching
- * each child ref, and 1.3-1.5x on the 1M-triangle scene, whose 12 MiB of
- * nodes miss the caches (docs/performance.md).  A macro, not a function:
+ * from one load, no per-child select: 7% fewer instructions than
+ * prefetching each child ref.  With it, 1.1-1.4x on the 1M-triangle scene,
+ * whose 12 MiB of nodes miss the caches, and 1.1-1.3x on a 40k one
+ * (docs/performance.md).  A macro, not a function:
  * gcc 12 finds a void function that only prefetches "pure" and may delete
  * its calls. */
 #define BVH_PREFETCH_KIDS(b, nd)                                             \

@@ -7,10 +7,12 @@
  *
  * Data layout (flat arrays, one malloc each, no per-node allocation):
  *   nodes[]  4-wide nodes, 128 bytes (two cache lines) in the float build,
- *            128-byte aligned (a node is one aligned pair of lines, which
- *            the hardware's adjacent-line prefetch fetches together): the four child boxes stored by plane and
- *            child, b[plane][child] (planes lo x y z, hi x y z), so one
- *            visit tests four boxes in a loop the compiler vectorises, and
+ *            128-byte aligned (one aligned pair of lines; 0-7% faster
+ *            on a 1M-triangle scene than 64-byte alignment), plus
+ *            BVH_NODE_SLACK unused nodes at the end: the four child boxes
+ *            stored by plane and child, b[plane][child] (planes lo x y z,
+ *            hi x y z), so one visit tests four boxes in a loop the
+ *            compiler vectorises, and
  *            four child refs: >= 0 a node index, < 0 a leaf ~(first << 4 |
  *            count) of count <= 15 primitives from prims[first]; an empty
  *            slot is a 0-primitive leaf behind an inverted box.  Node 0 is
