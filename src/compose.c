@@ -1,27 +1,78 @@
 /* compose.c -- see compose.h. */
 #include <stdlib.h>
+#include <string.h>
 
 #include "compose.h"
 
-void compose_image(struct img *out, const double *pt_sum, double pt_samples,
-                   const struct ppm_state *ppm)
+/* The parallel compose: bands of COMPOSE_ROWS rows, one job each; every
+ * pixel is computed alone, so the image is the same for any thread count.
+ * `phase` 0 is compose_image, 1 and 2 compose_variance's two passes (the
+ * window of pass 2 reads what pass 1 wrote around the pixel). */
+#define COMPOSE_ROWS 16
+
+struct compose_job {
+    int phase;
+    struct img *out;
+    const double *pt_sum;
+    double pt_samples;
+    const struct ppm_state *ppm;
+    const struct compose_bars *b;
+    int n, spp;
+};
+
+static void image_pixel(const struct compose_job *j, size_t i)
 {
-    size_t i, n = (size_t)out->w * (size_t)out->h;
-    for (i = 0; i < n; i++) {
-        double v[3] = {0, 0, 0};
-        int c;
-        if (pt_sum && pt_samples > 0)
-            for (c = 0; c < 3; c++)
-                v[c] = pt_sum[3 * i + c] / pt_samples;
-        if (ppm) {
-            double lc[3];
-            ppm_radiance(&ppm->px[i], ppm->emitted, lc);
-            for (c = 0; c < 3; c++)
-                v[c] += lc[c];
-        }
+    double v[3] = {0, 0, 0};
+    int c;
+    if (j->pt_sum && j->pt_samples > 0)
         for (c = 0; c < 3; c++)
-            out->rgb[3 * i + c] = isfinite(v[c]) ? (float)v[c] : 0.0f;
+            v[c] = j->pt_sum[3 * i + c] / j->pt_samples;
+    if (j->ppm) {
+        double lc[3];
+        ppm_radiance(&j->ppm->px[i], j->ppm->emitted, lc);
+        for (c = 0; c < 3; c++)
+            v[c] += lc[c];
     }
+    for (c = 0; c < 3; c++)
+        j->out->rgb[3 * i + c] = isfinite(v[c]) ? (float)v[c] : 0.0f;
+}
+
+static void variance_pixel(const struct compose_job *j, size_t i);
+static void kappa_pixel(const struct compose_job *j, int x, int y);
+
+static void band_job(void *ctx, int job, int worker)
+{
+    const struct compose_job *j = ctx;
+    int x, y, w = j->out->w, y1 = (job + 1) * COMPOSE_ROWS < j->out->h ? (job + 1) * COMPOSE_ROWS : j->out->h;
+    (void)worker;
+    for (y = job * COMPOSE_ROWS; y < y1; y++)
+        for (x = 0; x < w; x++) {
+            size_t i = (size_t)y * (size_t)w + (size_t)x;
+            if (j->phase == 0)
+                image_pixel(j, i);
+            else if (j->phase == 1)
+                variance_pixel(j, i);
+            else
+                kappa_pixel(j, x, y);
+        }
+}
+
+static void run_bands(struct compose_job *j, int phase, struct sched *pool)
+{
+    j->phase = phase;
+    sched_for(pool, (j->out->h + COMPOSE_ROWS - 1) / COMPOSE_ROWS, band_job, j);
+}
+
+void compose_image(struct img *out, const double *pt_sum, double pt_samples,
+                   const struct ppm_state *ppm, struct sched *pool)
+{
+    struct compose_job j;
+    memset(&j, 0, sizeof j);
+    j.out = out;
+    j.pt_sum = pt_sum;
+    j.pt_samples = pt_samples;
+    j.ppm = ppm;
+    run_bands(&j, 0, pool);
 }
 
 int compose_bars_alloc(struct compose_bars *b, size_t np, size_t *bytes)
@@ -94,30 +145,50 @@ static double window_kappa(const double *work, int w, int h, int x, int y)
     return si > 0 ? sr / si : 0;
 }
 
-void compose_variance(struct img *out, const double *pt_sum, const struct compose_bars *b, int n,
-                      int spp, const struct ppm_state *ppm)
+/* Pass 1: v_iid into out, v_iid and v_rep into the work buffer. */
+static void variance_pixel(const struct compose_job *j, size_t i)
 {
-    size_t i, np = (size_t)out->w * (size_t)out->h;
-    int x, y, c;
-    for (i = 0; i < 3 * np && n < 2; i++) /* unknown */
-        out->rgb[i] = (float)INFINITY;
-    for (i = 0; i < np && n >= 2; i++) {
-        double v[3], vrep;
-        pixel_bars(pt_sum, b, n, spp, ppm, i, v, &vrep);
-        for (c = 0; c < 3; c++)
-            out->rgb[3 * i + c] = (float)v[c];
-        if (!isfinite(v[0] + v[1] + v[2] + vrep)) /* unknown here: not in the windows */
-            v[0] = v[1] = v[2] = vrep = 0;
-        b->work[2 * i] = v[0] + v[1] + v[2];
-        b->work[2 * i + 1] = vrep;
+    double v[3], vrep;
+    int c;
+    pixel_bars(j->pt_sum, j->b, j->n, j->spp, j->ppm, i, v, &vrep);
+    for (c = 0; c < 3; c++)
+        j->out->rgb[3 * i + c] = (float)v[c];
+    if (!isfinite(v[0] + v[1] + v[2] + vrep)) /* unknown here: not in the windows */
+        v[0] = v[1] = v[2] = vrep = 0;
+    j->b->work[2 * i] = v[0] + v[1] + v[2];
+    j->b->work[2 * i + 1] = vrep;
+}
+
+/* Pass 2: v_iid times kappa. */
+static void kappa_pixel(const struct compose_job *j, int x, int y)
+{
+    struct img *out = j->out;
+    size_t i = (size_t)y * (size_t)out->w + (size_t)x;
+    double k = window_kappa(j->b->work, out->w, out->h, x, y);
+    int c;
+    for (c = 0; c < 3; c++) {
+        double v = (double)out->rgb[3 * i + c] * k;
+        out->rgb[3 * i + c] = isfinite(v) ? (float)v : (float)INFINITY;
     }
-    for (y = 0; y < out->h && n >= 2; y++)
-        for (x = 0; x < out->w; x++) {
-            double k = window_kappa(b->work, out->w, out->h, x, y);
-            i = (size_t)y * (size_t)out->w + (size_t)x;
-            for (c = 0; c < 3; c++) {
-                double v = (double)out->rgb[3 * i + c] * k;
-                out->rgb[3 * i + c] = isfinite(v) ? (float)v : (float)INFINITY;
-            }
-        }
+}
+
+void compose_variance(struct img *out, const double *pt_sum, const struct compose_bars *b, int n,
+                      int spp, const struct ppm_state *ppm, struct sched *pool)
+{
+    struct compose_job j;
+    size_t i, np = (size_t)out->w * (size_t)out->h;
+    if (n < 2) { /* unknown */
+        for (i = 0; i < 3 * np; i++)
+            out->rgb[i] = (float)INFINITY;
+        return;
+    }
+    memset(&j, 0, sizeof j);
+    j.out = out;
+    j.pt_sum = pt_sum;
+    j.ppm = ppm;
+    j.b = b;
+    j.n = n;
+    j.spp = spp;
+    run_bands(&j, 1, pool);
+    run_bands(&j, 2, pool);
 }

@@ -9,18 +9,22 @@
  * photon estimate added when the AOV's expression contains the photon
  * subspace.
  *
- * Thread-safety: pure functions over caller-owned buffers.
+ * Both run on the pool in bands of rows; each pixel is computed alone, so
+ * the result is the same for any thread count (compose.c).
+ *
+ * Thread-safety: over caller-owned buffers; one call at a time per output.
  */
 #ifndef MCPM_COMPOSE_H
 #define MCPM_COMPOSE_H
 
 #include "img.h"
 #include "ppm.h"
+#include "sched.h"
 
 /* out = pt_sum / pt_samples (if pt_sum) + L_c (if ppm).  Non-finite
  * results are written as 0 (and never occur unless an input is broken). */
 void compose_image(struct img *out, const double *pt_sum, double pt_samples,
-                   const struct ppm_state *ppm);
+                   const struct ppm_state *ppm, struct sched *pool);
 
 /* The PT part's error-bar sums, 3 doubles per pixel each, and scratch.
  * sum2: over iterations, the square of the pixel's own sum in that
@@ -55,6 +59,6 @@ void compose_bars_free(struct compose_bars *b);
 #define COMPOSE_WINDOW 5
 #define COMPOSE_SIMILAR 2.0
 void compose_variance(struct img *out, const double *pt_sum, const struct compose_bars *b, int n,
-                      int spp, const struct ppm_state *ppm);
+                      int spp, const struct ppm_state *ppm, struct sched *pool);
 
 #endif

@@ -441,11 +441,13 @@ static void phase_compose(struct render *r)
     double n = (double)r->st.iterations * (double)r->opt.spp;
     const struct ppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
-    compose_image(&r->image, r->sum, n, ppm);
+    compose_image(&r->image, r->sum, n, ppm, r->pool);
     if (r->opt.variance)
-        compose_variance(&r->variance, r->sum, &r->bars, r->st.iterations, r->opt.spp, ppm);
+        compose_variance(&r->variance, r->sum, &r->bars, r->st.iterations, r->opt.spp, ppm,
+                         r->pool);
     for (i = 0; i < r->opt.naov; i++)
-        compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL);
+        compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL,
+                      r->pool);
 }
 
 static void track_memory(struct render *r)
