@@ -8,7 +8,9 @@
  * (van der Corput x Sobol's second dimension, random XOR scrambling per
  * pixel [Kollig & Keller 2002, "Efficient Multidimensional Sampling"]), so
  * every power-of-two prefix of the samples -- across iterations -- is
- * stratified over the pixel.  The pixel filter is a box: a sample lands in
+ * stratified over the pixel.  The PT pass runs two such sequences, with
+ * independent scrambles, on alternate iterations (pt.h, PT_REPLICATES:
+ * the error bars need two independent estimates).  The pixel filter is a box: a sample lands in
  * the pixel it was drawn in (filtering on the fly is then a plain add).
  *
  * Thread-safety: a struct camera is read-only after camera_init.
