@@ -43,8 +43,10 @@ static void kappa_pixel(const struct compose_job *j, int x, int y);
 static void band_job(void *ctx, int job, int worker)
 {
     const struct compose_job *j = ctx;
-    int x, y, w = j->out->w, y1 = (job + 1) * COMPOSE_ROWS < j->out->h ? (job + 1) * COMPOSE_ROWS : j->out->h;
+    int x, y, w = j->out->w, y1 = (job + 1) * COMPOSE_ROWS;
     (void)worker;
+    if (y1 > j->out->h)
+        y1 = j->out->h;
     for (y = job * COMPOSE_ROWS; y < y1; y++)
         for (x = 0; x < w; x++) {
             size_t i = (size_t)y * (size_t)w + (size_t)x;
