@@ -1,7 +1,8 @@
 /* test_results.c -- the pure functions of tools/results_lib.h, which
- * tools/plot.c uses for docs/results.md: the log-log slope fit, the
- * time-to-target interpolation, medians, the error maps' colour scale and
- * the SVG writer (well-formed XML, escaped text, skipped points). */
+ * tools/plot.c uses for docs/results.md: the log-log slope fit and its
+ * standard error, the time-to-target interpolation, medians, the
+ * standard error of a sum over tiles, the equal-time verdict, the error
+ * maps' colour scale and the SVG writer (well-formed XML, escaped text, skipped points). */
 #include "../tools/results_lib.h"
 #include "test.h"
 
@@ -13,18 +14,90 @@ static void test_fit(void)
         x[i] = pow(2, i);
         y[i] = 3 * pow(x[i], -0.5);
     }
-    TEST_ASSERT(rl_fit_loglog(x, y, 6, &s) == 6, "all points used");
+    TEST_ASSERT(rl_fit_loglog(x, y, 6, &s, NULL) == 6, "all points used");
     TEST_NEAR(s, -0.5, 1e-12, "slope of 3 x^-0.5");
     y[2] = 0; /* a point that cannot be on a log axis is left out */
-    TEST_ASSERT(rl_fit_loglog(x, y, 6, &s) == 5, "y <= 0 skipped");
+    TEST_ASSERT(rl_fit_loglog(x, y, 6, &s, NULL) == 5, "y <= 0 skipped");
     TEST_NEAR(s, -0.5, 1e-12, "slope without the skipped point");
     for (i = 0; i < 6; i++)
         y[i] = 2 * pow(x[i], -0.3) * (i % 2 ? 1.1 : 1 / 1.1);
-    rl_fit_loglog(x, y, 6, &s);
+    rl_fit_loglog(x, y, 6, &s, NULL);
     TEST_ASSERT(s > -0.36 && s < -0.24, "noisy -0.3 fits near -0.3: %g", s);
-    TEST_ASSERT(rl_fit_loglog(x, y, 1, &s) == 1 && s != s, "one point: NaN slope");
+    TEST_ASSERT(rl_fit_loglog(x, y, 1, &s, NULL) == 1 && s != s, "one point: NaN slope");
     x[1] = x[0];
-    TEST_ASSERT(rl_fit_loglog(x, y, 2, &s) == 2 && s != s, "one distinct x: NaN slope");
+    TEST_ASSERT(rl_fit_loglog(x, y, 2, &s, NULL) == 2 && s != s, "one distinct x: NaN slope");
+}
+
+/* The slope's standard error against its closed form: on log2-spaced x
+ * with residuals (+d, -d, -d, +d) -- orthogonal to 1 and to log x, so
+ * the fitted slope is exact -- RSS = 4 d^2 on 2 degrees of freedom and
+ * Sxx = 5 ln(2)^2, so se = sqrt(2 d^2 / (5 ln(2)^2)) = d sqrt(0.4) / ln 2. */
+static void test_fit_se(void)
+{
+    double x[4], y[4], s, se, d = 0.05;
+    static const double r[4] = {1, -1, -1, 1};
+    int i;
+    for (i = 0; i < 4; i++) {
+        x[i] = pow(2, i);
+        y[i] = 3 * pow(x[i], -0.35) * exp(r[i] * d);
+    }
+    TEST_ASSERT(rl_fit_loglog(x, y, 4, &s, &se) == 4, "4 points");
+    TEST_NEAR(s, -0.35, 1e-12, "orthogonal residuals leave the slope");
+    TEST_NEAR(se, d * sqrt(0.4) / log(2.0), 1e-12, "standard error, closed form");
+    for (i = 0; i < 4; i++)
+        y[i] = 3 * pow(x[i], -0.35);
+    rl_fit_loglog(x, y, 4, &s, &se);
+    TEST_ASSERT(se >= 0 && se < 1e-7, "exact power law: se ~ 0 (%g)", se);
+    rl_fit_loglog(x, y, 2, &s, &se);
+    TEST_ASSERT(s == s && se != se, "two points: a slope, no standard error");
+}
+
+/* The standard error of a sum of independent contributions: closed form
+ * on 1, 2, 3, 4, and its coverage -- |sum - n mu| <= 2 se in about 95 %
+ * of 4000 sums of 64 skewed (exponential) variates. */
+static void test_sum_se(void)
+{
+    static const double c4[4] = {1, 2, 3, 4};
+    double c[64], se;
+    unsigned long long st = 12345;
+    int k, i, in = 0;
+    TEST_NEAR(rl_sum_se(c4, 4, &se), 10, 0, "sum");
+    TEST_NEAR(se, sqrt(4 * 5.0 / 3), 1e-12, "se = sqrt(n * sample variance)");
+    rl_sum_se(c4, 1, &se);
+    TEST_ASSERT(se != se, "one contribution: no standard error");
+    for (k = 0; k < 4000; k++) {
+        double sum;
+        for (i = 0; i < 64; i++) {
+            st = st * 6364136223846793005ULL + 1442695040888963407ULL;
+            c[i] = -log(((double)((st >> 12) & 0xFFFFFFFFFFFFFULL) + 0.5) / 4503599627370496.0);
+        }
+        sum = rl_sum_se(c, 64, &se);
+        in += fabs(sum - 64) <= 2 * se;
+    }
+    TEST_ASSERT(in > 0.93 * 4000 && in < 0.97 * 4000, "2-se coverage %.3f, about 0.95",
+                in / 4000.0);
+}
+
+/* The equal-time verdict against hand-computed cases. */
+static void test_equal_time(void)
+{
+    static const double e1[3] = {0.1, 0.08, 0.05}, e2[3] = {0.1, 0.2, 0.03};
+    struct rl_equal r = rl_equal_time(e1, 0.03, 0.01);
+    double xb = sqrt(0.08 * 0.08 - 0.03 * 0.03);
+    TEST_ASSERT(r.better == 1, "sppm is the better baseline");
+    TEST_NEAR(r.ratio, 0.625, 1e-12, "measured ratio");
+    TEST_NEAR(r.clean, 0.04 / xb, 1e-12, "noise removed: 0.04 / sqrt(0.08^2 - 0.03^2)");
+    TEST_NEAR(r.worst, 0.05 / (xb - 0.01), 1e-12, "worst case: (0.04 + 0.01) / (x - 0.01)");
+    TEST_ASSERT(!r.met && !r.met_clean && !r.met_worst, "0.625 / 0.54 / 0.78: not met");
+    r = rl_equal_time(e2, 0.01, 0.005);
+    TEST_ASSERT(r.better == 0, "pt is the better baseline");
+    TEST_NEAR(r.worst, (sqrt(0.0008) + 0.005) / (sqrt(0.0099) - 0.005), 1e-12, "worst case");
+    TEST_ASSERT(r.met && r.met_clean && r.met_worst, "0.30 / 0.28 / 0.35: met");
+    r = rl_equal_time(e1, 0.03, 0.08);
+    TEST_ASSERT(r.worst == RL_INF && !r.met_worst, "a bias bound above the baseline: no bound");
+    r = rl_equal_time(e1, 0, 0);
+    TEST_NEAR(r.clean, r.ratio, 1e-15, "no noise, no bias: all three agree");
+    TEST_NEAR(r.worst, r.ratio, 1e-15, "no noise, no bias: worst = measured");
 }
 
 static void test_time_to_target(void)
@@ -57,6 +130,11 @@ static void test_median(void)
     TEST_NEAR(rl_median(v, 4, &lo, &hi), 2.5, 0, "even median: mean of the middle two");
     TEST_NEAR(rl_median(inf3, 3, &lo, &hi), 5, 0, "an unreached seed sorts last");
     TEST_ASSERT(hi == RL_INF, "max is infinite");
+    v[0] = (double)NAN;
+    v[1] = 3;
+    v[2] = 1;
+    TEST_NEAR(rl_median(v, 3, &lo, &hi), 3, 0, "a NaN sorts last: median of 1, 3, NaN");
+    TEST_ASSERT(lo == 1 && hi != hi, "min 1, max NaN");
 }
 
 static void test_colour(void)
@@ -162,6 +240,9 @@ static void test_svg(void)
 int main(void)
 {
     test_fit();
+    test_fit_se();
+    test_sum_se();
+    test_equal_time();
     test_time_to_target();
     test_median();
     test_colour();

@@ -1,11 +1,8 @@
 /* plot.c -- the figures and tables of docs/results.md (tools/results.sh):
  *
- *   plot curves CSV --scene S --floor F [--svg OUT] [--slopes MD] [--ttt MD]
- *               [--final MD] [--alpha A] [--targets 0.2,0.1,...]
+ *   plot curves CSV --scene S --floor F [--bias B] [--svg OUT] [--slopes MD]
+ *               [--ttt MD] [--final MD] [--alpha A] [--targets 0.2,0.1,...]
  *   plot final CSV [--algo A]
- *   plot images --ref REF.pfm --dir D --name S [--scale K]
- *               --rect NAME=x,y,w,h ... ALGO=IMAGE.pfm ...
- *   plot colorbar OUT.svg
  *
  * curves reads build/convergence's --csv lines of one scene (a curve per
  * algorithm and seed, relative RMSE at checkpoints in time) and writes the
@@ -14,9 +11,9 @@
  * tables: the fitted slopes next to theory's, the seconds to reach each
  * target error, and the equal-time errors at the last checkpoint.
  * final prints one algorithm's median error at the last checkpoint (the
- * balance sweep).  images writes PNG crops and per-pixel error maps;
- * colorbar their scale (tools/refcombine.c makes the references).  The
- * pure parts are in results_lib.h. */
+ * balance sweep).  tools/pictures.c draws the crops and error maps,
+ * tools/refcombine.c makes the references.  The pure parts are in
+ * results_lib.h. */
 #include "results_lib.h"
 
 #include "img.h"
@@ -182,17 +179,31 @@ static int write_svg(const char *path, const char *scene, const struct curve *m,
 
 /* The converged part of a median curve: checkpoints with at least 8
  * iterations (past the start-up, where one iteration is a large share of
- * the time) and an error at least twice the reference's noise floor
- * (below that the floor flattens the curve). */
+ * the time) and an error at least twice the reference's noise floor, with
+ * that noise taken out in quadrature (it adds to every point alike and
+ * would flatten the fitted line). */
 static int converged_part(const struct curve *m, double floor_, double *x, double *y)
 {
     int k, n = 0;
     for (k = 0; k < m->n; k++)
         if (m->it[k] >= 8 && m->e[k] >= 2 * floor_) {
             x[n] = m->t[k];
-            y[n++] = m->e[k];
+            y[n++] = sqrt(m->e[k] * m->e[k] - floor_ * floor_);
         }
     return n;
+}
+
+/* Theory's slope of each algorithm's RMSE in time.  PT: -1/2.  SPPM with
+ * Eq. 1/2: noise ~ i^(-alpha/2), interior (smooth) bias ~ R^2 ~
+ * i^(alpha-1) [Knaus & Zwicker 2011], edge bias ~ R ~ i^((alpha-1)/2)
+ * (docs/edge-bias.md), the last to vanish. */
+static void theory(char *buf, size_t n, int a, double alpha)
+{
+    if (a == 0)
+        snprintf(buf, n, "-0.5");
+    else
+        snprintf(buf, n, "%s-%.2f noise, -%.2f bias, -%.3g edge bias", a == 1 ? "" : "-0.5, then ",
+                 alpha / 2, 1 - alpha, (1 - alpha) / 2);
 }
 
 static void slopes_rows(FILE *f, const char *scene, const struct curve *m, double floor_,
@@ -200,47 +211,53 @@ static void slopes_rows(FILE *f, const char *scene, const struct curve *m, doubl
 {
     int a;
     for (a = 0; a < NALGO; a++) {
-        double x[RL_MAX_POINTS], y[RL_MAX_POINTS], s;
+        double x[RL_MAX_POINTS], y[RL_MAX_POINTS], s, se;
         int n = converged_part(&m[a], floor_, x, y);
-        char theory[96];
+        char th[128];
         if (!m[a].n)
             continue;
-        rl_fit_loglog(x, y, n, &s);
-        if (a == 0)
-            snprintf(theory, sizeof theory, "-0.5");
-        else if (a == 1)
-            snprintf(theory, sizeof theory, "-%.2f (noise -%.2f, bias -%.2f)",
-                     alpha / 2 < 1 - alpha ? alpha / 2 : 1 - alpha, alpha / 2, 1 - alpha);
-        else
-            snprintf(theory, sizeof theory, "-0.5 while PT's noise dominates, -%.2f at the end",
-                     alpha / 2 < 1 - alpha ? alpha / 2 : 1 - alpha);
-        if (s == s)
+        rl_fit_loglog(x, y, n, &s, &se);
+        theory(th, sizeof th, a, alpha);
+        if (s == s && se == se)
+            fprintf(f, "| %s | %s | %.2f ± %.1g | %d (%.3g-%.3g s) | %s |\n", scene,
+                    algo_names[a], s, se, n, x[0], x[n - 1], th);
+        else if (s == s)
             fprintf(f, "| %s | %s | %.2f | %d (%.3g-%.3g s) | %s |\n", scene, algo_names[a], s, n,
-                    x[0], x[n - 1], theory);
+                    x[0], x[n - 1], th);
         else
-            fprintf(f, "| %s | %s | n/a | %d | %s |\n", scene, algo_names[a], n, theory);
+            fprintf(f, "| %s | %s | n/a | %d | %s |\n", scene, algo_names[a], n, th);
     }
 }
 
 /* Seconds each seed of `algo` needs to reach `target`: median, min, max,
- * and whether every seed was already there at its first checkpoint. */
+ * and whether each of the three is only an upper bound (a seed
+ * already below the target at its first checkpoint: rl_time_to_target's
+ * where = -1). */
 struct ttt {
     double med, lo, hi;
-    int all_before, nseeds;
+    int med_bound, lo_bound, hi_bound, nseeds;
 };
 
 static struct ttt time_to(const struct curves *cs, const char *algo, double target)
 {
-    struct ttt r = {RL_INF, RL_INF, RL_INF, 1, 0};
-    double v[MAX_CURVES];
-    int i, where;
+    struct ttt r = {RL_INF, RL_INF, RL_INF, 0, 0, 0, 0};
+    double v[MAX_CURVES], bound[MAX_CURVES];
+    int i, where, nb = 0;
     for (i = 0; i < cs->n; i++)
         if (strcmp(cs->c[i].algo, algo) == 0) {
-            v[r.nseeds++] = rl_time_to_target(cs->c[i].t, cs->c[i].e, cs->c[i].n, target, &where);
-            r.all_before &= where == -1;
+            v[r.nseeds] = rl_time_to_target(cs->c[i].t, cs->c[i].e, cs->c[i].n, target, &where);
+            if (where == -1)
+                bound[nb++] = v[r.nseeds];
+            r.nseeds++;
         }
-    if (r.nseeds)
-        r.med = rl_median(v, r.nseeds, &r.lo, &r.hi);
+    if (!r.nseeds)
+        return r;
+    r.med = rl_median(v, r.nseeds, &r.lo, &r.hi);
+    for (i = 0; i < nb; i++) {
+        r.lo_bound |= bound[i] == r.lo;
+        r.med_bound |= bound[i] >= r.med;
+        r.hi_bound |= bound[i] == r.hi;
+    }
     return r;
 }
 
@@ -250,65 +267,80 @@ static void ttt_cell(FILE *f, struct ttt r, double t_last)
         fprintf(f, " – |");
     else if (r.med == RL_INF)
         fprintf(f, " > %.3g |", t_last);
-    else if (r.all_before)
-        fprintf(f, " ≤ %.3g |", r.hi);
-    else if (r.hi == RL_INF)
-        fprintf(f, " %.3g (%.3g – >%.3g) |", r.med, r.lo, t_last);
     else
-        fprintf(f, " %.3g (%.3g – %.3g) |", r.med, r.lo, r.hi);
+        fprintf(f, " %s%.3g (%s%.3g – %s%.3g) |", r.med_bound ? "≤ " : "", r.med,
+                r.lo_bound ? "≤ " : "", r.lo, r.hi == RL_INF ? ">" : r.hi_bound ? "≤ " : "",
+                r.hi == RL_INF ? t_last : r.hi);
+}
+
+/* The hybrid's speed-up over the faster baseline, `best` (its median
+ * seconds, a bound if best_bound): exact, a lower bound (the hybrid's
+ * time is a bound, or the baseline never got there) or an upper bound. */
+static void speedup_cell(FILE *f, double best, int best_bound, struct ttt h, double t_last)
+{
+    if (h.med == RL_INF)
+        fprintf(f, " – |\n");
+    else if (best == RL_INF)
+        fprintf(f, " > %.2g |\n", t_last / h.med);
+    else if (h.med_bound && best_bound)
+        fprintf(f, " – |\n");
+    else
+        fprintf(f, " %s%.2f |\n", h.med_bound ? "≥ " : best_bound ? "≤ " : "", best / h.med);
 }
 
 /* One row per target of the ladder that lies at least twice above the
- * reference's noise floor: seconds for pt, sppm, hybrid and the hybrid's
+ * reference's noise floor: seconds for pt, sppm, hybrid (`> t`: not
+ * reached in that algorithm's own run of t seconds) and the hybrid's
  * speed-up over the faster of pt and sppm. */
 static void ttt_rows(FILE *f, const char *scene, const struct curves *cs, const struct curve *m,
                      double floor_, const double *targets, int nt)
 {
-    double t_last = 0;
+    double t_last[NALGO], t_base;
     int i, a;
     for (a = 0; a < NALGO; a++)
-        if (m[a].n && m[a].t[m[a].n - 1] > t_last)
-            t_last = m[a].t[m[a].n - 1];
+        t_last[a] = m[a].n ? m[a].t[m[a].n - 1] : 0;
+    t_base = t_last[0] > t_last[1] ? t_last[0] : t_last[1];
     for (i = 0; i < nt; i++) {
         struct ttt r[NALGO];
-        double best;
+        int b;
         if (targets[i] < 2 * floor_)
             continue;
         fprintf(f, "| %s | %g |", scene, targets[i]);
         for (a = 0; a < NALGO; a++) {
             r[a] = time_to(cs, algo_names[a], targets[i]);
-            ttt_cell(f, r[a], t_last);
+            ttt_cell(f, r[a], t_last[a]);
         }
-        best = r[0].med < r[1].med ? r[0].med : r[1].med;
-        if (r[2].all_before) /* the hybrid's time is at most r[2].hi */
-            fprintf(f, " ≥ %.2g |\n", (best == RL_INF ? t_last : best) / r[2].hi);
-        else if (r[2].med == RL_INF)
-            fprintf(f, " – |\n");
-        else if (best == RL_INF)
-            fprintf(f, " > %.2g |\n", t_last / r[2].med);
-        else
-            fprintf(f, " %.2f |\n", best / r[2].med);
+        b = r[1].med < r[0].med;
+        speedup_cell(f, r[b].med, r[b].med_bound, r[2], t_base);
     }
 }
 
 /* The equal-time row: each algorithm's median error at the last
- * checkpoint, the ratio hybrid / better baseline, the same ratio with the
- * reference's noise taken out in quadrature (E[rmse^2] = error^2 +
- * floor^2 when the reference's noise is independent of the image's), and
- * whether the project's target (ratio <= 0.5) is met. */
-static void final_row(FILE *f, const char *scene, const struct curve *m, double floor_)
+ * checkpoint, the reference's noise and the bias it may share with the
+ * hybrid, and hybrid / better baseline measured, with the noise removed
+ * and in the worst case (rl_equal_time); the last cell says which of the
+ * three meet the project's target (<= 0.5), so the table and the text
+ * under it (tools/results_doc.sh reads that cell) cannot disagree. */
+static void final_row(FILE *f, const char *scene, const struct curve *m, double floor_, double bias)
 {
-    double e[NALGO], c[NALGO], best, cbest;
+    double e[NALGO];
+    struct rl_equal r;
+    const char *verdict;
     int a;
-    for (a = 0; a < NALGO; a++) {
+    for (a = 0; a < NALGO; a++)
         e[a] = m[a].n ? m[a].e[m[a].n - 1] : RL_INF;
-        c[a] = e[a] * e[a] > floor_ * floor_ ? sqrt(e[a] * e[a] - floor_ * floor_) : 0;
-    }
-    best = e[0] < e[1] ? e[0] : e[1];
-    cbest = c[0] < c[1] ? c[0] : c[1];
-    fprintf(f, "| %s | %.3g | %.4f | %.4f | %.4f | %.4f | %.2f | %.2f | %s |\n", scene,
-            m[2].n ? m[2].t[m[2].n - 1] : 0.0, e[0], e[1], e[2], floor_, e[2] / best,
-            cbest > 0 ? c[2] / cbest : (double)NAN, e[2] / best <= 0.5 ? "yes" : "**no**");
+    r = rl_equal_time(e, floor_, bias);
+    if (r.met_worst)
+        verdict = "yes";
+    else if (r.met)
+        verdict = "yes, not beyond the bias bound";
+    else if (r.met_clean)
+        verdict = "**no**, yes with the noise removed";
+    else
+        verdict = "**no**";
+    fprintf(f, "| %s | %.3g | %.4f | %.4f | %.4f | %.4f | %.4f | %s | %.3f | %.3f | %.3f | %s |\n",
+            scene, m[2].n ? m[2].t[m[2].n - 1] : 0.0, e[0], e[1], e[2], floor_, bias,
+            algo_names[r.better], r.ratio, r.clean, r.worst, verdict);
 }
 
 static FILE *append(const char *path)
@@ -338,7 +370,7 @@ static int cmd_curves(int argc, char **argv)
     static struct curves cs;
     struct curve m[NALGO];
     const char *scene = "scene", *svg = NULL, *md[3] = {NULL, NULL, NULL};
-    double floor_ = 0, alpha = 0.7, targets[32];
+    double floor_ = 0, bias = 0, alpha = 0.7, targets[32];
     int i, a, nt = parse_targets("0.5,0.2,0.1,0.05,0.03,0.02,0.01,0.005", targets);
     FILE *f;
     if (argc < 3)
@@ -346,6 +378,7 @@ static int cmd_curves(int argc, char **argv)
     for (i = 3; i + 1 < argc; i += 2) {
         if (strcmp(argv[i], "--scene") == 0) scene = argv[i + 1];
         else if (strcmp(argv[i], "--floor") == 0) floor_ = atof(argv[i + 1]);
+        else if (strcmp(argv[i], "--bias") == 0) bias = atof(argv[i + 1]);
         else if (strcmp(argv[i], "--alpha") == 0) alpha = atof(argv[i + 1]);
         else if (strcmp(argv[i], "--svg") == 0) svg = argv[i + 1];
         else if (strcmp(argv[i], "--slopes") == 0) md[0] = argv[i + 1];
@@ -372,7 +405,7 @@ static int cmd_curves(int argc, char **argv)
         fclose(f);
     }
     if ((f = append(md[2])) != NULL) {
-        final_row(f, scene, m, floor_);
+        final_row(f, scene, m, floor_, bias);
         fclose(f);
     }
     return 0;
@@ -394,217 +427,6 @@ static int cmd_final(int argc, char **argv)
     return 0;
 }
 
-struct rect {
-    char name[32];
-    int x, y, w, h;
-};
-
-/* 8-bit sRGB -> the linear value img_write_png encodes back to it. */
-static float linear_of(unsigned char c)
-{
-    double v = c / 255.0;
-    return (float)(v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4));
-}
-
-/* Pixel (x, y)'s channel mean, the quantity the error maps compare. */
-static double lum(const struct img *im, int x, int y)
-{
-    const float *p = im->rgb + 3 * ((size_t)y * (size_t)im->w + (size_t)x);
-    return ((double)p[0] + (double)p[1] + (double)p[2]) / 3;
-}
-
-static double mean_lum(const struct img *im)
-{
-    double s = 0;
-    int x, y;
-    for (y = 0; y < im->h; y++)
-        for (x = 0; x < im->w; x++)
-            s += lum(im, x, y);
-    return s / ((double)im->w * im->h);
-}
-
-/* Writes the rectangle r of src, each pixel scaled to k x k (nearest, so
- * the noise stays visible), as a PNG. */
-static int write_crop(const struct img *src, const struct rect *r, int k, const char *path)
-{
-    struct img o;
-    struct err e;
-    int x, y, c, rc;
-    if (img_alloc(&o, r->w * k, r->h * k, &e))
-        return die("out of memory", path);
-    for (y = 0; y < o.h; y++)
-        for (x = 0; x < o.w; x++)
-            for (c = 0; c < 3; c++)
-                o.rgb[3 * ((size_t)y * o.w + x) + c] =
-                    src->rgb[3 * ((size_t)(r->y + y / k) * src->w + (size_t)(r->x + x / k)) + c];
-    rc = img_write_file(&o, path, &e);
-    img_free(&o);
-    return rc ? die(e.msg, path) : 0;
-}
-
-/* White outlines of the crop rectangles, so a reader finds them. */
-static void outline(struct img *o, const struct rect *r, int nr)
-{
-    int i, x, y, c;
-    for (i = 0; i < nr; i++)
-        for (y = r[i].y; y < r[i].y + r[i].h; y++)
-            for (x = r[i].x; x < r[i].x + r[i].w; x++)
-                if (y == r[i].y || y == r[i].y + r[i].h - 1 || x == r[i].x ||
-                    x == r[i].x + r[i].w - 1)
-                    for (c = 0; c < 3; c++)
-                        o->rgb[3 * ((size_t)y * o->w + x) + c] = 1.0f;
-}
-
-/* The error map: |image - reference| / reference per pixel on the
- * channel mean, the reference floored at 1 % of its image mean (black
- * background would divide by zero), coloured on a log scale from 1 % to
- * 100 % (plot colorbar draws the scale). */
-static int write_errmap(const struct img *im, const struct img *ref, const struct rect *r, int nr,
-                        const char *path)
-{
-    struct img o;
-    struct err e;
-    double floor_ = 0.01 * mean_lum(ref);
-    int x, y, c, rc;
-    if (img_alloc(&o, im->w, im->h, &e))
-        return die("out of memory", path);
-    for (y = 0; y < im->h; y++)
-        for (x = 0; x < im->w; x++) {
-            double rv = lum(ref, x, y), d = fabs(lum(im, x, y) - rv);
-            unsigned char rgb[3];
-            rl_colour(rl_errpos(d / (rv > floor_ ? rv : floor_), 0.01, 1.0), rgb);
-            for (c = 0; c < 3; c++)
-                o.rgb[3 * ((size_t)y * o.w + x) + c] = linear_of(rgb[c]);
-        }
-    outline(&o, r, nr);
-    rc = img_write_file(&o, path, &e);
-    img_free(&o);
-    return rc ? die(e.msg, path) : 0;
-}
-
-/* Relative RMSE inside r: RMSE over its pixels and channels / the
- * reference's mean there. */
-static double region_rel_rmse(const struct img *im, const struct img *ref, const struct rect *r)
-{
-    double s2 = 0, sr = 0;
-    int x, y, c;
-    for (y = r->y; y < r->y + r->h; y++)
-        for (x = r->x; x < r->x + r->w; x++)
-            for (c = 0; c < 3; c++) {
-                size_t i = 3 * ((size_t)y * ref->w + x) + c;
-                double d = (double)im->rgb[i] - (double)ref->rgb[i];
-                s2 += d * d;
-                sr += (double)ref->rgb[i];
-            }
-    return sr > 0 ? sqrt(s2 / (3.0 * r->w * r->h)) / (sr / (3.0 * r->w * r->h)) : (double)NAN;
-}
-
-static int parse_rect(const char *s, struct rect *r, int w, int h)
-{
-    const char *eq = strchr(s, '=');
-    if (!eq || eq - s >= (long)sizeof r->name ||
-        sscanf(eq + 1, "%d,%d,%d,%d", &r->x, &r->y, &r->w, &r->h) != 4)
-        return -1;
-    memcpy(r->name, s, (size_t)(eq - s));
-    r->name[eq - s] = '\0';
-    return r->x >= 0 && r->y >= 0 && r->w > 0 && r->h > 0 && r->x + r->w <= w && r->y + r->h <= h
-               ? 0
-               : -1;
-}
-
-/* One image's files and its markdown row: a crop per rectangle, the
- * error map (not for the reference itself), relative RMSE per region. */
-static int one_image(const char *label, const struct img *im, const struct img *ref,
-                     const struct rect *r, int nr, int k, const char *dir, const char *name)
-{
-    char path[1024];
-    int i, isref = strcmp(label, "ref") == 0;
-    printf("| %s |", label);
-    for (i = 0; i < nr; i++) {
-        snprintf(path, sizeof path, "%s/%s-%s-%s.png", dir, name, label, r[i].name);
-        if (write_crop(im, &r[i], k, path))
-            return 1;
-        if (!isref)
-            printf(" %.4f |", region_rel_rmse(im, ref, &r[i]));
-    }
-    if (!isref) {
-        struct rect all = {"all", 0, 0, ref->w, ref->h};
-        snprintf(path, sizeof path, "%s/%s-%s-err.png", dir, name, label);
-        if (write_errmap(im, ref, r, nr, path))
-            return 1;
-        printf(" %.4f |", region_rel_rmse(im, ref, &all));
-    }
-    printf("\n");
-    return 0;
-}
-
-static int cmd_images(int argc, char **argv)
-{
-    struct img ref, im;
-    struct err e;
-    struct rect r[4];
-    const char *refp = NULL, *dir = ".", *name = "scene";
-    int i, nr = 0, k = 3, rc = 0;
-    for (i = 2; i + 1 < argc && argv[i][0] == '-'; i += 2) {
-        if (strcmp(argv[i], "--ref") == 0) refp = argv[i + 1];
-        else if (strcmp(argv[i], "--dir") == 0) dir = argv[i + 1];
-        else if (strcmp(argv[i], "--name") == 0) name = argv[i + 1];
-        else if (strcmp(argv[i], "--scale") == 0) k = atoi(argv[i + 1]);
-        else if (strcmp(argv[i], "--rect") != 0 || nr == 4 || !refp)
-            return die("bad option (give --ref before --rect)", argv[i]);
-        else if (img_read_pfm(refp, &ref, &e) || parse_rect(argv[i + 1], &r[nr++], ref.w, ref.h))
-            return die("bad --ref or --rect", argv[i + 1]);
-        else
-            img_free(&ref);
-    }
-    if (!refp || k < 1 || k > 16 || img_read_pfm(refp, &ref, &e))
-        return die("images needs a readable --ref", refp);
-    if (one_image("ref", &ref, &ref, r, nr, k, dir, name))
-        return 1;
-    for (; i < argc && rc == 0; i++) {
-        const char *eq = strchr(argv[i], '=');
-        char label[32];
-        if (!eq || eq - argv[i] >= (long)sizeof label || img_read_pfm(eq + 1, &im, &e))
-            return die("expected ALGO=IMAGE.pfm", argv[i]);
-        memcpy(label, argv[i], (size_t)(eq - argv[i]));
-        label[eq - argv[i]] = '\0';
-        rc = im.w != ref.w || im.h != ref.h ? die("size differs from the reference", eq + 1)
-                                             : one_image(label, &im, &ref, r, nr, k, dir, name);
-        img_free(&im);
-    }
-    img_free(&ref);
-    return rc;
-}
-
-/* The colour bar of the error maps as an SVG: the map sampled in 64
- * steps, ticks at 1, 3, 10, 30 and 100 %. */
-static int cmd_colorbar(int argc, char **argv)
-{
-    static const double ticks[5] = {0.01, 0.03, 0.1, 0.3, 1.0};
-    FILE *f;
-    int i;
-    if (argc != 3 || !(f = fopen(argv[2], "w")))
-        return die("colorbar needs an output file", argc >= 3 ? argv[2] : NULL);
-    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
-               "width=\"440\" height=\"70\" font-family=\"sans-serif\" font-size=\"12\">\n"
-               "<rect width=\"440\" height=\"70\" fill=\"white\"/>\n");
-    for (i = 0; i < 64; i++) {
-        unsigned char c[3];
-        rl_colour((i + 0.5) / 64, c);
-        fprintf(f, "<rect x=\"%.2f\" y=\"22\" width=\"6.3\" height=\"20\" fill=\"#%02x%02x%02x\"/>\n",
-                20 + i * 6.25, c[0], c[1], c[2]);
-    }
-    for (i = 0; i < 5; i++) {
-        double x = 20 + 400 * rl_errpos(ticks[i], 0.01, 1.0);
-        fprintf(f, "<line x1=\"%.1f\" y1=\"42\" x2=\"%.1f\" y2=\"48\" stroke=\"black\"/>\n"
-                   "<text x=\"%.1f\" y=\"62\" text-anchor=\"middle\">%g %%</text>\n",
-                x, x, x, ticks[i] * 100);
-    }
-    fprintf(f, "<text x=\"220\" y=\"15\" text-anchor=\"middle\">|image - reference| / reference "
-               "(channel mean), log scale</text>\n</svg>\n");
-    return fclose(f) ? die("cannot write", argv[2]) : 0;
-}
-
 int main(int argc, char **argv)
 {
     const char *c = argc > 1 ? argv[1] : "";
@@ -612,11 +434,7 @@ int main(int argc, char **argv)
         return cmd_curves(argc, argv);
     if (strcmp(c, "final") == 0)
         return cmd_final(argc, argv);
-    if (strcmp(c, "images") == 0)
-        return cmd_images(argc, argv);
-    if (strcmp(c, "colorbar") == 0)
-        return cmd_colorbar(argc, argv);
-    fprintf(stderr, "usage: plot curves|final|images|colorbar ... "
+    fprintf(stderr, "usage: plot curves|final ... "
                     "(tools/plot.c says what each does)\n");
     return 2;
 }

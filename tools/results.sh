@@ -12,7 +12,7 @@
 #   2. build/plot curves draws docs/results/SCENE.svg (the paper's Fig. 3)
 #      and adds the scene's rows to the slope, time-to-target and
 #      equal-time tables;
-#   3. build/plot images writes the equal-time crops and error maps (PNG);
+#   3. build/pictures images writes the equal-time crops and error maps (PNG);
 #   4. the balance sweep runs the hybrid once per (spp, photons) pair for
 #      RESULTS_SWEEP_SECONDS.
 # RESULTS_QUICK=1 shortens every run (6 s runs, 3 s sweep): a few minutes,
@@ -75,12 +75,19 @@ references() {
 # curves SCENE: the equal-time runs, then the plot and the table rows.
 curves() {
     floor=$(get ref.noise_rel_rmse "scenes/ref/$1.txt")
+    # The bias the reference may share with the hybrid (its tiles taken
+    # from the hybrid), at two standard errors (tools/refcombine.c).
+    bias=$(get ref.shared_bias_upper "scenes/ref/$1.txt")
+    if [ -z "$floor" ] || [ -z "$bias" ]; then
+        say "scenes/ref/$1.txt lacks ref.noise_rel_rmse or ref.shared_bias_upper: run tools/refs.sh"
+        exit 1
+    fi
     rm -f "$OUT/$1.csv"
     say "$1: pt, sppm, hybrid x $RUNS seeds x $T s"
     "$BUILD/convergence" --size $SIZE --seconds "$T" --runs "$RUNS" --checkpoints $NCK \
         --photon-scale $PSCALE --ref "scenes/ref/$1.pfm" --csv "$OUT/$1.csv" \
         --save "$W/$1" --algos pt,sppm,hybrid "scenes/$1.scene" > "$W/$1-convergence.txt"
-    "$BUILD/plot" curves "$OUT/$1.csv" --scene "$1" --floor "$floor" --svg "$OUT/$1.svg" \
+    "$BUILD/plot" curves "$OUT/$1.csv" --scene "$1" --floor "$floor" --bias "$bias" --svg "$OUT/$1.svg" \
         --slopes "$W/slopes.md" --ttt "$W/ttt.md" --final "$W/final.md"
 }
 
@@ -89,7 +96,7 @@ pictures() {
     args=
     for r in $(rects "$1"); do args="$args --rect $r"; done
     # shellcheck disable=SC2086
-    "$BUILD/plot" images --ref "scenes/ref/$1.pfm" --dir "$OUT" --name "$1" $args \
+    "$BUILD/pictures" images --ref "scenes/ref/$1.pfm" --dir "$OUT" --name "$1" $args \
         pt="$W/$1-pt.pfm" sppm="$W/$1-sppm.pfm" hybrid="$W/$1-hybrid.pfm" > "$W/$1-regions.md"
 }
 
@@ -134,7 +141,7 @@ main() {
         say "$s: balance sweep, 9 x $SWEEP_T s"
         sweep "$s"
     done
-    "$BUILD/plot" colorbar "$OUT/colorbar.svg"
+    "$BUILD/pictures" colorbar "$OUT/colorbar.svg"
     load1=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo unknown)
     times > "$W/times.txt" # here, not in $(...): a subshell has no children yet
     share=$(cpu_share "$t0")

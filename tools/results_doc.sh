@@ -39,7 +39,8 @@ ttt() {
     printf '## Time to a target error\n\n'
     printf 'Seconds until the relative RMSE first reaches each target, interpolated on\n'
     printf 'each run'"'"'s log-log curve between checkpoints: median over seeds (min - max).\n'
-    printf '`> t`: not reached in the run; `<= t`: reached by the first checkpoint.\n'
+    printf '`> t`: not reached in the run of t seconds; `≤ t`: that seed (or the\n'
+    printf 'median'"'"'s) was already there at its first checkpoint, so t is a bound.\n'
     printf 'Targets below twice the reference'"'"'s own noise are left out (the reference\n'
     printf 'cannot resolve them). Speed-up = seconds of the faster of pt and sppm /\n'
     printf 'seconds of the hybrid.\n\n'
@@ -49,21 +50,21 @@ ttt() {
     printf '\n'
 }
 
-# One sentence per scene on the target (hybrid <= 0.5 x the better baseline).
+# One sentence per scene on the target (hybrid <= 0.5 x the better
+# baseline), from plot's row: the verdict is its last cell, so the table
+# and the sentence cannot disagree.
 verdicts() {
     awk -F'|' '{
-        gsub(/ /, "", $0); s = $2; pt = $4; sp = $5; hy = $6; fl = $7; r = $8; c = $9
-        best = pt < sp ? "pt" : "sppm"
-        if (r <= 0.5) {
-            printf "- **%s: met**, hybrid / %s = %s.\n", s, best, r
-        } else {
-            printf "- **%s: not met**, hybrid / %s = %s", s, best, r
-            if (hy < 2 * fl)
-                printf "; the hybrid (%s) is within twice the reference noise (%s), so the reference limits what this run can show (%s with the noise removed)", hy, fl, c
-            else
-                printf " (%s with the reference noise removed)", c
-            printf ".\n"
-        }
+        for (i = 2; i <= NF; i++) gsub(/^ +| +$/, "", $i)
+        s = $2; hy = $6; fl = $7; bias = $8; best = $9; r = $10; c = $11; w = $12; v = $13
+        if (v == "yes")
+            printf "- **%s: met**, hybrid / %s = %s, and %s in the worst case the reference allows (its noise removed, its bias bound %s counted against the hybrid).\n", s, best, r, w, bias
+        else if (v ~ /^yes/)
+            printf "- **%s: met as measured**, hybrid / %s = %s (%s with the reference noise removed), but not beyond doubt: counting the bias the reference may share with the hybrid (at most %s) against it gives %s.\n", s, best, r, c, bias, w
+        else if (v ~ /noise removed/)
+            printf "- **%s: not met as measured**, hybrid / %s = %s; with the reference noise (%s) removed it is %s, so the reference, not the hybrid, keeps the measurement above 0.5 (worst case %s).\n", s, best, r, fl, c, w
+        else
+            printf "- **%s: not met**, hybrid / %s = %s, and %s with the reference noise removed: the reference does not explain the miss.\n", s, best, r, c
     }' "$W/final.md"
 }
 
@@ -71,11 +72,16 @@ equal_time() {
     printf '## Equal time: the target this project holds itself to\n\n'
     printf 'On each paper scene at 256x256 and 60 s, the hybrid'"'"'s relative RMSE is\n'
     printf 'to be at most half that of the better of pt and sppm. Medians of the seeds\n'
-    printf 'at the last checkpoint (%s s here). "Noise removed" subtracts the\n' "$T"
-    printf 'reference'"'"'s own noise in quadrature (E[measured^2] = error^2 + noise^2\n'
-    printf 'for an independent reference).\n\n'
-    printf '| scene | seconds | pt | sppm | hybrid | reference noise | hybrid / better | noise removed | target met |\n'
-    printf '|---|---|---|---|---|---|---|---|---|\n'
+    printf 'at the last checkpoint (%s s here). Three readings of the ratio hybrid /\n' "$T"
+    printf 'better: *measured*; *noise removed*, with the reference'"'"'s own noise f\n'
+    printf 'taken out of each error in quadrature (E[measured^2] = error^2 + f^2 for an\n'
+    printf 'independent reference); *worst case*, which also counts the bias b the\n'
+    printf 'reference may share with the hybrid (where its tiles come from the\n'
+    printf 'hybrid; b is the upper bound at two standard errors, tools/refcombine.c)\n'
+    printf 'against it: (x_hybrid + b) / (x_better - b), x the noise-removed errors\n'
+    printf '(the triangle inequality; tools/results_lib.h, rl_equal_time).\n\n'
+    printf '| scene | seconds | pt | sppm | hybrid | reference noise | shared bias bound | better | measured | noise removed | worst case | target met |\n'
+    printf '|---|---|---|---|---|---|---|---|---|---|---|---|\n'
     cat "$W/final.md"
     printf '\n'
     verdicts
@@ -92,11 +98,17 @@ fig3() {
     done
     printf 'Slopes: least squares of log error on log time over the converged part\n'
     printf '(checkpoints with at least 8 iterations and an error at least twice the\n'
-    printf 'reference noise). Theory: PT'"'"'s RMSE falls like t^-1/2. For SPPM with\n'
-    printf 'alpha = 0.7, the radius shrinks like R^2 ~ i^(alpha-1), the noise like\n'
-    printf 'RMSE ~ i^(-alpha/2) and the bias like R^2 ~ i^(alpha-1) [Knaus & Zwicker\n'
-    printf '2011]: -0.35 while noise dominates, -0.30 in the end. The hybrid is PT plus\n'
-    printf 'a caustic SPPM estimate, so it starts at -0.5 and tends to SPPM'"'"'s rate.\n\n'
+    printf 'reference noise), fitted to the error with the reference noise taken out in\n'
+    printf 'quadrature, with the standard error of the fit. Theory: PT'"'"'s RMSE falls\n'
+    printf 'like t^-1/2. For SPPM with alpha = 0.7 the radius shrinks like R^2 ~\n'
+    printf 'i^(alpha-1); the noise falls like i^(-alpha/2) = i^-0.35 and the bias\n'
+    printf 'inside smooth regions like R^2, i^-0.30 [Knaus & Zwicker 2011], but at the\n'
+    printf 'edges of surfaces the bias is first order in R, i^-0.15\n'
+    printf '([edge-bias.md](edge-bias.md)), and it is the last to vanish. The hybrid is\n'
+    printf 'PT plus a caustic SPPM estimate: -0.5 while PT'"'"'s noise dominates, then\n'
+    printf 'the photon part'"'"'s rates. A fitted slope steeper than -0.5 means the\n'
+    printf 'error is falling towards something the reference shares (the bias of its\n'
+    printf 'hybrid tiles), not towards the truth.\n\n'
     printf '| scene | algorithm | fitted slope | points (time range) | theory |\n'
     printf '|---|---|---|---|---|\n'
     cat "$W/slopes.md"
@@ -122,7 +134,9 @@ pictures() {
                 "$a" "$s" "$a" "$1" "$s" "$a" "$2" "$s" "$a"
         done
         printf '\nRelative RMSE of these images inside each region (RMSE / the\n'
-        printf 'reference'"'"'s mean there) and over the whole image:\n\n'
+        printf 'reference'"'"'s mean there) and over the whole image, as measured: the\n'
+        printf 'reference'"'"'s own noise in the region is not taken out, and a small\n'
+        printf 'region of bright caustic holds more of it than the whole image does.\n\n'
         printf '| algorithm | %s | %s | whole image |\n|---|---|---|---|\n' "$1" "$2"
         grep -v '^| ref |' "$W/$s-regions.md"
         printf '\n'
@@ -181,17 +195,20 @@ references() {
     printf 'has the commands). Relative RMSE throughout: between the two halves of each\n'
     printf 'estimator; the reference'"'"'s own noise, which is the floor of the plots;\n'
     printf 'PT'"'"'s mean against the hybrid'"'"'s, what their noise alone would give, and\n'
-    printf 'the excess in quadrature (an estimate of the bias between them).\n\n'
-    printf '| scene | s per half | PT halves | hybrid halves | reference noise | PT vs hybrid | from noise alone | excess | tiles from the hybrid |\n'
-    printf '|---|---|---|---|---|---|---|---|---|\n'
+    printf 'the excess in quadrature (an estimate of the bias between them); the part\n'
+    printf 'of that bias in the tiles the reference took from the hybrid, which the\n'
+    printf 'reference shares with it. Bounds: at two standard errors over the tiles.\n\n'
+    printf '| scene | s per half | PT halves | hybrid halves | reference noise | PT vs hybrid | from noise alone | excess (bound) | shared bias (bound) | tiles from the hybrid |\n'
+    printf '|---|---|---|---|---|---|---|---|---|---|\n'
     for s in $SCENES; do
         f="scenes/ref/$s.txt"
-        printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s of %s |\n' "$s" \
+        printf '| %s | %s | %s | %s | %s | %s | %s | %s (%s) | %s (%s) | %s of %s |\n' "$s" \
             "$(get seconds_per_half "$f")" "$(get pt.halves_rel_rmse "$f")" \
             "$(get hybrid.halves_rel_rmse "$f")" "$(get ref.noise_rel_rmse "$f")" \
             "$(get pt_hybrid.rel_rmse "$f")" "$(get pt_hybrid.expected_from_noise "$f")" \
-            "$(get pt_hybrid.excess_rel_rmse "$f")" "$(get tiles.hybrid "$f")" \
-            "$(get tiles.total "$f")"
+            "$(get pt_hybrid.excess_rel_rmse "$f")" "$(get pt_hybrid.excess_upper "$f")" \
+            "$(get ref.shared_bias_rel_rmse "$f")" "$(get ref.shared_bias_upper "$f")" \
+            "$(get tiles.hybrid "$f")" "$(get tiles.total "$f")"
     done
     printf '\n'
 }

@@ -1,7 +1,8 @@
 /* results_lib.h -- the pure functions behind tools/plot.c: least-squares
  * slopes on log-log curves, the time at which a curve reaches a target
- * error, medians, the false-colour map of the error images, and a small
- * SVG writer for log-log line plots.
+ * error, medians, the standard error of a sum over tiles, the
+ * equal-time verdict, the false-colour map of the error images, and a
+ * small SVG writer for log-log line plots.
  *
  * Why a header of static functions: the Makefile builds each tools/NAME.c
  * as a program and each tests/test_NAME.c as a test linked with libmcpm.a
@@ -10,7 +11,9 @@
  * so the test checks exactly the code the tool runs.
  *
  * Nothing here allocates or touches files except svg_plot, which writes
- * to a FILE the caller opened. */
+ * to a FILE the caller opened.  The functions are `static inline` so that
+ * a tool using a few of them (tools/refcombine.c, tools/pictures.c)
+ * compiles without unused-function warnings. */
 #ifndef MCPM_RESULTS_LIB_H
 #define MCPM_RESULTS_LIB_H
 
@@ -25,10 +28,12 @@
 
 /* Least squares of log(y) on log(x) over the n points with x, y > 0:
  * y ~ c x^slope.  Returns the number of points used; the slope is set
- * only when at least 2 distinct x were used, else it is NaN. */
-static int rl_fit_loglog(const double *x, const double *y, int n, double *slope)
+ * only when at least 2 distinct x were used, else it is NaN.  If `se` is
+ * not NULL it gets the slope's standard error, from the residuals'
+ * scatter about the line (NaN with fewer than 3 points). */
+static inline int rl_fit_loglog(const double *x, const double *y, int n, double *slope, double *se)
 {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0, d;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, d;
     int i, m = 0;
     for (i = 0; i < n; i++) {
         double lx, ly;
@@ -40,10 +45,16 @@ static int rl_fit_loglog(const double *x, const double *y, int n, double *slope)
         sy += ly;
         sxx += lx * lx;
         sxy += lx * ly;
+        syy += ly * ly;
         m++;
     }
     d = m * sxx - sx * sx;
     *slope = m >= 2 && d > 1e-12 * (m * sxx + 1) ? (m * sxy - sx * sy) / d : (double)NAN;
+    if (se) {
+        /* residual sum of squares = Syy - slope^2 Sxx, with the centred sums */
+        double cxx = d / m, cyy = syy - sy * sy / m, rss = cyy - *slope * *slope * cxx;
+        *se = m >= 3 && *slope == *slope ? sqrt((rss > 0 ? rss : 0) / (m - 2) / cxx) : (double)NAN;
+    }
     return m;
 }
 
@@ -53,7 +64,7 @@ static int rl_fit_loglog(const double *x, const double *y, int n, double *slope)
  * *where is 0 for an interpolated crossing, -1 if the first point is
  * already at or below the target (the time returned, t[0], is then only
  * an upper bound) and +1 if the curve never gets there (RL_INF). */
-static double rl_time_to_target(const double *t, const double *e, int n, double target,
+static inline double rl_time_to_target(const double *t, const double *e, int n, double target,
                                 int *where)
 {
     int i;
@@ -77,16 +88,20 @@ static double rl_time_to_target(const double *t, const double *e, int n, double 
     return RL_INF;
 }
 
-static int rl_cmp_double(const void *a, const void *b)
+/* Ascending, NaN last (a NaN would otherwise break qsort's ordering and
+ * make the medians arbitrary). */
+static inline int rl_cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
+    if (x != x || y != y)
+        return (x != x) - (y != y);
     return x < y ? -1 : x > y;
 }
 
 /* Median, min and max of v[0..n-1] (sorted in place; RL_INF sorts
  * last, so a median of 3 with one curve that never got there is finite).
  * The median of an even count is the mean of the middle two. */
-static double rl_median(double *v, int n, double *lo, double *hi)
+static inline double rl_median(double *v, int n, double *lo, double *hi)
 {
     qsort(v, (size_t)n, sizeof *v, rl_cmp_double);
     *lo = v[0];
@@ -94,11 +109,65 @@ static double rl_median(double *v, int n, double *lo, double *hi)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+/* The sum of n independent contributions c[0..n-1] (one per image tile)
+ * and its standard error, sqrt(n) times their sample standard deviation;
+ * *se is NaN when n < 2.  The tiles stand in for independent samples:
+ * the noise of neighbouring pixels is correlated, that of 16x16 tiles far
+ * less so. */
+static inline double rl_sum_se(const double *c, int n, double *se)
+{
+    double s = 0, ss = 0, mean;
+    int i;
+    for (i = 0; i < n; i++)
+        s += c[i];
+    mean = n > 0 ? s / n : 0;
+    for (i = 0; i < n; i++)
+        ss += (c[i] - mean) * (c[i] - mean);
+    *se = n >= 2 ? sqrt(n * ss / (n - 1)) : (double)NAN;
+    return s;
+}
+
+/* The equal-time comparison of docs/results.md from the three measured
+ * relative RMSEs e[] = {pt, sppm, hybrid} against a reference with noise
+ * `floor_` (independent of the runs) and a bias of at most `bias` (the
+ * hybrid's kernel bias it may share, both relative to its mean).  With
+ * x = sqrt(e^2 - floor^2), the error each run would show against the
+ * truth if the reference were unbiased:
+ *   ratio  = e_hybrid / e_better (the better of pt and sppm, measured);
+ *   clean  = x_hybrid / x_better;
+ *   worst  = (x_hybrid + bias) / (x_better - bias): the triangle
+ *            inequality on the bias, |b_run| <= |b_run - b_ref| + |b_ref|,
+ *            so the hybrid's true error is at most x + bias and a
+ *            baseline's at least x - bias, in expectation.
+ * `met` is ratio <= 0.5, the target as the issue states it; met_clean
+ * and met_worst the same test on the other two. */
+struct rl_equal {
+    int better, met, met_clean, met_worst;
+    double ratio, clean, worst;
+};
+
+static inline struct rl_equal rl_equal_time(const double e[3], double floor_, double bias)
+{
+    struct rl_equal r;
+    double x[3];
+    int a;
+    for (a = 0; a < 3; a++)
+        x[a] = e[a] * e[a] > floor_ * floor_ ? sqrt(e[a] * e[a] - floor_ * floor_) : 0;
+    r.better = e[1] < e[0];
+    r.ratio = e[2] / e[r.better];
+    r.clean = x[r.better] > 0 ? x[2] / x[r.better] : RL_INF;
+    r.worst = x[r.better] > bias ? (x[2] + bias) / (x[r.better] - bias) : RL_INF;
+    r.met = r.ratio <= 0.5;
+    r.met_clean = r.clean <= 0.5;
+    r.met_worst = r.worst <= 0.5;
+    return r;
+}
+
 /* The false-colour map of the error images: v in [0, 1] -> 8-bit sRGB,
  * piecewise linear through black, blue, magenta, orange and light yellow
  * (dark = small error; brightness rises monotonically, so it reads in
  * grey too).  NaN and values outside [0, 1] are clamped, NaN to 1. */
-static void rl_colour(double v, unsigned char rgb[3])
+static inline void rl_colour(double v, unsigned char rgb[3])
 {
     static const double stop[5][3] = {
         {0, 0, 0}, {40, 40, 200}, {200, 40, 160}, {250, 140, 30}, {255, 250, 200}};
@@ -117,7 +186,7 @@ static void rl_colour(double v, unsigned char rgb[3])
 
 /* A relative error -> position on the colour bar: logarithmic from lo
  * (0) to hi (1), clamped. */
-static double rl_errpos(double err, double lo, double hi)
+static inline double rl_errpos(double err, double lo, double hi)
 {
     if (!(err > lo))
         return err != err ? 1.0 : 0.0;
@@ -149,7 +218,7 @@ struct rl_plot {
 
 /* The range [*lo, *hi] of one axis: every positive value, with a
  * margin of a tenth of a decade each side. */
-static void rl_range(const struct rl_plot *p, int ydim, double *lo, double *hi)
+static inline void rl_range(const struct rl_plot *p, int ydim, double *lo, double *hi)
 {
     double mn = RL_INF, mx = 0;
     int i, k;
@@ -169,7 +238,7 @@ static void rl_range(const struct rl_plot *p, int ydim, double *lo, double *hi)
     *hi = mx * 1.26;
 }
 
-static double rl_map(double v, double lo, double hi, double a, double b)
+static inline double rl_map(double v, double lo, double hi, double a, double b)
 {
     return a + (log10(v) - log10(lo)) / (log10(hi) - log10(lo)) * (b - a);
 }
@@ -177,7 +246,7 @@ static double rl_map(double v, double lo, double hi, double a, double b)
 /* Tick marks and grid lines at 1, 2 and 5 times each power of ten inside
  * one axis' range, labelled at the powers of ten, and at the 2s and 5s
  * too when the axis spans at most three decades. */
-static void rl_ticks(FILE *f, int ydim, double lo, double hi)
+static inline void rl_ticks(FILE *f, int ydim, double lo, double hi)
 {
     double dec;
     int m, few = hi / lo <= 1000.5;
@@ -207,7 +276,7 @@ static void rl_ticks(FILE *f, int ydim, double lo, double hi)
 
 /* Writes a text node's content with XML's five special characters
  * escaped (scene names and labels come from the command line). */
-static void rl_text(FILE *f, const char *s)
+static inline void rl_text(FILE *f, const char *s)
 {
     for (; *s; s++) {
         switch (*s) {
@@ -221,7 +290,7 @@ static void rl_text(FILE *f, const char *s)
     }
 }
 
-static void rl_series_svg(FILE *f, const struct rl_series *s, int idx, const double *r)
+static inline void rl_series_svg(FILE *f, const struct rl_series *s, int idx, const double *r)
 {
     int k, first = 1;
     double ly = RL_T + 20 + 22.0 * idx;
@@ -246,7 +315,7 @@ static void rl_series_svg(FILE *f, const struct rl_series *s, int idx, const dou
  * ticks, labels, a title, one polyline per series (dashed if asked) and
  * a legend.  Points with x or y <= 0 are skipped.  Returns 0, or -1 if
  * the FILE reported an error. */
-static int rl_svg_plot(FILE *f, const struct rl_plot *p)
+static inline int rl_svg_plot(FILE *f, const struct rl_plot *p)
 {
     double r[4];
     int i;
