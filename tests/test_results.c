@@ -82,22 +82,36 @@ static void test_sum_se(void)
 static void test_equal_time(void)
 {
     static const double e1[3] = {0.1, 0.08, 0.05}, e2[3] = {0.1, 0.2, 0.03};
-    struct rl_equal r = rl_equal_time(e1, 0.03, 0.01);
-    double xb = sqrt(0.08 * 0.08 - 0.03 * 0.03);
+    static const double e3[3] = {0.039, 0.039, 0.02}, e4[3] = {0.1, 0.2, 0.015};
+    struct rl_equal r = rl_equal_time(e1, 0.02, 0.01);
+    double xb = sqrt(0.08 * 0.08 - 0.02 * 0.02), xh = sqrt(0.05 * 0.05 - 0.02 * 0.02);
     TEST_ASSERT(r.better == 1, "sppm is the better baseline");
     TEST_NEAR(r.ratio, 0.625, 1e-12, "measured ratio");
-    TEST_NEAR(r.clean, 0.04 / xb, 1e-12, "noise removed: 0.04 / sqrt(0.08^2 - 0.03^2)");
-    TEST_NEAR(r.worst, 0.05 / (xb - 0.01), 1e-12, "worst case: (0.04 + 0.01) / (x - 0.01)");
-    TEST_ASSERT(!r.met && !r.met_clean && !r.met_worst, "0.625 / 0.54 / 0.78: not met");
+    TEST_NEAR(r.clean, xh / xb, 1e-12, "noise removed: sqrt(e^2 - f^2) for both");
+    TEST_NEAR(r.worst, (xh + 0.01) / (xb - 0.01), 1e-12, "worst case: (x_h + b) / (x_b - b)");
+    TEST_NEAR(r.best, (xh - 0.01) / (xb + 0.01), 1e-12, "best case: (x_h - b) / (x_b + b)");
+    TEST_ASSERT(r.verdict == RL_MISSED_REF, "0.625 measured, best case 0.41: within reach");
+    r = rl_equal_time(e1, 0.02, 0.001);
+    TEST_ASSERT(r.verdict == RL_MISSED, "best case 0.59: missed");
     r = rl_equal_time(e2, 0.01, 0.005);
     TEST_ASSERT(r.better == 0, "pt is the better baseline");
-    TEST_NEAR(r.worst, (sqrt(0.0008) + 0.005) / (sqrt(0.0099) - 0.005), 1e-12, "worst case");
-    TEST_ASSERT(r.met && r.met_clean && r.met_worst, "0.30 / 0.28 / 0.35: met");
-    r = rl_equal_time(e1, 0.03, 0.08);
-    TEST_ASSERT(r.worst == RL_INF && !r.met_worst, "a bias bound above the baseline: no bound");
+    TEST_ASSERT(r.verdict == RL_MET, "0.30 measured, 0.35 worst case: met");
+    r = rl_equal_time(e2, 0.01, 0.02);
+    TEST_ASSERT(r.verdict == RL_MET_MEASURED, "0.30 measured, worst case 0.61: not beyond doubt");
+    /* the worst case can lie below the measured ratio (the noise removed
+     * lowers the hybrid's error more): never a pass without the measured */
+    r = rl_equal_time(e3, 0.01, 0.0001);
+    TEST_ASSERT(r.worst < 0.5 && r.ratio > 0.5 && r.verdict == RL_MISSED_REF,
+                "measured 0.51, worst %.2f: not met, within reach", r.worst);
+    r = rl_equal_time(e4, 0.01, 0);
+    TEST_ASSERT(r.clean != r.clean && r.worst != r.worst && r.verdict == RL_MET_MEASURED,
+                "hybrid below twice the floor: no noise-removed figures, met only as measured");
+    r = rl_equal_time(e1, 0.02, 0.08);
+    TEST_ASSERT(r.worst == RL_INF && r.verdict == RL_MISSED_REF, "a bias bound above the baseline");
     r = rl_equal_time(e1, 0, 0);
-    TEST_NEAR(r.clean, r.ratio, 1e-15, "no noise, no bias: all three agree");
+    TEST_NEAR(r.clean, r.ratio, 1e-15, "no noise, no bias: all agree");
     TEST_NEAR(r.worst, r.ratio, 1e-15, "no noise, no bias: worst = measured");
+    TEST_NEAR(r.best, r.ratio, 1e-15, "no noise, no bias: best = measured");
 }
 
 static void test_time_to_target(void)

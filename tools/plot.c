@@ -252,10 +252,13 @@ static struct ttt time_to(const struct curves *cs, const char *algo, double targ
         }
     if (!r.nseeds)
         return r;
-    r.med = rl_median(v, r.nseeds, &r.lo, &r.hi);
+    r.med = rl_median(v, r.nseeds, &r.lo, &r.hi); /* v is sorted now */
+    /* a seed's true time is at most its value: the min is a bound as soon
+     * as one seed is, the median if a bound sits at or above its lower
+     * middle value, the max if the bound is the max */
+    r.lo_bound = nb > 0;
     for (i = 0; i < nb; i++) {
-        r.lo_bound |= bound[i] == r.lo;
-        r.med_bound |= bound[i] >= r.med;
+        r.med_bound |= bound[i] >= v[(r.nseeds - 1) / 2];
         r.hi_bound |= bound[i] == r.hi;
     }
     return r;
@@ -317,30 +320,24 @@ static void ttt_rows(FILE *f, const char *scene, const struct curves *cs, const 
 
 /* The equal-time row: each algorithm's median error at the last
  * checkpoint, the reference's noise and the bias it may share with the
- * hybrid, and hybrid / better baseline measured, with the noise removed
- * and in the worst case (rl_equal_time); the last cell says which of the
- * three meet the project's target (<= 0.5), so the table and the text
- * under it (tools/results_doc.sh reads that cell) cannot disagree. */
+ * hybrid, hybrid / better baseline measured, with the noise removed, in
+ * the best and in the worst case (rl_equal_time), and the verdict, which
+ * tools/results_doc.sh reads from this row, so the table and the text
+ * under it cannot disagree. */
 static void final_row(FILE *f, const char *scene, const struct curve *m, double floor_, double bias)
 {
+    static const char *const verdict[4] = {"yes", "yes as measured, not beyond doubt",
+                                           "**no** as measured, within the reference's reach",
+                                           "**no**"};
     double e[NALGO];
     struct rl_equal r;
-    const char *verdict;
     int a;
     for (a = 0; a < NALGO; a++)
         e[a] = m[a].n ? m[a].e[m[a].n - 1] : RL_INF;
     r = rl_equal_time(e, floor_, bias);
-    if (r.met_worst)
-        verdict = "yes";
-    else if (r.met)
-        verdict = "yes, not beyond the bias bound";
-    else if (r.met_clean)
-        verdict = "**no**, yes with the noise removed";
-    else
-        verdict = "**no**";
-    fprintf(f, "| %s | %.3g | %.4f | %.4f | %.4f | %.4f | %.4f | %s | %.3f | %.3f | %.3f | %s |\n",
-            scene, m[2].n ? m[2].t[m[2].n - 1] : 0.0, e[0], e[1], e[2], floor_, bias,
-            algo_names[r.better], r.ratio, r.clean, r.worst, verdict);
+    fprintf(f, "| %s | %.3g | %.4f | %.4f | %.4f | %.4f | %.4f | %s | %.3f | %.3f | %.3f | %.3f "
+               "| %s |\n", scene, m[2].n ? m[2].t[m[2].n - 1] : 0.0, e[0], e[1], e[2], floor_, bias,
+            algo_names[r.better], r.ratio, r.clean, r.best, r.worst, verdict[r.verdict]);
 }
 
 static FILE *append(const char *path)

@@ -166,10 +166,11 @@ static int tile_excess(const struct est *pt, const struct est *hy, const unsigne
 
 /* key=value: the square root of a squared estimate (0 if it came out
  * negative, i.e. no excess over the noise) and of its upper bound at two
- * standard errors. */
+ * standard errors: infinite from a single tile (no spread to judge by),
+ * 0 from none (nothing taken from the hybrid, nothing shared). */
 static void excess_keys(FILE *f, const char *key, const double *c, int n)
 {
-    double se, s2 = rl_sum_se(c, n, &se), up = s2 + 2 * (se == se ? se : 0);
+    double se, s2 = rl_sum_se(c, n, &se), up = n == 0 ? 0 : n == 1 ? RL_INF : s2 + 2 * se;
     fprintf(f, "%s_rel_rmse=%.5g\n%s_upper=%.5g\n", key, s2 > 0 ? sqrt(s2) : 0.0, key,
             up > 0 ? sqrt(up) : 0.0);
 }

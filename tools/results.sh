@@ -79,7 +79,8 @@ curves() {
     # from the hybrid), at two standard errors (tools/refcombine.c).
     bias=$(get ref.shared_bias_upper "scenes/ref/$1.txt")
     if [ -z "$floor" ] || [ -z "$bias" ]; then
-        say "scenes/ref/$1.txt lacks ref.noise_rel_rmse or ref.shared_bias_upper: run tools/refs.sh"
+        say "scenes/ref/$1.txt lacks ref.noise_rel_rmse or ref.shared_bias_upper: run tools/refs.sh" \
+            "(a reference without PT halves, glass_point's, cannot bound its bias)"
         exit 1
     fi
     rm -f "$OUT/$1.csv"

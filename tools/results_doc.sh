@@ -56,15 +56,19 @@ ttt() {
 verdicts() {
     awk -F'|' '{
         for (i = 2; i <= NF; i++) gsub(/^ +| +$/, "", $i)
-        s = $2; hy = $6; fl = $7; bias = $8; best = $9; r = $10; c = $11; w = $12; v = $13
-        if (v == "yes")
+        s = $2; fl = $7; bias = $8; best = $9; r = $10; c = $11; lo = $12; w = $13; v = $14
+        if (c == "nan" && v ~ /^yes/)
+            printf "- **%s: met as measured**, hybrid / %s = %s, but the hybrid'"'"'s error is within twice the reference noise (%s): this reference cannot say more.\n", s, best, r, fl
+        else if (v == "yes")
             printf "- **%s: met**, hybrid / %s = %s, and %s in the worst case the reference allows (its noise removed, its bias bound %s counted against the hybrid).\n", s, best, r, w, bias
         else if (v ~ /^yes/)
-            printf "- **%s: met as measured**, hybrid / %s = %s (%s with the reference noise removed), but not beyond doubt: counting the bias the reference may share with the hybrid (at most %s) against it gives %s.\n", s, best, r, c, bias, w
-        else if (v ~ /noise removed/)
-            printf "- **%s: not met as measured**, hybrid / %s = %s; with the reference noise (%s) removed it is %s, so the reference, not the hybrid, keeps the measurement above 0.5 (worst case %s).\n", s, best, r, fl, c, w
+            printf "- **%s: met as measured**, hybrid / %s = %s (%s with the reference noise removed), but not beyond doubt: the worst case the reference allows (its shared-bias bound %s counted against the hybrid) is %s.\n", s, best, r, c, bias, w
+        else if (c == "nan")
+            printf "- **%s: not met as measured**, hybrid / %s = %s, but the hybrid'"'"'s error is within twice the reference noise (%s): this reference cannot tell.\n", s, best, r, fl
+        else if (v ~ /reach/)
+            printf "- **%s: not met as measured**, hybrid / %s = %s (%s with the reference noise removed); the best case the reference allows (its bias bound %s counted for the hybrid) is %s, so a better reference could still show it met.\n", s, best, r, c, bias, lo
         else
-            printf "- **%s: not met**, hybrid / %s = %s, and %s with the reference noise removed: the reference does not explain the miss.\n", s, best, r, c
+            printf "- **%s: not met**, hybrid / %s = %s (%s with the reference noise removed), and %s even in the best case the reference allows: the miss is the hybrid'"'"'s, not the reference'"'"'s.\n", s, best, r, c, lo
     }' "$W/final.md"
 }
 
@@ -78,10 +82,13 @@ equal_time() {
     printf 'independent reference); *worst case*, which also counts the bias b the\n'
     printf 'reference may share with the hybrid (where its tiles come from the\n'
     printf 'hybrid; b is the upper bound at two standard errors, tools/refcombine.c)\n'
-    printf 'against it: (x_hybrid + b) / (x_better - b), x the noise-removed errors\n'
-    printf '(the triangle inequality; tools/results_lib.h, rl_equal_time).\n\n'
-    printf '| scene | seconds | pt | sppm | hybrid | reference noise | shared bias bound | better | measured | noise removed | worst case | target met |\n'
-    printf '|---|---|---|---|---|---|---|---|---|---|---|---|\n'
+    printf 'against it, (x_hybrid + b) / (x_better - b), x the noise-removed errors;\n'
+    printf 'and *best case*, the same bias counted for it, (x_hybrid - b) / (x_better\n'
+    printf '+ b) (the triangle inequality on the bias bounds every run'"'"'s true error\n'
+    printf 'by x - b and x + b; tools/results_lib.h, rl_equal_time). Where the\n'
+    printf 'hybrid'"'"'s error is below twice the reference noise they are not computed.\n\n'
+    printf '| scene | seconds | pt | sppm | hybrid | reference noise | shared bias bound | better | measured | noise removed | best case | worst case | target met |\n'
+    printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
     cat "$W/final.md"
     printf '\n'
     verdicts

@@ -135,31 +135,47 @@ static inline double rl_sum_se(const double *c, int n, double *se)
  * truth if the reference were unbiased:
  *   ratio  = e_hybrid / e_better (the better of pt and sppm, measured);
  *   clean  = x_hybrid / x_better;
- *   worst  = (x_hybrid + bias) / (x_better - bias): the triangle
- *            inequality on the bias, |b_run| <= |b_run - b_ref| + |b_ref|,
- *            so the hybrid's true error is at most x + bias and a
- *            baseline's at least x - bias, in expectation.
- * `met` is ratio <= 0.5, the target as the issue states it; met_clean
- * and met_worst the same test on the other two. */
+ *   worst  = (x_hybrid + bias) / (x_better - bias) and
+ *   best   = max(0, x_hybrid - bias) / (x_better + bias): the triangle
+ *            inequality on the bias, |b_run - b_ref| - |b_ref| <= |b_run|
+ *            <= |b_run - b_ref| + |b_ref|, bounds every run's true error
+ *            by x - bias and x + bias (in expectation), the hybrid's and
+ *            the baselines' alike.
+ * Below twice the floor the reference does not resolve the hybrid's error
+ * (and the floor is itself an estimate): clean, best and worst are then
+ * NaN.  The verdict on the target (ratio <= 0.5, as the issue states it):
+ *   RL_MET            met, and met in the worst case too;
+ *   RL_MET_MEASURED   met as measured, not beyond the reference's reach;
+ *   RL_MISSED_REF     missed as measured, but the best case meets it (or
+ *                     the reference cannot resolve the hybrid): what the
+ *                     reference's noise and bias allow includes a pass;
+ *   RL_MISSED         missed even in the best case. */
+enum { RL_MET, RL_MET_MEASURED, RL_MISSED_REF, RL_MISSED };
+
 struct rl_equal {
-    int better, met, met_clean, met_worst;
-    double ratio, clean, worst;
+    int better, verdict;
+    double ratio, clean, best, worst;
 };
 
 static inline struct rl_equal rl_equal_time(const double e[3], double floor_, double bias)
 {
     struct rl_equal r;
     double x[3];
-    int a;
+    int a, resolved = e[2] >= 2 * floor_ && e[0] == e[0] && e[1] == e[1];
     for (a = 0; a < 3; a++)
         x[a] = e[a] * e[a] > floor_ * floor_ ? sqrt(e[a] * e[a] - floor_ * floor_) : 0;
     r.better = e[1] < e[0];
     r.ratio = e[2] / e[r.better];
-    r.clean = x[r.better] > 0 ? x[2] / x[r.better] : RL_INF;
-    r.worst = x[r.better] > bias ? (x[2] + bias) / (x[r.better] - bias) : RL_INF;
-    r.met = r.ratio <= 0.5;
-    r.met_clean = r.clean <= 0.5;
-    r.met_worst = r.worst <= 0.5;
+    r.clean = r.best = r.worst = (double)NAN;
+    if (resolved) {
+        r.clean = x[2] / x[r.better];
+        r.best = (x[2] > bias ? x[2] - bias : 0) / (x[r.better] + bias);
+        r.worst = x[r.better] > bias ? (x[2] + bias) / (x[r.better] - bias) : RL_INF;
+    }
+    if (r.ratio <= 0.5)
+        r.verdict = r.worst <= 0.5 ? RL_MET : RL_MET_MEASURED;
+    else
+        r.verdict = !resolved || r.best <= 0.5 ? RL_MISSED_REF : RL_MISSED;
     return r;
 }
 
