@@ -8,9 +8,10 @@
 # RMSE of their mean, if they are independent); PT against the hybrid
 # measures the two methods' disagreement, which bounds the bias of either.
 # build/refcombine then writes scenes/ref/SCENE.pfm from the four:
-# PT's mean of halves, except in the 16x16 tiles where PT's own noise is
-# more than twice the hybrid's (the Ring's cardioid under its small light),
-# which take the hybrid's mean [scenes/ref/README.md].  glass_point's light
+# PT's mean of halves, except in the 16x16 tiles where PT's noise (judged
+# on the 8 tiles around) is more than twice the hybrid's (the Ring's
+# cardioid under its small light), which take the hybrid's mean, and
+# bounds the bias those tiles share with the hybrid [scenes/ref/README.md].  glass_point's light
 # is inside glass, where PT cannot reach it: its reference is the hybrid's.
 #
 # The halves (about 0.8 MB each) stay in BUILD/refs and are reused when
@@ -105,23 +106,32 @@ different seeds (PT 901 and 902, hybrid 911 and 912) for the same wall
 time, with the paper's photons per pixel (12,500 stored / 100,000 emitted
 per pass at 256x256), 2 spp per iteration. The two halves of one estimator
 are independent, so the RMSE between them is sqrt(2) times one half's
-noise and twice the noise of their mean. The reference is PT's mean of
-halves, except in each 16x16 tile where PT's own noise (its halves'
-difference) is more than twice the hybrid's (in standard deviation): there
+noise and twice the noise of their mean.
+
+The reference is PT's mean of halves, except in each 16x16 tile where
+PT's noise is more than twice the hybrid's (in standard deviation): there
 it is the hybrid's mean. PT is unbiased but cannot converge what only
 specular chains reach from a small light (the Ring's cardioid, the
-caustics under the glass spheres); the hybrid's photon part is consistent,
-not unbiased (its kernel bias, docs/edge-bias.md), so "PT vs hybrid" below
-measures how far the two disagree beyond their noise: the `excess` column
-(the disagreement minus both noises, in quadrature) bounds the bias the
-reference can carry from either. glass_point's light sits inside glass, where
-PT cannot reach it (`--algo pt` warns): its reference is the hybrid's alone.
+caustics under the glass spheres). The choice of a tile is judged on the
+8 tiles around it, not on the tile itself: PT's noise is skewed (rare
+bright caustic samples), so a tile whose own halves happen to hold few of
+them looks both quiet and dark, and choosing on its own noise would keep
+the dark tiles (tests/test_refcombine.c: 0.7 of a tile's noise too low).
 
-Caveat for docs/results.md: where a tile comes from the hybrid, the
-reference shares the hybrid's kernel bias (not its noise: other seeds), so
-the hybrid's measured error there can read low by up to about the
-`excess` figure. The tiles taken from the hybrid are listed in `SCENE.txt`
-(`tile.hybrid=x,y,w,h`).
+The hybrid's photon part is consistent, not unbiased (its kernel bias,
+docs/edge-bias.md), so the reference shares the hybrid's bias in the tiles
+it takes from the hybrid. That is measured, not assumed away: PT's mean
+minus the hybrid's, squared, minus both their variances, estimates the
+squared bias between them pixel by pixel (E[d^2] = bias^2 + var_PT +
+var_hybrid for independent renders). Summed over the whole image it is
+the `excess`; over the tiles taken from the hybrid it is the `shared
+bias`, what a hybrid run measured against this reference may hide of its
+own bias. Each comes with an upper bound at two standard errors, the
+tiles taken as independent samples. docs/results.md counts the bound
+against the hybrid in its worst-case ratio. glass_point's light sits
+inside glass, where PT cannot reach it (`--algo pt` warns): its reference
+is the hybrid's alone and its bias is not bounded. The tiles taken from
+the hybrid are listed in `SCENE.txt` (`tile.hybrid=x,y,w,h`).
 
 An image depends only on the scene, the seed and the iterations, so each
 half is reproduced exactly by
@@ -134,19 +144,21 @@ with N from the table (the runs themselves used `--time SECONDS`), and
 combines them. Relative RMSE = RMSE over pixels and channels / the
 reference's mean.
 
-| scene | seconds per half | PT iterations (901, 902) | hybrid iterations (911, 912) | PT halves | hybrid halves | reference noise | PT vs hybrid | from noise alone | excess | tiles from the hybrid | commit |
-|---|---|---|---|---|---|---|---|---|---|---|---|
+| scene | seconds per half | PT iterations (901, 902) | hybrid iterations (911, 912) | PT halves | hybrid halves | reference noise | PT vs hybrid | from noise alone | excess (bound) | shared bias (bound) | tiles from the hybrid | commit |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|
 HEAD
     for f in "$OUT"/*.txt; do
         [ -f "$f" ] || continue
         s=$(basename "$f" .txt)
-        printf '| %s | %s | %s, %s | %s, %s | %s | %s | %s | %s | %s | %s | %s of %s | %s |\n' "$s" \
-            "$(getd seconds_per_half "$f")" \
+        printf '| %s | %s | %s, %s | %s, %s | %s | %s | %s | %s | %s | %s (%s) | %s (%s) | %s of %s | %s |\n' \
+            "$s" "$(getd seconds_per_half "$f")" \
             "$(getd pt.901.iterations "$f")" "$(getd pt.902.iterations "$f")" \
             "$(getd hybrid.911.iterations "$f")" "$(getd hybrid.912.iterations "$f")" \
             "$(getd pt.halves_rel_rmse "$f")" "$(getd hybrid.halves_rel_rmse "$f")" \
             "$(getd ref.noise_rel_rmse "$f")" "$(getd pt_hybrid.rel_rmse "$f")" \
-            "$(getd pt_hybrid.expected_from_noise "$f")" "$(getd pt_hybrid.excess_rel_rmse "$f")" \
+            "$(getd pt_hybrid.expected_from_noise "$f")" \
+            "$(getd pt_hybrid.excess_rel_rmse "$f")" "$(getd pt_hybrid.excess_upper "$f")" \
+            "$(getd ref.shared_bias_rel_rmse "$f")" "$(getd ref.shared_bias_upper "$f")" \
             "$(getd tiles.hybrid "$f")" "$(getd tiles.total "$f")" "$(getd commit "$f")"
     done
     printf '\nThe wall seconds of each half (%s per half was asked):\n\n' "$T"
