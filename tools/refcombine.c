@@ -7,12 +7,14 @@
  * PT's own noise is more than twice the hybrid's (in standard deviation,
  * judged on the 8 tiles around), which take the hybrid's mean: PT is
  * unbiased but cannot converge what only specular chains reach from a
- * small light, the hybrid's photons can.  Without --pt (glass_point: its light is inside glass, out of PT's
- * reach) it is the hybrid's mean.  --report writes key=value lines: each
- * estimator's halves, the reference's expected noise (the floor of
- * docs/results.md's plots), PT against the hybrid, the bias the
- * reference may share with the hybrid (with an upper bound at two
- * standard errors over the tiles) and the tiles taken from the hybrid.  scenes/ref/README.md explains the numbers. */
+ * small light, the hybrid's photons can.  Without --pt (glass_point: its
+ * light is inside glass, out of PT's reach) it is the hybrid's mean.
+ * --report writes key=value lines: each estimator's halves, the
+ * reference's expected noise (the floor of docs/results.md's plots), PT
+ * against the hybrid, the bias the reference may share with the hybrid
+ * (with an upper bound at two standard errors over the tiles) and the
+ * tiles taken from the hybrid.  scenes/ref/README.md explains the
+ * numbers. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -124,6 +126,12 @@ static int combine(const struct est *pt, const struct est *hy, struct img *ref, 
     if (rep)
         fprintf(rep, "tiles.total=%d\ntiles.hybrid=%d\n", nt, nh);
     return nh;
+}
+
+static void free_est(struct est *x)
+{
+    img_free(&x->mean);
+    img_free(&x->var);
 }
 
 static double img_mean_all(const struct img *im)
@@ -240,5 +248,13 @@ int main(int argc, char **argv)
         if (fclose(f))
             return die("cannot write", rep);
     }
-    return img_write_file(&ref, out, &e) ? die(e.msg, out) : 0;
+    i = img_write_file(&ref, out, &e) ? die(e.msg, out) : 0;
+    free(use_h);
+    free(c);
+    img_free(&ref);
+    img_free(&var);
+    free_est(&hy);
+    if (have_pt)
+        free_est(&pt);
+    return i;
 }
