@@ -96,12 +96,12 @@ void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted
     }
 }
 
-double bars_photon_replicates(const struct bars *b, const struct ppm_state *st, size_t i,
+double bars_photon_replicates(const struct bars *b, const struct sppm_state *st, size_t i,
                               double c0[3], double c1[3])
 {
     double L[3], e1 = st->emitted - b->emitted_rep;
     int c;
-    ppm_radiance(&st->px[i], st->emitted, L);
+    sppm_radiance(&st->px[i], st->emitted, L);
     for (c = 0; c < 3; c++) { /* sum z over all passes = L_c N_e (Eq. 5) */
         double z = b->zrep[3 * i + c];
         c0[c] = b->emitted_rep > 0 ? z / b->emitted_rep : 0;
@@ -110,12 +110,12 @@ double bars_photon_replicates(const struct bars *b, const struct ppm_state *st, 
     return st->emitted > 0 ? b->emitted_rep / st->emitted : 0;
 }
 
-void bars_photon_variance(const struct bars *b, const struct ppm_state *st, size_t i,
+void bars_photon_variance(const struct bars *b, const struct sppm_state *st, size_t i,
                           double out[3])
 {
     double L[3], N = (double)b->passes;
     int c;
-    ppm_radiance(&st->px[i], st->emitted, L);
+    sppm_radiance(&st->px[i], st->emitted, L);
     for (c = 0; c < 3; c++) {
         double s = b->z2[3 * i + c] - 2 * L[c] * b->nz[3 * i + c] + L[c] * L[c] * b->n2;
         out[c] = N < 2 || !(st->emitted > 0) ? (double)INFINITY
@@ -128,7 +128,7 @@ struct bars_job {
     int phase;
     struct img *out;
     const double *pt_sum;
-    const struct ppm_state *ppm;
+    const struct sppm_state *ppm;
     const struct bars *b;
     int n, spp;
 };
@@ -274,7 +274,7 @@ static void bars_run_bands(struct bars_job *j, int phase, struct sched *pool)
 }
 
 long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n, int spp,
-                   const struct ppm_state *ppm, struct sched *pool)
+                   const struct sppm_state *ppm, struct sched *pool)
 {
     struct bars_job j;
     size_t i, np = (size_t)out->w * (size_t)out->h;

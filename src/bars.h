@@ -6,9 +6,9 @@
  * samples.  None of it is the paper: a render without --variance never
  * allocates or calls any of it, and the passes (pt, ppm) know it only as
  * a hook they call once per pixel per iteration with that pixel's own
- * sum of the iteration (pt_pass.bars, ppm_pass.bars): render wires the
+ * sum of the iteration (pt_pass.bars, sppm_pass.bars): render wires the
  * hooks to bars_add_pt and bars_add_photons, so neither pass includes
- * this header, and a reader of Eq. 5 in ppm.c meets no variance code.
+ * this header, and a reader of Eq. 5 in sppm.c meets no variance code.
  *
  * What PT_REPLICATES (pt.h) changes without --variance: the sub-pixel
  * positions, and nothing else.  Iteration i draws from copy
@@ -34,7 +34,7 @@
 #define MCPM_BARS_H
 
 #include "img.h"
-#include "ppm.h"
+#include "sppm.h"
 #include "sched.h"
 
 /* The sums, per pixel.  PT: sum2 (3 per pixel), over iterations, the
@@ -68,10 +68,10 @@ size_t bars_memory_bytes(const struct bars *b);
 void bars_add_pt(void *ctx, int iteration, size_t pix, const double d[3]);
 
 /* A photon pass of `emitted` photons is about to be gathered: count it
- * (call once per pass, before ppm_run). */
+ * (call once per pass, before sppm_run). */
 void bars_photon_pass(struct bars *b, double emitted);
 
-/* The gather's hook (ppm.h, struct ppm_bars_hook; ctx is a struct bars):
+/* The gather's hook (sppm.h, struct sppm_bars_hook; ctx is a struct bars):
  * pixel pix's flux phi[3] (Eq. 4) of the pass counted last, which
  * emitted `emitted` photons, gathered within R^2 = R2 (before Eq. 2). */
 void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted, double R2);
@@ -86,7 +86,7 @@ void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted
  * bias that remains after N passes is not in it, and the spread of the
  * y_i includes the small drift of their mean as R shrinks.  +Inf with
  * fewer than 2 passes. */
-void bars_photon_variance(const struct bars *b, const struct ppm_state *st, size_t i,
+void bars_photon_variance(const struct bars *b, const struct sppm_state *st, size_t i,
                           double out[3]);
 
 /* Pixel i's L_c as two independent estimates, c0 from the passes of
@@ -94,7 +94,7 @@ void bars_photon_variance(const struct bars *b, const struct ppm_state *st, size
  * pt.h, PT_REPLICATES) and c1 from the odd ones, each sum z / its own
  * photons emitted (0 where a replicate has none); returns replicate 0's
  * share of the photons emitted, N_0 / N_e (0 before any). */
-double bars_photon_replicates(const struct bars *b, const struct ppm_state *st, size_t i,
+double bars_photon_replicates(const struct bars *b, const struct sppm_state *st, size_t i,
                               double c0[3], double c1[3]);
 
 /* Per-pixel variance of compose_image's estimate into out (n iterations
@@ -130,6 +130,6 @@ double bars_photon_replicates(const struct bars *b, const struct ppm_state *st, 
 #define BARS_SIMILAR 2.0
 #define BARS_UNTRUSTED 0.5
 long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n, int spp,
-                   const struct ppm_state *ppm, struct sched *pool);
+                   const struct sppm_state *ppm, struct sched *pool);
 
 #endif

@@ -11,7 +11,7 @@ struct compose_job {
     struct img *out;
     const double *pt_sum;
     double pt_samples;
-    const struct ppm_state *ppm;
+    const struct sppm_state *ppm;
 };
 
 static void image_pixel(const struct compose_job *j, size_t i)
@@ -23,7 +23,7 @@ static void image_pixel(const struct compose_job *j, size_t i)
             v[c] = j->pt_sum[3 * i + c] / j->pt_samples;
     if (j->ppm) {
         double lc[3];
-        ppm_radiance(&j->ppm->px[i], j->ppm->emitted, lc);
+        sppm_radiance(&j->ppm->px[i], j->ppm->emitted, lc);
         for (c = 0; c < 3; c++)
             v[c] += lc[c];
     }
@@ -44,7 +44,7 @@ static void band_job(void *ctx, int job, int worker)
 }
 
 void compose_image(struct img *out, const double *pt_sum, double pt_samples,
-                   const struct ppm_state *ppm, struct sched *pool)
+                   const struct sppm_state *ppm, struct sched *pool)
 {
     struct compose_job j;
     memset(&j, 0, sizeof j);

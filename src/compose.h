@@ -18,12 +18,12 @@
 #define MCPM_COMPOSE_H
 
 #include "img.h"
-#include "ppm.h"
+#include "sppm.h"
 #include "sched.h"
 
 /* out = pt_sum / pt_samples (if pt_sum) + L_c (if ppm).  Non-finite
  * results are written as 0 (and never occur unless an input is broken). */
 void compose_image(struct img *out, const double *pt_sum, double pt_samples,
-                   const struct ppm_state *ppm, struct sched *pool);
+                   const struct sppm_state *ppm, struct sched *pool);
 
 #endif

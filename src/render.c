@@ -129,8 +129,8 @@ static int alloc_buffers(struct render *r, struct err *e)
     int i, nt = r->opt.threads, photons = r->an.run_photons;
     r->sum = zalloc(np * 3, sizeof(double), &total);
     r->pt_cnt = zalloc((size_t)nt, sizeof *r->pt_cnt, &total);
-    r->ppm_cnt = zalloc((size_t)nt, sizeof *r->ppm_cnt, &total);
-    if (!r->sum || !r->pt_cnt || !r->ppm_cnt)
+    r->sppm_cnt = zalloc((size_t)nt, sizeof *r->sppm_cnt, &total);
+    if (!r->sum || !r->pt_cnt || !r->sppm_cnt)
         return err_oom(e, NULL, 0, "the render buffers", total);
     for (i = 0; i < r->opt.naov; i++) {
         if (!(r->aov_sum[i] = zalloc(np * 3, sizeof(double), &total)))
@@ -207,7 +207,7 @@ static void setup_pt(struct render *r)
 static void setup_photons(struct render *r)
 {
     struct photon_pass *ph = &r->photons;
-    struct ppm_pass *g = &r->gather;
+    struct sppm_pass *g = &r->gather;
     photon_pass_init(ph, r->scene, r->bvh, &r->lights, r->aim.on ? &r->aim : NULL, r->opt.seed,
                      r->opt.max_depth, r->opt.rr_depth);
     ph->store = &r->store;
@@ -222,7 +222,7 @@ static void setup_photons(struct render *r)
     g->alpha = r->opt.alpha;
     g->tile = r->opt.tile;
     g->st = &r->ppm;
-    g->counters = r->ppm_cnt;
+    g->counters = r->sppm_cnt;
     if (r->opt.variance) { /* the error bars (bars.h) */
         g->bars.add = bars_add_photons;
         g->bars.ctx = &r->bars;
@@ -251,7 +251,7 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     analyse_probes(s, r->bvh, &r->lights, o->algo == RENDER_PT, &r->an);
     if ((r->an.run_photons && pilot(r, e)) || setup_filters(r, e) || alloc_buffers(r, e))
         return -1;
-    if (r->an.run_photons && ppm_init(&r->ppm, r->w, r->h, e))
+    if (r->an.run_photons && sppm_init(&r->ppm, r->w, r->h, e))
         return -1;
     setup_pt(r);
     if (r->an.run_photons)
@@ -280,9 +280,9 @@ static int phase_gather(struct render *r, struct err *e)
 {
     if (r->opt.variance)
         bars_photon_pass(&r->bars, (double)r->pm.emitted);
-    if (ppm_run(&r->gather, r->pool, e))
+    if (sppm_run(&r->gather, r->pool, e))
         return -1;
-    ppm_counters_collect(&r->st.gather, r->ppm_cnt, r->opt.threads);
+    sppm_counters_collect(&r->st.gather, r->sppm_cnt, r->opt.threads);
     r->st.photons_emitted = r->ppm.emitted;
     return 0;
 }
@@ -290,7 +290,7 @@ static int phase_gather(struct render *r, struct err *e)
 static void phase_compose(struct render *r)
 {
     double n = (double)r->st.iterations * (double)r->opt.spp;
-    const struct ppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
+    const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
     compose_image(&r->image, r->sum, n, ppm, r->pool);
     if (r->opt.variance)
@@ -302,7 +302,7 @@ static void phase_compose(struct render *r)
 
 static void track_memory(struct render *r)
 {
-    size_t m = r->st.memory_bytes + photon_memory_bytes(&r->pm) + ppm_memory_bytes(&r->ppm);
+    size_t m = r->st.memory_bytes + photon_memory_bytes(&r->pm) + sppm_memory_bytes(&r->ppm);
     if (m > r->st.memory_peak_bytes)
         r->st.memory_peak_bytes = m;
 }
@@ -352,9 +352,9 @@ void render_free(struct render *r)
     free(r->hit);
     free(r->hit_dist);
     free(r->pt_cnt);
-    free(r->ppm_cnt);
+    free(r->sppm_cnt);
     photon_map_free(&r->pm);
-    ppm_free(&r->ppm);
+    sppm_free(&r->ppm);
     img_free(&r->image);
     memset(r, 0, sizeof *r);
 }

@@ -31,7 +31,7 @@
 #include "io.h"
 #include "kd.h"
 #include "photon.h"
-#include "ppm.h"
+#include "sppm.h"
 #include "pt.h"
 #include "stats.h"
 
@@ -60,7 +60,7 @@ void render_opts_default(struct render_opts *o);
 
 /* The render: the scene's acceleration structures, the three passes set
  * up once in render_init (each a struct of inputs and output pointers,
- * run by pt_run, photon_run and ppm_run), their buffers and the image. */
+ * run by pt_run, photon_run and sppm_run), their buffers and the image. */
 struct render {
     const struct scene *scene;
     struct render_opts opt;
@@ -78,15 +78,15 @@ struct render {
     /* the passes */
     struct pt_pass pt;
     struct photon_pass photons;
-    struct ppm_pass gather;
+    struct sppm_pass gather;
     /* their buffers */
     double *sum, *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;
     double *hit_dist;
     struct pt_counters *pt_cnt;
     struct photon_map pm;
-    struct ppm_state ppm;
-    struct ppm_counters *ppm_cnt;
+    struct sppm_state ppm;
+    struct sppm_counters *sppm_cnt;
     /* output */
     struct img image, aov_image[PT_MAX_AOV];
     struct bars bars;         /* the error bars' sums (opt.variance) */

@@ -18,7 +18,7 @@
 #include <stdio.h>
 
 #include "analyse.h"
-#include "ppm.h"
+#include "sppm.h"
 #include "pt.h"
 
 /* The render's running totals (the driver adds into them each iteration). */
@@ -26,9 +26,9 @@ struct stats_counters {
     int iterations;
     double seconds_pt, seconds_photon_trace, seconds_gather, seconds_reconstruct;
     struct pt_counters pt;        /* the PT passes' totals */
-    struct ppm_counters gather;   /* the gathers' totals */
+    struct sppm_counters gather;   /* the gathers' totals */
     uint64_t rays_photon, photons_nonfinite;
-    double photons_emitted;       /* N_e (the gather's count, ppm.h) */
+    double photons_emitted;       /* N_e (the gather's count, sppm.h) */
     double photons_deposited;     /* stored, over all passes */
     size_t memory_bytes, memory_peak_bytes;
 };
@@ -42,7 +42,7 @@ struct stats_input {
     int width, height, spp, threads;
     unsigned long long seed;
     double seconds_total;                 /* the caller's wall time */
-    double seconds_kd_build;              /* part of seconds.gather (ppm.h) */
+    double seconds_kd_build;              /* part of seconds.gather (sppm.h) */
     long photons_deposit, photons_emit;   /* the photon budgets */
     double alpha, radius_scale;
     int max_depth, rr_depth;

@@ -248,7 +248,7 @@ static void check_paths(const char *doc, const char *t)
     }
 }
 
-/* Does the module prefix of name ("ppm" of ppm_update) name a module? */
+/* Does the module prefix of name ("sppm" of sppm_update) name a module? */
 static int has_module_prefix(const char *name)
 {
     char path[128];

@@ -11,7 +11,7 @@
  * pixels touches the four concave edges.
  *
  * Why the edge pixels are dark: the gather counts photons within R of the
- * hitpoint whose surface normal agrees with the hitpoint's (src/ppm.c
+ * hitpoint whose surface normal agrees with the hitpoint's (src/sppm.c
  * visit()), so photons on the perpendicular walls are rejected and the disk
  * of radius R is cut by the edge, while the estimate still divides by
  * pi R^2.  For uniform irradiance a hitpoint at distance d < R from the edge

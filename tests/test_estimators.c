@@ -315,7 +315,7 @@ static double used_r2(const struct render *r, const int reg[4], const double *be
     for (y = reg[1]; y < reg[3]; y++)
         for (x = reg[0]; x < reg[2]; x++) {
             size_t i = (size_t)y * (size_t)r->w + (size_t)x;
-            const struct ppm_pixel *px = &r->ppm.px[i];
+            const struct sppm_pixel *px = &r->ppm.px[i];
             acc += before[i] > 0 ? before[i] : px->N > 0 ? px->R2 / r->opt.alpha : px->R2;
         }
     return acc / ((double)(reg[2] - reg[0]) * (double)(reg[3] - reg[1]));

@@ -40,7 +40,7 @@
 #define KD_SLOT_BYTES (sizeof(int) + sizeof(vec3) + 1)
 #define KD_SCRATCH_BYTES (sizeof(vec3) + sizeof(int))
 #define KD_PAR_MIN 16384
-/* the gather's copies per slot (src/ppm.c): the positions the tree is
+/* the gather's copies per slot (src/sppm.c): the positions the tree is
  * built over, the photons in tree-slot order */
 #define GATHER_SLOT_BYTES (sizeof(vec3) + sizeof(struct photon))
 
@@ -66,13 +66,13 @@ static size_t budget(const struct render *r, const struct pass_log *pl)
     size_t px = (size_t)r->w * (size_t)r->h, kd_cap, b;
     /* framebuffers: the PT sum (3 doubles) and the image (3 floats) */
     b = px * (3 * sizeof(double) + 3 * sizeof(float));
-    b += (size_t)r->opt.threads * (sizeof(struct pt_counters) + sizeof(struct ppm_counters));
+    b += (size_t)r->opt.threads * (sizeof(struct pt_counters) + sizeof(struct sppm_counters));
     b += bvh_memory_bytes(r->bvh);
     if (!r->an.run_photons)
         return b;
     /* per pixel: the hitpoint, the eye-path length sum and count
      * (radius_initial), the SPPM statistics N, R^2, tau */
-    b += px * (sizeof(struct pt_hitpoint) + 2 * sizeof(double) + sizeof(struct ppm_pixel));
+    b += px * (sizeof(struct pt_hitpoint) + 2 * sizeof(double) + sizeof(struct sppm_pixel));
     /* one pass of photons, in capacities that double */
     b += pow2_cap(4096, (double)pl->n_max) * sizeof(struct photon);
     b += BATCHES * pow2_cap(BATCH_PHOTONS, BATCH_PHOTONS * pl->per_emitted_max) *

@@ -119,7 +119,7 @@ static void test_scenes(void)
  * estimate tau / (N_e pi R^2) must stay at the density. */
 static void test_long_statistics(void)
 {
-    struct ppm_pixel px;
+    struct sppm_pixel px;
     struct rng r = rng_make(21, RNG_STREAM_TEST, 0, 0);
     double emitted_per_pass = 1000, area = 1000, alpha = 0.7, emitted = 0, prev = 0;
     int it, monotone = 1, finite = 1;
@@ -136,7 +136,7 @@ static void test_long_statistics(void)
             cdf += p;
         }
         phi[0] = phi[1] = phi[2] = M;
-        ppm_update(&px, M, phi, alpha);
+        sppm_update(&px, M, phi, alpha);
         emitted += emitted_per_pass;
         if (px.R2 > prev)
             monotone = 0;
@@ -146,7 +146,7 @@ static void test_long_statistics(void)
     }
     {
         double out[3];
-        ppm_radiance(&px, emitted, out);
+        sppm_radiance(&px, emitted, out);
         /* density = emitted_per_pass / area photons per pass per unit area,
          * flux 1 each, normalised by the photons per pass: 1 / area per
          * photon emitted -> estimate = 1/area * area = 1 after scaling */

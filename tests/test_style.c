@@ -29,7 +29,7 @@ static const struct {
     {"dfa", 5}, {"pathexpr", 5}, {"warp", 5}, {"bsdf", 5}, {"light", 5}, {"aim", 5},
     {"camera", 5},
     {"path", 6}, {"radius", 6}, {"diff", 6},
-    {"pt", 7}, {"photon", 7}, {"ppm", 7}, {"compose", 7},
+    {"pt", 7}, {"photon", 7}, {"sppm", 7}, {"compose", 7},
     {"bars", 8},
     {"analyse", 9}, {"stats", 9},
     {"render", 10},

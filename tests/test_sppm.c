@@ -1,4 +1,4 @@
-/* test_ppm.c -- the progressive statistics of paper Eq. 1, 2, 4, 5 and the
+/* test_sppm.c -- the progressive statistics of paper Eq. 1, 2, 4, 5 and the
  * gather, on synthetic photons of known density.
  *
  * Oracle: photons spread uniformly over a unit square with total flux P
@@ -9,46 +9,46 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ppm.h"
+#include "sppm.h"
 #include "rng.h"
 #include "test.h"
 
 /* Eq. 1, 2, 5 by hand for two iterations. */
 static void test_equations(void)
 {
-    struct ppm_pixel px;
+    struct sppm_pixel px;
     double phi[3] = {3, 6, 9}, alpha = 0.7, r2;
     memset(&px, 0, sizeof px);
     px.R2 = 4;
-    ppm_update(&px, 10, phi, alpha);
+    sppm_update(&px, 10, phi, alpha);
     /* N1 = 0 + 0.7*10 = 7; R1^2 = 4 * 7/10 = 2.8; tau1 = (0+3)*0.7 */
     TEST_NEAR(px.N, 7, 1e-12, "Eq. 1");
     TEST_NEAR(px.R2, 2.8, 1e-12, "Eq. 2");
     TEST_NEAR(px.tau[0], 2.1, 1e-12, "Eq. 5");
-    ppm_update(&px, 5, phi, alpha);
+    sppm_update(&px, 5, phi, alpha);
     /* N2 = 7 + 3.5 = 10.5; ratio = 10.5/12; R2^2 = 2.8*0.875; tau2 = (2.1+3)*0.875 */
     r2 = 2.8 * 10.5 / 12;
     TEST_NEAR(px.N, 10.5, 1e-12, "Eq. 1 again");
     TEST_NEAR(px.R2, r2, 1e-12, "Eq. 2 again");
     TEST_NEAR(px.tau[2], (6.3 + 9) * 10.5 / 12, 1e-12, "Eq. 5 again (blue)");
     /* no photon: R and N stay */
-    ppm_update(&px, 0, phi, alpha);
+    sppm_update(&px, 0, phi, alpha);
     TEST_NEAR(px.R2, r2, 0, "M = 0 keeps R");
     {
         double out[3];
-        ppm_radiance(&px, 100, out);
+        sppm_radiance(&px, 100, out);
         TEST_NEAR(out[1], px.tau[1] / (100 * MCPM_PI * px.R2), 1e-15, "radiance formula");
     }
 }
 
 /* The gather of one pixel over pm, with initial radius k footprints at
  * the mean distance in dist (radius.h). */
-static struct ppm_pass gather_pass(const struct scene *s, const struct pt_hitpoint *hp,
+static struct sppm_pass gather_pass(const struct scene *s, const struct pt_hitpoint *hp,
                                    const double *dist, const struct radius_rule *rr,
-                                   const struct photon_map *pm, struct ppm_state *st,
-                                   struct ppm_counters *cnt)
+                                   const struct photon_map *pm, struct sppm_state *st,
+                                   struct sppm_counters *cnt)
 {
-    struct ppm_pass gp;
+    struct sppm_pass gp;
     memset(&gp, 0, sizeof gp);
     gp.scene = s;
     gp.hit = hp;
@@ -73,9 +73,9 @@ static void test_convergence(void)
     struct pt_hitpoint hp;
     struct photon_map pm;
     struct radius_rule rr;
-    struct ppm_pass gp;
-    struct ppm_state st;
-    struct ppm_counters cnt[2];
+    struct sppm_pass gp;
+    struct sppm_state st;
+    struct sppm_counters cnt[2];
     struct sched *pool;
     double dist[2] = {1, 1}, rho = 0.5, P = 1000, expect, got[3], r2_first = 0;
     int it, i, n = 4000, iters = 400;
@@ -104,7 +104,7 @@ static void test_convergence(void)
      * zero here because the density is uniform */
     radius_init(&rr, &s, &cam, 0.3 / (double)camera_footprint(&cam, 1));
     rr.r_max = 10;
-    ppm_init(&st, 1, 1, &e);
+    sppm_init(&st, 1, 1, &e);
     gp = gather_pass(&s, &hp, dist, &rr, &pm, &st, cnt);
     for (it = 0; it < iters; it++) {
         struct rng r = rng_make(11, RNG_STREAM_TEST, (uint64_t)it, 0);
@@ -119,11 +119,11 @@ static void test_convergence(void)
                 p->n = v3(0, 0, -1);
         }
         pm.emitted = n;
-        TEST_ASSERT(ppm_run(&gp, pool, &e) == 0, "gather: %s", e.msg);
+        TEST_ASSERT(sppm_run(&gp, pool, &e) == 0, "gather: %s", e.msg);
         if (it == 0)
             r2_first = st.px[0].R2;
     }
-    ppm_radiance(&st.px[0], st.emitted, got);
+    sppm_radiance(&st.px[0], st.emitted, got);
     /* 3/4 of the photons arrive on the front: E = 0.75 P (unit square) */
     expect = rho / MCPM_PI * 0.75 * P;
     TEST_NEAR(got[0], expect, 0.03 * expect, "progressive estimate -> rho E / pi");
@@ -134,7 +134,7 @@ static void test_convergence(void)
      * tests/test_estimators.c (test_emitted_count). */
     sched_destroy(pool);
     free(pm.ph);
-    ppm_free(&st);
+    sppm_free(&st);
     scene_free(&s);
 }
 
@@ -154,9 +154,9 @@ static void test_counting_rule(void)
     struct pt_hitpoint hp;
     struct photon_map pm;
     struct radius_rule rr;
-    struct ppm_pass gp;
-    struct ppm_state st;
-    struct ppm_counters cnt[1];
+    struct sppm_pass gp;
+    struct sppm_state st;
+    struct sppm_counters cnt[1];
     struct sched *pool;
     double dist[2] = {1, 1}, want;
     int i;
@@ -194,10 +194,10 @@ static void test_counting_rule(void)
     memset(cnt, 0, sizeof cnt);
     TEST_ASSERT(sched_create(&pool, 1, &e) == 0, "pool");
     radius_init(&rr, &s, &cam, 1);
-    ppm_init(&st, 1, 1, &e);
+    sppm_init(&st, 1, 1, &e);
     st.px[0].R2 = 1;
     gp = gather_pass(&s, &hp, dist, &rr, &pm, &st, cnt);
-    TEST_ASSERT(ppm_run(&gp, pool, &e) == 0, "gather: %s", e.msg);
+    TEST_ASSERT(sppm_run(&gp, pool, &e) == 0, "gather: %s", e.msg);
     TEST_ASSERT(cnt[0].photons_found == 5, "M = %llu, want 5 (f_r = 0 counts, the back does not)",
                 (unsigned long long)cnt[0].photons_found);
     /* Eq. 1: N = alpha M = 3.5; Eq. 5: tau = 3 (0.5/pi) (3.5/5) */
@@ -206,7 +206,7 @@ static void test_counting_rule(void)
     TEST_NEAR(st.px[0].tau[0], want, 1e-6 * want, "tau from the three photons with f_r > 0");
     sched_destroy(pool);
     free(pm.ph);
-    ppm_free(&st);
+    sppm_free(&st);
     scene_free(&s);
 }
 
@@ -215,5 +215,5 @@ int main(void)
     test_equations();
     test_convergence();
     test_counting_rule();
-    return TEST_REPORT("ppm");
+    return TEST_REPORT("sppm");
 }

@@ -1,11 +1,11 @@
-/* ppm.c -- see ppm.h. */
+/* sppm.c -- see sppm.h. */
 #include <stdlib.h>
 #include <string.h>
 
 #include "bsdf.h"
-#include "ppm.h"
+#include "sppm.h"
 
-int ppm_init(struct ppm_state *st, int w, int h, struct err *e)
+int sppm_init(struct sppm_state *st, int w, int h, struct err *e)
 {
     size_t n = (size_t)w * (size_t)h;
     memset(st, 0, sizeof *st);
@@ -18,7 +18,7 @@ int ppm_init(struct ppm_state *st, int w, int h, struct err *e)
     return 0;
 }
 
-void ppm_free(struct ppm_state *st)
+void sppm_free(struct sppm_state *st)
 {
     free(st->px);
     free(st->pos);
@@ -27,7 +27,7 @@ void ppm_free(struct ppm_state *st)
     memset(st, 0, sizeof *st);
 }
 
-void ppm_update(struct ppm_pixel *px, double M, const double phi[3], double alpha)
+void sppm_update(struct sppm_pixel *px, double M, const double phi[3], double alpha)
 {
     double ratio;
     int c;
@@ -44,7 +44,7 @@ void ppm_update(struct ppm_pixel *px, double M, const double phi[3], double alph
         px->tau[c] = (px->tau[c] + phi[c]) * ratio; /* Eq. 5 */
 }
 
-void ppm_radiance(const struct ppm_pixel *px, double emitted, double out[3])
+void sppm_radiance(const struct sppm_pixel *px, double emitted, double out[3])
 {
     int c;
     double den = emitted * MCPM_PI * px->R2;
@@ -77,9 +77,9 @@ static void visit(void *ctx, int i, real d2)
     a->phi[2] += (double)f.z * (double)p->flux.z;
 }
 
-/* The gather works on blocks of PPM_BLOCK x PPM_BLOCK pixels of a tile:
+/* The gather works on blocks of SPPM_BLOCK x SPPM_BLOCK pixels of a tile:
  * one kd_query_box over the block's hitpoints (their box, the largest R^2)
- * lists the candidates, at most PPM_CANDIDATES, and each pixel tests only
+ * lists the candidates, at most SPPM_CANDIDATES, and each pixel tests only
  * those, so the block's queries share one descent of the tree instead of
  * making one each (1.6x faster on Cornell: docs/performance.md, "The
  * gather and stage scaling").  Every photon within a pixel's R is a
@@ -87,18 +87,18 @@ static void visit(void *ctx, int i, real d2)
  * query; they are summed in the candidates' order, which depends on the
  * block's hitpoints only, never on the thread.  A block with more
  * candidates (an edge in depth, a large R) queries per pixel. */
-#define PPM_BLOCK 8
-#define PPM_CANDIDATES 64
+#define SPPM_BLOCK 8
+#define SPPM_CANDIDATES 64
 
 struct gather_block {
     int n; /* candidates, or -1: query per pixel */
-    int slot[PPM_CANDIDATES];
+    int slot[SPPM_CANDIDATES];
 };
 
 /* R_0 at the pixel's first hitpoint (radius.h); 0 if it gathers nothing. */
-static int pixel_ready(const struct ppm_pass *g, size_t pix)
+static int pixel_ready(const struct sppm_pass *g, size_t pix)
 {
-    struct ppm_pixel *px = &g->st->px[pix];
+    struct sppm_pixel *px = &g->st->px[pix];
     if (!g->hit[pix].valid)
         return 0;
     if (px->R2 <= 0) {
@@ -110,11 +110,11 @@ static int pixel_ready(const struct ppm_pass *g, size_t pix)
     return 1;
 }
 
-static void gather_pixel(const struct ppm_pass *g, const struct gather_block *b, size_t pix,
-                         struct ppm_counters *cnt)
+static void gather_pixel(const struct sppm_pass *g, const struct gather_block *b, size_t pix,
+                         struct sppm_counters *cnt)
 {
     const struct pt_hitpoint *hp = &g->hit[pix];
-    struct ppm_pixel *px = &g->st->px[pix];
+    struct sppm_pixel *px = &g->st->px[pix];
     struct gather_acc a;
     real r2 = (real)px->R2;
     int k;
@@ -135,14 +135,14 @@ static void gather_pixel(const struct ppm_pass *g, const struct gather_block *b,
     a.phi[2] *= (double)hp->weight.z;
     if (g->bars.add)
         g->bars.add(g->bars.ctx, pix, a.phi, (double)g->pm->emitted, px->R2);
-    ppm_update(px, a.M, a.phi, g->alpha);
+    sppm_update(px, a.M, a.phi, g->alpha);
     cnt->hitpoints++;
     cnt->photons_found += (uint64_t)a.M;
 }
 
 /* Gather the block [x0, x1) x [y0, y1). */
-static void gather_block(const struct ppm_pass *g, int x0, int y0, int x1, int y1,
-                         struct ppm_counters *cnt)
+static void gather_block(const struct sppm_pass *g, int x0, int y0, int x1, int y1,
+                         struct sppm_counters *cnt)
 {
     struct gather_block b;
     vec3 lo = v3(0, 0, 0), hi = lo;
@@ -162,7 +162,7 @@ static void gather_block(const struct ppm_pass *g, int x0, int y0, int x1, int y
         }
     if (!any)
         return;
-    b.n = kd_query_box(&g->st->kd, lo, hi, r2max, PPM_CANDIDATES, b.slot);
+    b.n = kd_query_box(&g->st->kd, lo, hi, r2max, SPPM_CANDIDATES, b.slot);
     for (y = y0; y < y1; y++)
         for (x = x0; x < x1; x++) {
             size_t pix = (size_t)y * w + (size_t)x;
@@ -173,29 +173,29 @@ static void gather_block(const struct ppm_pass *g, int x0, int y0, int x1, int y
 
 static void gather_job(void *ctx, int job, int worker)
 {
-    const struct ppm_pass *g = ctx;
+    const struct sppm_pass *g = ctx;
     struct sched_tile t = sched_tile_rect(g->st->w, g->st->h, g->tile, job);
-    struct ppm_counters c = {0, 0}; /* on the stack: no shared cache line (pt.c) */
+    struct sppm_counters c = {0, 0}; /* on the stack: no shared cache line (pt.c) */
     int x, y;
-    for (y = t.y0; y < t.y1; y += PPM_BLOCK)
-        for (x = t.x0; x < t.x1; x += PPM_BLOCK)
-            gather_block(g, x, y, x + PPM_BLOCK < t.x1 ? x + PPM_BLOCK : t.x1,
-                         y + PPM_BLOCK < t.y1 ? y + PPM_BLOCK : t.y1, &c);
-    ppm_counters_collect(&g->counters[worker], &c, 1);
+    for (y = t.y0; y < t.y1; y += SPPM_BLOCK)
+        for (x = t.x0; x < t.x1; x += SPPM_BLOCK)
+            gather_block(g, x, y, x + SPPM_BLOCK < t.x1 ? x + SPPM_BLOCK : t.x1,
+                         y + SPPM_BLOCK < t.y1 ? y + SPPM_BLOCK : t.y1, &c);
+    sppm_counters_collect(&g->counters[worker], &c, 1);
 }
 
 /* The copies around the kd build, in fixed chunks on the pool. */
-#define PPM_COPY_CHUNK 8192
+#define SPPM_COPY_CHUNK 8192
 
-struct ppm_copy {
-    struct ppm_state *st;
+struct sppm_copy {
+    struct sppm_state *st;
     const struct photon_map *pm;
 };
 
 static void copy_pos_job(void *ctx, int job, int worker)
 {
-    const struct ppm_copy *c = ctx;
-    long i = (long)job * PPM_COPY_CHUNK, end = i + PPM_COPY_CHUNK;
+    const struct sppm_copy *c = ctx;
+    long i = (long)job * SPPM_COPY_CHUNK, end = i + SPPM_COPY_CHUNK;
     (void)worker;
     for (end = end < c->pm->n ? end : c->pm->n; i < end; i++)
         c->st->pos[i] = c->pm->ph[i].pos;
@@ -205,15 +205,15 @@ static void copy_pos_job(void *ctx, int job, int worker)
  * ones the same query reads, not at a random place in the photon map. */
 static void copy_tree_job(void *ctx, int job, int worker)
 {
-    const struct ppm_copy *c = ctx;
-    long i = (long)job * PPM_COPY_CHUNK, end = i + PPM_COPY_CHUNK;
+    const struct sppm_copy *c = ctx;
+    long i = (long)job * SPPM_COPY_CHUNK, end = i + SPPM_COPY_CHUNK;
     (void)worker;
     for (end = end < c->pm->n ? end : c->pm->n; i < end; i++)
         c->st->tph[i] = c->pm->ph[c->st->kd.index[i]];
 }
 
 /* Room for n positions and n photons. */
-static int reserve_copies(struct ppm_state *st, long n, struct err *e)
+static int reserve_copies(struct sppm_state *st, long n, struct err *e)
 {
     /* 1/8 headroom: passes stop at slightly different counts (the last
      * photon keeps all its deposits), memory must not creep upward */
@@ -231,11 +231,11 @@ static int reserve_copies(struct ppm_state *st, long n, struct err *e)
 }
 
 /* Index pm's photons: positions, kd-tree, photons in slot order. */
-static int build_tree(struct ppm_state *st, const struct photon_map *pm, struct sched *pool,
+static int build_tree(struct sppm_state *st, const struct photon_map *pm, struct sched *pool,
                       struct err *e)
 {
-    struct ppm_copy c;
-    int chunks = (int)((pm->n + PPM_COPY_CHUNK - 1) / PPM_COPY_CHUNK);
+    struct sppm_copy c;
+    int chunks = (int)((pm->n + SPPM_COPY_CHUNK - 1) / SPPM_COPY_CHUNK);
     double t0 = sched_seconds();
     c.st = st;
     c.pm = pm;
@@ -249,9 +249,9 @@ static int build_tree(struct ppm_state *st, const struct photon_map *pm, struct 
     return 0;
 }
 
-int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e)
+int sppm_run(const struct sppm_pass *gp, struct sched *pool, struct err *e)
 {
-    struct ppm_state *st = gp->st;
+    struct sppm_state *st = gp->st;
     if (build_tree(st, gp->pm, pool, e))
         return -1;
     st->emitted += (double)gp->pm->emitted;
@@ -259,7 +259,7 @@ int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e)
     return 0;
 }
 
-void ppm_counters_collect(struct ppm_counters *total, struct ppm_counters *worker, int n)
+void sppm_counters_collect(struct sppm_counters *total, struct sppm_counters *worker, int n)
 {
     int i;
     for (i = 0; i < n; i++) {
@@ -269,7 +269,7 @@ void ppm_counters_collect(struct ppm_counters *total, struct ppm_counters *worke
     }
 }
 
-size_t ppm_memory_bytes(const struct ppm_state *st)
+size_t sppm_memory_bytes(const struct sppm_state *st)
 {
     size_t np = (size_t)st->w * (size_t)st->h;
     return np * sizeof *st->px + kd_memory_bytes(&st->kd) +

@@ -1,4 +1,4 @@
-/* ppm.h -- progressive photon statistics and the gather at hitpoints.
+/* sppm.h -- progressive photon statistics and the gather at hitpoints.
  *
  * What it does: keeps, per pixel region S, the accumulated photon count N,
  * the squared radius R^2 and the unnormalised flux tau (all double), and
@@ -23,14 +23,14 @@
  *
  * Owns: the per-pixel array, the kd-tree over the photons of the current
  * pass, the copy of their positions it indexes and a copy of the photons in
- * the tree's slot order, which the gather reads (ppm_free).  Only the
+ * the tree's slot order, which the gather reads (sppm_free).  Only the
  * counters and the per-pixel statistics are read by others.
- * Thread-safety: ppm_run builds the tree on the pool (kd_build_pool: the
+ * Thread-safety: sppm_run builds the tree on the pool (kd_build_pool: the
  * same tree for any thread count), then runs tiles on it; each pixel is
  * written by one worker only.
  */
-#ifndef MCPM_PPM_H
-#define MCPM_PPM_H
+#ifndef MCPM_SPPM_H
+#define MCPM_SPPM_H
 
 #include "camera.h"
 #include "kd.h"
@@ -38,34 +38,34 @@
 #include "pt.h"
 #include "radius.h"
 
-struct ppm_pixel {
+struct sppm_pixel {
     double N;      /* accumulated (alpha-weighted) photon count, Eq. 1 */
     double R2;     /* squared radius; 0 until the first hitpoint, Eq. 2 */
     double tau[3]; /* unnormalised flux, Eq. 5 */
 };
 
-struct ppm_state {
+struct sppm_state {
     int w, h;
-    struct ppm_pixel *px;
+    struct sppm_pixel *px;
     double emitted; /* N_e: photons emitted in all passes gathered so far */
     struct kd kd;   /* over pos[0 .. n) of the last pass's photons */
     vec3 *pos;
     struct photon *tph; /* tph[s] = the photon in kd slot s */
     long pos_cap;
-    double seconds_kd_build; /* wall time of ppm_run's copies and kd build */
+    double seconds_kd_build; /* wall time of sppm_run's copies and kd build */
 };
 
-int ppm_init(struct ppm_state *st, int w, int h, struct err *e);
-void ppm_free(struct ppm_state *st);
+int sppm_init(struct sppm_state *st, int w, int h, struct err *e);
+void sppm_free(struct sppm_state *st);
 
 /* Eq. 1, 2 and 5 for one pixel: M photons found, total weighted flux phi. */
-void ppm_update(struct ppm_pixel *px, double M, const double phi[3], double alpha);
+void sppm_update(struct sppm_pixel *px, double M, const double phi[3], double alpha);
 
 /* L_c = tau / (N_e pi R^2) into out[3] (zero while R or N_e is zero). */
-void ppm_radiance(const struct ppm_pixel *px, double emitted, double out[3]);
+void sppm_radiance(const struct sppm_pixel *px, double emitted, double out[3]);
 
 /* Per-worker gather counters. */
-struct ppm_counters {
+struct sppm_counters {
     uint64_t hitpoints, photons_found;
 };
 
@@ -73,13 +73,13 @@ struct ppm_counters {
  * called once per pixel per pass, by the worker that gathers the pixel,
  * with its flux phi[3] (Eq. 4), the pass's photons emitted and R^2 before
  * Eq. 2 updates it. */
-struct ppm_bars_hook {
+struct sppm_bars_hook {
     void (*add)(void *ctx, size_t pix, const double phi[3], double emitted, double R2);
     void *ctx;
 };
 
-/* The gather, set up once per render and only read by ppm_run. */
-struct ppm_pass {
+/* The gather, set up once per render and only read by sppm_run. */
+struct sppm_pass {
     /* inputs (not owned) */
     const struct scene *scene;
     const struct pt_hitpoint *hit;    /* w*h: this iteration's hitpoints (pt.h) */
@@ -89,19 +89,19 @@ struct ppm_pass {
     double alpha;                     /* --alpha, in (0, 1): Eq. 1, 2 */
     int tile;                         /* tile edge in pixels */
     /* outputs (owned by the caller) */
-    struct ppm_state *st;
-    struct ppm_counters *counters;    /* one per worker */
-    struct ppm_bars_hook bars;        /* the error bars' hook, or add = NULL */
+    struct sppm_state *st;
+    struct sppm_counters *counters;    /* one per worker */
+    struct sppm_bars_hook bars;        /* the error bars' hook, or add = NULL */
 };
 
 /* Index pm's photons in the kd-tree, gather them at each pixel's hitpoint
  * and apply Eq. 1, 2, 5; adds pm->emitted to N_e. */
-int ppm_run(const struct ppm_pass *gp, struct sched *pool, struct err *e);
+int sppm_run(const struct sppm_pass *gp, struct sched *pool, struct err *e);
 
 /* Bytes held: the per-pixel array, the kd-tree and the positions. */
-size_t ppm_memory_bytes(const struct ppm_state *st);
+size_t sppm_memory_bytes(const struct sppm_state *st);
 
 /* Add the `n` per-worker counters to *total and zero them. */
-void ppm_counters_collect(struct ppm_counters *total, struct ppm_counters *worker, int n);
+void sppm_counters_collect(struct sppm_counters *total, struct sppm_counters *worker, int n);
 
 #endif
