@@ -22,6 +22,7 @@
 #include "io.h"
 #include "lex.h"
 #include "obj.h"
+#include "overlap.h"
 #include "parse.h"
 
 #define PARSE_MAX_DEPTH 16
@@ -47,6 +48,7 @@ struct parse_file {
     int *map; /* local vertex k -> scene vertex map[k] */
     int nmap, cap_map;
     int mat;  /* current `use` material, -1 = none yet */
+    int file; /* its index in scene.files */
 };
 
 /* Every message carries the current file and line. */
@@ -334,9 +336,12 @@ static int d_vertex(struct parse_file *f)
 
 static int d_face(struct parse_file *f)
 {
-    if (need_mat(f))
+    int first = f->c->s->ntris;
+    if (need_mat(f) || lex_face(f->lx, f->nmap, -1, -1, f->map, 0, f->mat, f->c->s, f->c->e))
         return -1;
-    return lex_face(f->lx, f->nmap, -1, -1, f->map, 0, f->mat, f->c->s, f->c->e);
+    return scene_note_tris(f->c->s, first, f->file, f->lx->lineno, f->c->e)
+               ? err_at(f->c->e, f->lx->file, f->lx->lineno)
+               : 0;
 }
 
 static int d_sphere(struct parse_file *f)
@@ -459,6 +464,8 @@ static int parse_text(struct parse_ctx *c, const char *text, const char *name)
     memset(&f, 0, sizeof f);
     f.c = c;
     f.mat = -1;
+    if ((f.file = scene_add_file(c->s, name, c->e)) < 0)
+        return err_at(c->e, name, 0);
     f.lx = (struct lex *)malloc(sizeof *f.lx);
     if (!f.lx)
         return err_oom(c->e, name, 0, "the scene reader", sizeof *f.lx);
@@ -493,8 +500,11 @@ int parse_scene_string(const char *text, const char *name, struct scene *s, stru
         return err_set(e, name, 0, "no camera");
     if (scene_nprims(s) == 0)
         return err_set(e, name, 0, "scene has no geometry");
-    if (scene_warn_repeated_faces(s, name, e))
+    if (overlap_warn(s, name, e))
         return -1;
+    free(s->tri_at); /* the face lines served the check */
+    s->tri_at = NULL;
+    s->ntri_at = s->cap_tri_at = 0;
     return scene_check_extent(s, e) ? err_at(e, name, 0) : 0;
 }
 

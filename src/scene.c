@@ -19,6 +19,10 @@ void scene_free(struct scene *s)
     free(s->spheres);
     free(s->mats);
     free(s->points);
+    while (s->nfiles > 0)
+        free(s->files[--s->nfiles]);
+    free(s->files);
+    free(s->tri_at);
     scene_init(s);
 }
 
@@ -125,6 +129,45 @@ int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e)
     return s->npoints++;
 }
 
+int scene_add_file(struct scene *s, const char *name, struct err *e)
+{
+    size_t n = strlen(name) + 1;
+    int i;
+    for (i = 0; i < s->nfiles; i++)
+        if (strcmp(s->files[i], name) == 0)
+            return i;
+    if (GROW(s, files, nfiles, cap_files, e))
+        return -1;
+    if (!(s->files[s->nfiles] = (char *)malloc(n)))
+        return err_oom(e, NULL, 0, "a file name", n);
+    memcpy(s->files[s->nfiles], name, n);
+    return s->nfiles++;
+}
+
+const char *scene_file_name(const struct scene *s, int i)
+{
+    return i >= 0 && i < s->nfiles ? s->files[i] : "";
+}
+
+int scene_note_tris(struct scene *s, int first, int file, int line, struct err *e)
+{
+    while (s->ntri_at < s->ntris) {
+        int k = s->ntri_at;
+        if (GROW(s, tri_at, ntri_at, cap_tri_at, e))
+            return -1;
+        s->tri_at[k].file = k >= first ? file : -1;
+        s->tri_at[k].line = k >= first ? line : 0;
+        s->ntri_at++;
+    }
+    return 0;
+}
+
+struct scene_origin scene_tri_origin(const struct scene *s, int t)
+{
+    struct scene_origin o = {-1, 0};
+    return t >= 0 && t < s->ntri_at ? s->tri_at[t] : o;
+}
+
 int scene_find_material(const struct scene *s, const char *name)
 {
     int i;
@@ -187,19 +230,6 @@ int scene_count_repeated_faces(const struct scene *s, struct err *e)
         n += scene_face_cmp(&keys[i - 1], &keys[i]) == 0;
     free(keys);
     return n;
-}
-
-int scene_warn_repeated_faces(struct scene *s, const char *file, struct err *e)
-{
-    int n = scene_count_repeated_faces(s, e);
-    if (n < 0)
-        return err_at(e, file, 0);
-    if (n > 0)
-        err_warn(&s->warnings, "repeated face", file, 0,
-                 "%d face%s an earlier face exactly (same three vertices, same winding); all are "
-                 "kept, as the file says: rays see the first copy",
-                 n, n == 1 ? " repeats" : "s repeat");
-    return 0;
 }
 
 void scene_bounds(const struct scene *s, vec3 *lo, vec3 *hi)

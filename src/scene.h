@@ -82,6 +82,12 @@ struct scene_camera {
     real fov_deg; /* vertical field of view, degrees, in (0, 180) */
 };
 
+/* Where a reader found something: file `file` of scene.files (-1: built
+ * in code, not read) and its 1-based line. */
+struct scene_origin {
+    int file, line;
+};
+
 struct scene {
     vec3 *verts;
     int nverts, cap_verts;
@@ -97,6 +103,14 @@ struct scene {
     int has_camera;
     int width, height; /* image size in pixels */
     struct err_warnings warnings; /* what the readers accepted with a caveat */
+    /* Where things were read, for messages: the files, in the order the
+     * readers opened them (each name once), and the face line of each
+     * triangle (tri_at[i] for i < ntri_at; the readers fill it, the scene
+     * reader frees it after its load-time checks). */
+    char **files;
+    int nfiles, cap_files;
+    struct scene_origin *tri_at;
+    int ntri_at, cap_tri_at;
 };
 
 /* An empty scene (all arrays NULL, default 256x256 image, no camera). */
@@ -117,16 +131,21 @@ int scene_add_sphere(struct scene *s, vec3 c, real r, int mat, struct err *e);
 int scene_add_material(struct scene *s, const struct scene_material *m, struct err *e);
 int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e);
 
+/* Index of file `name` in s->files, added if new; -1 on out of memory. */
+int scene_add_file(struct scene *s, const char *name, struct err *e);
+/* The name of file i, "" for -1 (built in code). */
+const char *scene_file_name(const struct scene *s, int i);
+/* Triangles [first, ntris) were read at (file, line).  0, or -1 on out of
+ * memory. */
+int scene_note_tris(struct scene *s, int first, int file, int line, struct err *e);
+/* Where triangle t was read ({-1, 0} when not known). */
+struct scene_origin scene_tri_origin(const struct scene *s, int t);
+
 /* Faces that repeat an earlier face exactly: the same three vertex
  * positions in the same cyclic order (so also the same front), whatever
  * the vertex indices.  Returns how many triangles repeat an earlier one,
  * or -1 on out of memory (e filled). */
 int scene_count_repeated_faces(const struct scene *s, struct err *e);
-
-/* Load-time check: if faces repeat, one warning at `file` saying how many
- * (the faces stay: they are what the file says).  0, or -1 on out of
- * memory. */
-int scene_warn_repeated_faces(struct scene *s, const char *file, struct err *e);
 
 /* Index of the material named `name`, or -1. */
 int scene_find_material(const struct scene *s, const char *name);

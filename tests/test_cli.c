@@ -384,7 +384,7 @@ static void test_option_messages(void)
         char obj[1024], sc[1024];
         snprintf(obj, sizeof obj, "%s/msg_w.obj", tmp);
         snprintf(sc, sizeof sc, "%s/msg_w.scene", tmp);
-        write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl nosuch\nf 1 2 3\nusemtl gone\nf 1 3 2\n");
+        write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl nosuch\nf 1 2 3\nusemtl gone\nv 1 1 0\nf 2 4 3\n");
         write_file(sc, "camera 0.2 0.2 3  0.2 0.2 0  0 1 0  40\ninclude msg_w.obj\n"
                        "pointlight 0 0 2 1 1 1\n");
         snprintf(args, sizeof args, "%s --quiet -o %s/msg_w.png --iterations 1 --size 8x8 %s 2>%s",

@@ -860,10 +860,11 @@ static void test_mtl_warnings(void)
                                    "using the default material (diffuse grey 0.8)") == 0,
                 "undefined material warning: %s:%d x%d \"%s\"", w ? w->file : "-", w ? w->line : 0,
                 n, w ? w->msg : "-");
-    /* ... and `f 2 1 3` repeats `f 1 3 2` (a rotation): a tenth kind */
+    /* ... and `f 1 3 2` covers `f 1 2 3` (reversed), `f 2 1 3` both (a
+     * rotation of the one): a tenth kind, at the first of them */
     w = warning(&s, "repeated face", &n);
-    TEST_ASSERT(w && n == 1 && strncmp(w->msg, "1 face repeats", 14) == 0, "repeated face: %s",
-                w ? w->msg : "-");
+    TEST_ASSERT(w && n == 1 && w->line == 8 && strncmp(w->msg, "2 faces repeat", 14) == 0,
+                "repeated face: %d: %s", w ? w->line : 0, w ? w->msg : "-");
     TEST_ASSERT(s.warnings.n == 10 && s.warnings.dropped == 0, "%d warnings, %d dropped",
                 s.warnings.n, s.warnings.dropped);
     /* the skipped colour keeps the value before it; the missing materials

@@ -1,11 +1,12 @@
 /* test_scene.c -- the scene's load-time checks: faces that repeat an
- * earlier face exactly.
+ * earlier face.
  *
- * Oracles: hand-counted repeats (a repeat is the same three vertex
- * positions in the same cyclic order, whatever the indices; the reversed
- * face is another face); a scene read through parse_scene_string carries
- * one warning, at its file, with that count; a scene without repeats
- * carries none.
+ * Oracles: hand-counted repeats (scene_count_repeated_faces: the same three
+ * vertex positions in the same cyclic order, whatever the indices; the
+ * reversed face is another face); a scene read through parse_scene_string
+ * carries one warning, at the first repeating face's line, counting the
+ * repeats and the reversed copy (which covers the same area: overlap.h);
+ * a scene without repeats carries none.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,14 +25,17 @@ static const struct err *warning(const struct scene *s, const char *kind, int *c
 }
 
 /* Through the reader: `f 1 2 3` three times, once rotated (`f 2 3 1`),
- * once over other vertices at the same places (4 5 6), once reversed
- * (not a repeat), and a distinct face: 4 repeats. */
+ * once over other vertices at the same places (4 5 6), once reversed, and
+ * a distinct face beside it: 5 faces cover an earlier one, the first at
+ * line 12 (over line 11). */
 static void test_reader(void)
 {
     static const char text[] = CAM "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
                                    "f 1 2 3\nf 1 2 3\nf 1 2 3\nf 2 3 1\nf 4 5 6\nf 1 3 2\nf 2 7 3\n";
-    static const char want[] = "4 faces repeat an earlier face exactly (same three vertices, same "
-                               "winding); all are kept, as the file says: rays see the first copy";
+    static const char want[] = "5 faces repeat or overlap an earlier face in the same plane (this "
+                               "one overlaps the face at dup.scene:11); all are kept, as the file "
+                               "says: a ray meets both at one distance and which it sees is "
+                               "rounding's choice (other renderers shade such faces differently)";
     struct scene s;
     struct err e;
     const struct err *w;
@@ -41,7 +45,7 @@ static void test_reader(void)
     w = warning(&s, "repeated face", &n);
     TEST_ASSERT(w != NULL && n == 1, "one repeated-face warning (%d)", n);
     if (w) {
-        TEST_ASSERT(strcmp(w->file, "dup.scene") == 0 && w->line == 0, "at %s:%d", w->file, w->line);
+        TEST_ASSERT(strcmp(w->file, "dup.scene") == 0 && w->line == 12, "at %s:%d", w->file, w->line);
         TEST_ASSERT(strcmp(w->msg, want) == 0, "message \"%s\"", w->msg);
     }
     scene_free(&s);
@@ -49,7 +53,7 @@ static void test_reader(void)
                                    &e) == 0,
                 "one repeat loads: %s", e.msg);
     w = warning(&s, "repeated face", &n);
-    TEST_ASSERT(w && strncmp(w->msg, "1 face repeats an earlier face exactly", 38) == 0, "singular: \"%s\"",
+    TEST_ASSERT(w && strncmp(w->msg, "1 face repeats or overlaps an earlier face", 42) == 0, "singular: \"%s\"",
                 w ? w->msg : "-");
     scene_free(&s);
     TEST_ASSERT(parse_scene_string(CAM "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\n", "quad.scene", &s,

@@ -1,0 +1,403 @@
+/* overlap.c -- see overlap.h.
+ *
+ * Three passes over the triangles, each a sort:
+ *   1. exact repeats: key = the three positions sorted (any order, either
+ *      winding); a run of equal keys repeats its first (lowest) triangle;
+ *   2. planes: key = (dominant axis of the normal, the unit normal with
+ *      that component made positive, the offset from the scene's centre),
+ *      rounded; a run of equal keys is one plane, triangles in index order;
+ *   3. per plane, the hierarchical grid: level L has cells h0 * 2^L wide,
+ *      h0 the smallest bounding box in the plane; a triangle is entered
+ *      (hashed: level, cell) in the <= 4 cells of its level and queries the
+ *      cells of its box at every level >= its own present in the plane.
+ *      A hash collision only adds a candidate; the separating-axis test
+ *      decides every pair.
+ */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "overlap.h"
+
+#define OVERLAP_LEVELS 62
+
+struct ov_key {       /* passes 1 and 2 */
+    double k[9];
+    int tri;
+};
+
+struct ov_tri {       /* a triangle of one plane, in the plane's coordinates */
+    double p[3][2], lo[2], hi[2];
+    int tri, level;
+};
+
+struct ov_cell {
+    uint64_t h;
+    int at;           /* index into the plane's ov_tri array */
+};
+
+struct ov_work {
+    const struct scene *s;
+    struct overlap_result *r;
+    int *mark;        /* mark[t]: an earlier triangle t overlaps, or -1 */
+    struct ov_tri *t;
+    struct ov_cell *cell;
+};
+
+static int ov_key_cmp(const void *a, const void *b)
+{
+    const struct ov_key *x = (const struct ov_key *)a, *y = (const struct ov_key *)b;
+    int i;
+    for (i = 0; i < 9; i++)
+        if (x->k[i] != y->k[i])
+            return x->k[i] < y->k[i] ? -1 : 1;
+    return (x->tri > y->tri) - (x->tri < y->tri);
+}
+
+static int ov_cell_cmp(const void *a, const void *b)
+{
+    const struct ov_cell *x = (const struct ov_cell *)a, *y = (const struct ov_cell *)b;
+    if (x->h != y->h)
+        return x->h < y->h ? -1 : 1;
+    return (x->at > y->at) - (x->at < y->at);
+}
+
+static void ov_note(struct ov_work *w, int later, int earlier)
+{
+    if (w->mark[later] < 0) {
+        w->mark[later] = earlier;
+        w->r->count++;
+    }
+}
+
+static int ov_less3(const double *a, const double *b)
+{
+    return a[0] != b[0] ? a[0] < b[0] : a[1] != b[1] ? a[1] < b[1] : a[2] < b[2];
+}
+
+/* Pass 1: the three positions in lexicographic order (-0 == +0). */
+static void ov_exact_key(const struct scene *s, int t, struct ov_key *k)
+{
+    double p[3][3], tmp[3];
+    int i, j;
+    for (i = 0; i < 3; i++) {
+        vec3 v = s->verts[s->tris[t].v[i]];
+        p[i][0] = (double)v.x + 0.0;
+        p[i][1] = (double)v.y + 0.0;
+        p[i][2] = (double)v.z + 0.0;
+    }
+    for (i = 0; i < 2; i++)
+        for (j = 2; j > i; j--)
+            if (ov_less3(p[j], p[j - 1])) {
+                memcpy(tmp, p[j], sizeof tmp);
+                memcpy(p[j], p[j - 1], sizeof tmp);
+                memcpy(p[j - 1], tmp, sizeof tmp);
+            }
+    memcpy(k->k, p, sizeof k->k);
+    k->tri = t;
+}
+
+/* Pass 2: plane key of triangle t; *axis gets the dominant normal axis. */
+static void ov_plane_key(const struct scene *s, int t, const double c[3], double qd,
+                         struct ov_key *k)
+{
+    const int *v = s->tris[t].v;
+    double a[3], e1[3], e2[3], n[3], len, d = 0;
+    int i, ax = 0;
+    for (i = 0; i < 3; i++) {
+        a[i] = (double)v3_get(s->verts[v[0]], i);
+        e1[i] = (double)v3_get(s->verts[v[1]], i) - a[i];
+        e2[i] = (double)v3_get(s->verts[v[2]], i) - a[i];
+    }
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    for (i = 1; i < 3; i++)
+        if (fabs(n[i]) > fabs(n[ax]))
+            ax = i;
+    len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * (n[ax] < 0 ? -1 : 1);
+    memset(k, 0, sizeof *k);
+    for (i = 0; i < 3; i++) {
+        n[i] /= len;
+        d += n[i] * (a[i] - c[i]);
+        k->k[1 + i] = floor(n[i] * 1048576.0 + 0.5); /* 2^-20 */
+    }
+    k->k[0] = ax;
+    k->k[4] = floor(d / qd + 0.5);
+    k->tri = t;
+}
+
+/* Do coplanar triangles a and b share area?  Separating axes: the six edge
+ * normals; touching (within 1e-9 of the coordinates) is not sharing. */
+static int ov_sat(const struct ov_tri *a, const struct ov_tri *b)
+{
+    const struct ov_tri *t[2];
+    double big = 0;
+    int i, j, k;
+    t[0] = a;
+    t[1] = b;
+    for (i = 0; i < 2; i++)
+        for (j = 0; j < 3; j++)
+            for (k = 0; k < 2; k++)
+                big = fabs(t[i]->p[j][k]) > big ? fabs(t[i]->p[j][k]) : big;
+    for (i = 0; i < 2; i++)
+        for (j = 0; j < 3; j++) {
+            const double *p = t[i]->p[j], *q = t[i]->p[(j + 1) % 3];
+            double ax = q[1] - p[1], ay = p[0] - q[0], lo[2], hi[2], tol;
+            int m;
+            tol = 1e-9 * (fabs(ax) + fabs(ay)) * big;
+            for (m = 0; m < 2; m++) {
+                lo[m] = hi[m] = ax * t[m]->p[0][0] + ay * t[m]->p[0][1];
+                for (k = 1; k < 3; k++) {
+                    double x = ax * t[m]->p[k][0] + ay * t[m]->p[k][1];
+                    lo[m] = x < lo[m] ? x : lo[m];
+                    hi[m] = x > hi[m] ? x : hi[m];
+                }
+            }
+            if (hi[0] <= lo[1] + tol || hi[1] <= lo[0] + tol)
+                return 0;
+        }
+    return 1;
+}
+
+static uint64_t ov_hash(int level, int64_t cx, int64_t cy)
+{
+    uint64_t h = (uint64_t)level * 0x9E3779B97F4A7C15u ^ (uint64_t)cx * 0xBF58476D1CE4E5B9u ^
+                 (uint64_t)cy * 0x94D049BB133111EBu;
+    h ^= h >> 31;
+    h *= 0xD6E8FEB86659FD93u;
+    return h ^ (h >> 32);
+}
+
+/* Cell of coordinate x at cell width c from origin g (capped: a capped
+ * index only merges cells, which adds candidates). */
+static int64_t ov_cell_of(double x, double g, double c)
+{
+    double i = floor((x - g) / c);
+    return i < 0 ? 0 : i > 1e18 ? (int64_t)1e18 : (int64_t)i;
+}
+
+/* Plane coordinates, boxes and levels of the m triangles keys[0..m). */
+static void ov_plane_setup(struct ov_work *w, const struct ov_key *keys, int m, double g[2],
+                           double *h0, uint64_t *levels)
+{
+    int i, j, k, ax = (int)keys[0].k[0], u = ax == 0 ? 1 : 0, v = ax == 2 ? 1 : 2;
+    *h0 = -1;
+    g[0] = g[1] = 0;
+    for (i = 0; i < m; i++) {
+        struct ov_tri *t = &w->t[i];
+        double ext;
+        t->tri = keys[i].tri;
+        for (j = 0; j < 3; j++) {
+            vec3 p = w->s->verts[w->s->tris[t->tri].v[j]];
+            t->p[j][0] = (double)v3_get(p, u);
+            t->p[j][1] = (double)v3_get(p, v);
+        }
+        for (k = 0; k < 2; k++) {
+            t->lo[k] = t->hi[k] = t->p[0][k];
+            for (j = 1; j < 3; j++) {
+                t->lo[k] = t->p[j][k] < t->lo[k] ? t->p[j][k] : t->lo[k];
+                t->hi[k] = t->p[j][k] > t->hi[k] ? t->p[j][k] : t->hi[k];
+            }
+            g[k] = i == 0 || t->lo[k] < g[k] ? t->lo[k] : g[k];
+        }
+        ext = t->hi[0] - t->lo[0] > t->hi[1] - t->lo[1] ? t->hi[0] - t->lo[0] : t->hi[1] - t->lo[1];
+        *h0 = *h0 < 0 || ext < *h0 ? ext : *h0;
+    }
+    *levels = 0;
+    for (i = 0; i < m; i++) {
+        struct ov_tri *t = &w->t[i];
+        double ext = t->hi[0] - t->lo[0] > t->hi[1] - t->lo[1] ? t->hi[0] - t->lo[0]
+                                                              : t->hi[1] - t->lo[1];
+        for (t->level = 0; t->level < OVERLAP_LEVELS && ldexp(*h0, t->level) < ext; t->level++)
+            ;
+        *levels |= (uint64_t)1 << t->level;
+    }
+}
+
+/* The cells of t's box at level L: calls back for each (<= 4). */
+static int ov_cells(const struct ov_tri *t, int L, const double g[2], double h0, uint64_t *out)
+{
+    double c = ldexp(h0, L);
+    int64_t x0 = ov_cell_of(t->lo[0], g[0], c), x1 = ov_cell_of(t->hi[0], g[0], c);
+    int64_t y0 = ov_cell_of(t->lo[1], g[1], c), y1 = ov_cell_of(t->hi[1], g[1], c), x, y;
+    int n = 0;
+    for (x = x0; x <= x1 && x <= x0 + 1; x++)
+        for (y = y0; y <= y1 && y <= y0 + 1; y++)
+            out[n++] = ov_hash(L, x, y);
+    return n;
+}
+
+/* Triangle i against the entries of cell h (sorted cells[0..nc)). */
+static void ov_meet(struct ov_work *w, int i, uint64_t h, int own, int nc)
+{
+    int lo = 0, hi = nc, j;
+    while (lo < hi) {
+        int mid = lo + (hi - lo) / 2;
+        if (w->cell[mid].h < h)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    for (; lo < nc && w->cell[lo].h == h; lo++) {
+        j = w->cell[lo].at;
+        if (j == i || (own && j > i) || (own && w->t[j].level != w->t[i].level))
+            continue;
+        w->r->tests++;
+        if (ov_sat(&w->t[i], &w->t[j]))
+            ov_note(w, w->t[i].tri > w->t[j].tri ? w->t[i].tri : w->t[j].tri,
+                    w->t[i].tri > w->t[j].tri ? w->t[j].tri : w->t[i].tri);
+    }
+}
+
+/* Pass 3 on one plane: keys[0..m) (m >= 2). */
+static void ov_plane(struct ov_work *w, const struct ov_key *keys, int m)
+{
+    double g[2], h0;
+    uint64_t levels, hs[4];
+    int i, k, L, nc = 0, n;
+    ov_plane_setup(w, keys, m, g, &h0, &levels);
+    for (i = 0; i < m; i++) {
+        n = ov_cells(&w->t[i], w->t[i].level, g, h0, hs);
+        for (k = 0; k < n; k++) {
+            w->cell[nc].h = hs[k];
+            w->cell[nc++].at = i;
+        }
+    }
+    qsort(w->cell, (size_t)nc, sizeof *w->cell, ov_cell_cmp);
+    for (i = 0; i < m; i++)
+        for (L = w->t[i].level; L < OVERLAP_LEVELS + 1; L++) {
+            if (!(levels >> L & 1))
+                continue;
+            n = ov_cells(&w->t[i], L, g, h0, hs);
+            for (k = 0; k < n; k++)
+                ov_meet(w, i, hs[k], L == w->t[i].level, nc);
+        }
+}
+
+static int ov_same_plane(const struct ov_key *a, const struct ov_key *b)
+{
+    int i;
+    for (i = 0; i < 5; i++)
+        if (a->k[i] != b->k[i])
+            return 0;
+    return 1;
+}
+
+/* Pass 1: every triangle keyed by its sorted positions; a run of equal
+ * keys repeats its first (lowest) triangle. */
+static void ov_exact(struct ov_work *w, struct ov_key *keys, int n)
+{
+    int i, j, run = 0;
+    for (i = 0; i < n; i++)
+        ov_exact_key(w->s, i, &keys[i]);
+    qsort(keys, (size_t)n, sizeof *keys, ov_key_cmp);
+    for (i = 1; i < n; i++) {
+        for (j = 0; j < 9 && keys[i].k[j] == keys[run].k[j]; j++)
+            ;
+        if (j < 9) {
+            run = i;
+        } else {
+            ov_note(w, keys[i].tri, keys[run].tri);
+            w->r->exact++;
+        }
+    }
+}
+
+/* Pass 2: the plane keys of the triangles pass 1 left; returns their count. */
+static int ov_planes(struct ov_work *w, struct ov_key *keys, int n)
+{
+    const struct scene *s = w->s;
+    vec3 lo, hi;
+    double c[3], qd;
+    int i, m = 0;
+    scene_bounds(s, &lo, &hi);
+    c[0] = 0.5 * ((double)lo.x + (double)hi.x);
+    c[1] = 0.5 * ((double)lo.y + (double)hi.y);
+    c[2] = 0.5 * ((double)lo.z + (double)hi.z);
+    qd = ldexp((double)v3_max_comp(v3_sub(hi, lo)), -30);
+    for (i = 0; i < n; i++)
+        if (w->mark[i] < 0)
+            ov_plane_key(s, i, c, qd > 0 ? qd : 1, &keys[m++]);
+    qsort(keys, (size_t)m, sizeof *keys, ov_key_cmp);
+    return m;
+}
+
+int overlap_find(const struct scene *s, struct overlap_result *r, struct err *e)
+{
+    struct ov_work w;
+    struct ov_key *keys;
+    int n = s->ntris, m, i, j, big = 0;
+    memset(r, 0, sizeof *r);
+    r->first = r->partner = -1;
+    if (n < 2)
+        return 0;
+    memset(&w, 0, sizeof w);
+    w.s = s;
+    w.r = r;
+    keys = (struct ov_key *)malloc((size_t)n * sizeof *keys);
+    w.mark = (int *)malloc((size_t)n * sizeof *w.mark);
+    if (!keys || !w.mark)
+        goto oom;
+    for (i = 0; i < n; i++)
+        w.mark[i] = -1;
+    ov_exact(&w, keys, n);
+    m = ov_planes(&w, keys, n);
+    for (i = 0; i < m; i = j) {
+        for (j = i + 1; j < m && ov_same_plane(&keys[i], &keys[j]); j++)
+            ;
+        big = j - i > big ? j - i : big;
+    }
+    if (big > 1) {
+        w.t = (struct ov_tri *)malloc((size_t)big * sizeof *w.t);
+        w.cell = (struct ov_cell *)malloc((size_t)big * 4 * sizeof *w.cell);
+        if (!w.t || !w.cell)
+            goto oom;
+    }
+    for (i = 0; i < m; i = j) {
+        for (j = i + 1; j < m && ov_same_plane(&keys[i], &keys[j]); j++)
+            ;
+        if (j - i > 1)
+            ov_plane(&w, keys + i, j - i);
+    }
+    for (i = 0; i < n && r->first < 0; i++)
+        if (w.mark[i] >= 0) {
+            r->first = i;
+            r->partner = w.mark[i];
+        }
+    free(w.t);
+    free(w.cell);
+    free(w.mark);
+    free(keys);
+    return 0;
+oom:
+    free(w.t);
+    free(w.cell);
+    free(w.mark);
+    free(keys);
+    return err_oom(e, NULL, 0, "the overlapping-face check", (size_t)n * (sizeof *keys + 4 * sizeof *w.cell));
+}
+
+int overlap_warn(struct scene *s, const char *file, struct err *e)
+{
+    struct overlap_result r;
+    struct scene_origin at, with;
+    char where[ERR_FILE_MAX + 32] = "";
+    if (overlap_find(s, &r, e))
+        return err_at(e, file, 0);
+    if (r.count == 0)
+        return 0;
+    at = scene_tri_origin(s, r.first);
+    with = scene_tri_origin(s, r.partner);
+    if (with.file >= 0)
+        snprintf(where, sizeof where, " (this one overlaps the face at %s:%d)",
+                 scene_file_name(s, with.file), with.line);
+    err_warn(&s->warnings, "repeated face", at.file >= 0 ? scene_file_name(s, at.file) : file,
+             at.file >= 0 ? at.line : 0,
+             "%d face%s or overlap%s an earlier face in the same plane%s; all are kept, as the "
+             "file says: a ray meets both at one distance and which it sees is rounding's "
+             "choice (other renderers shade such faces differently)",
+             r.count, r.count == 1 ? " repeats" : "s repeat", r.count == 1 ? "s" : "", where);
+    return 0;
+}

@@ -1,0 +1,152 @@
+/* test_overlap.c -- faces that repeat or overlap an earlier face in its
+ * plane: one warning, with the count and the first such face's file:line.
+ *
+ * Oracles: small meshes whose overlaps are counted by hand -- a quad
+ * doubled with the other diagonal (both triangles of the copy overlap),
+ * the same in a tilted plane (plane z = x/4 + y/2, exact in binary), a
+ * quad laid over a 2 x 2 tessellation of itself, a reversed repeat, a copy
+ * 1e-3 above (parallel, not coplanar: none); a closed cube beside a floor
+ * of quads that meets it along an edge (none: shared edges and corners are
+ * not overlaps).  The cost: on a 120 x 120 grid of quads in one plane the
+ * check decides a bounded number of candidate pairs per triangle, where a
+ * pairwise check would decide n^2 / 2.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "overlap.h"
+#include "parse.h"
+#include "test.h"
+
+#define HEAD "camera 0 0 5  0 0 0  0 1 0  40\nmaterial w diffuse 0.5 0.5 0.5\nuse w\n"
+#define QUAD "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+#define TILTED "v 0 0 0\nv 1 0 0.25\nv 1 1 0.75\nv 0 1 0.5\n"
+
+/* Load `text` as tests/faces/t.scene; the "repeated face" warning or NULL. */
+static const struct err *load(struct scene *s, const char *text, int *n)
+{
+    struct err e;
+    int r = parse_scene_string(text, "tests/faces/t.scene", s, &e);
+    TEST_ASSERT(r == 0, "loads: %s:%d: %s", e.file, e.line, e.msg);
+    return err_warning_find(&s->warnings, "repeated face", n);
+}
+
+/* One warning of `count` faces at file:line, overlapping the face at
+ * `with` (file:line). */
+static void want(const char *what, const char *text, int count, const char *file, int line,
+                 const char *with)
+{
+    struct scene s;
+    char msg[256];
+    int n;
+    const struct err *w = load(&s, text, &n);
+    snprintf(msg, sizeof msg,
+             "%d face%s or overlap%s an earlier face in the same plane (this one overlaps the "
+             "face at %s)",
+             count, count == 1 ? " repeats" : "s repeat", count == 1 ? "s" : "", with);
+    TEST_ASSERT(w != NULL && n == 1, "%s: one warning", what);
+    if (w) {
+        TEST_ASSERT(strcmp(w->file, file) == 0 && w->line == line, "%s: at %s:%d, want %s:%d",
+                    what, w->file, w->line, file, line);
+        TEST_ASSERT(strncmp(w->msg, msg, strlen(msg)) == 0, "%s: \"%s\"\n  want \"%s...\"", what,
+                    w->msg, msg);
+    }
+    scene_free(&s);
+}
+
+static void want_none(const char *what, const char *text)
+{
+    struct scene s;
+    int n;
+    const struct err *w = load(&s, text, &n);
+    TEST_ASSERT(w == NULL, "%s: no warning, got \"%s\"", what, w ? w->msg : "");
+    scene_free(&s);
+}
+
+static void test_meshes(void)
+{
+    want("other diagonal, from an obj", HEAD "include retriangulated.obj\n", 2,
+         "tests/faces/retriangulated.obj", 9, "tests/faces/retriangulated.obj:8");
+    want("other diagonal, tilted plane", HEAD TILTED "f 1 2 3 4\nf 2 3 4 1\n", 2,
+         "tests/faces/t.scene", 9, "tests/faces/t.scene:8");
+    want("a quad over its tessellation",
+         HEAD QUAD "v 0.5 0 0\nv 1 0.5 0\nv 0.5 1 0\nv 0 0.5 0\nv 0.5 0.5 0\n"
+              "f 1 2 3 4\nf 1 5 9 8\nf 5 2 6 9\nf 9 6 3 7\nf 8 9 7 4\n",
+         8, "tests/faces/t.scene", 14, "tests/faces/t.scene:13");
+    want("its tessellation, then the quad",
+         HEAD QUAD "v 0.5 0 0\nv 1 0.5 0\nv 0.5 1 0\nv 0 0.5 0\nv 0.5 0.5 0\n"
+              "f 1 5 9 8\nf 5 2 6 9\nf 9 6 3 7\nf 8 9 7 4\nf 1 2 3 4\n",
+         2, "tests/faces/t.scene", 17, "tests/faces/t.scene:13");
+    want("other diagonal, reversed", HEAD QUAD "f 1 2 3 4\nf 2 1 4 3\n", 2, "tests/faces/t.scene",
+         9, "tests/faces/t.scene:8");
+    want("reversed", HEAD QUAD "f 1 2 3\nf 1 3 2\n", 1, "tests/faces/t.scene", 9,
+         "tests/faces/t.scene:8");
+    want("other vertices, same places", HEAD QUAD QUAD "f 1 2 3\nf 1 3 4\nf 6 7 5\n", 1,
+         "tests/faces/t.scene", 14, "tests/faces/t.scene:12");
+    want_none("a quad", HEAD QUAD "f 1 2 3 4\n");
+    want_none("parallel, 1e-3 apart",
+              HEAD QUAD "v 0 0 0.001\nv 1 0 0.001\nv 1 1 0.001\nv 0 1 0.001\n"
+                   "f 1 2 3 4\nf 6 7 8 5\n");
+    want_none("cube beside a floor", HEAD "include clean.obj\n");
+}
+
+/* n x n quads in the plane z = 0, their corners moved off the integers by
+ * up to 0.3 (so the shared edges' projections round), and optionally one
+ * quad again. */
+static void grid(struct scene *s, int n, int again)
+{
+    unsigned h = 12345;
+    int i, j;
+    scene_init(s);
+    for (j = 0; j <= n; j++)
+        for (i = 0; i <= n; i++) {
+            real dx = (real)((h = h * 1103515245u + 12345u) >> 8 & 0xffff) / 65536 * R(0.6);
+            real dy = (real)((h = h * 1103515245u + 12345u) >> 8 & 0xffff) / 65536 * R(0.6);
+            scene_add_vert(s, v3((real)i + dx + R(999.7), (real)j * R(1.1) + dy + R(99.7), 0), NULL);
+        }
+    for (j = 0; j < n; j++)
+        for (i = 0; i < n; i++) {
+            int a = j * (n + 1) + i;
+            scene_add_tri(s, a, a + 1, a + n + 2, 0, NULL);
+            scene_add_tri(s, a, a + n + 2, a + n + 1, 0, NULL);
+        }
+    if (again) /* quad (3, 5) with the other diagonal */
+        for (i = 0; i < 2; i++) {
+            int a = 5 * (n + 1) + 3;
+            scene_add_tri(s, i ? a + 1 : a, i ? a + n + 2 : a + 1, i ? a + n + 1 : a + n + 1, 0,
+                          NULL);
+        }
+}
+
+/* The cost per triangle does not grow with the mesh: a grid of 4 times the
+ * triangles decides at most 1.5 times as many pairs per triangle (a
+ * pairwise check: 4 times). */
+static void test_cost(void)
+{
+    struct scene s;
+    struct overlap_result r;
+    struct err e;
+    double per[2];
+    int k;
+    for (k = 0; k < 2; k++) {
+        grid(&s, 60 * (k + 1), 0);
+        TEST_ASSERT(overlap_find(&s, &r, &e) == 0 && r.count == 0 && r.first == -1,
+                    "grid of %d: %d overlaps, none wanted", s.ntris, r.count);
+        per[k] = (double)r.tests / s.ntris;
+        scene_free(&s);
+    }
+    TEST_ASSERT(per[1] <= 1.5 * per[0], "pairs decided per triangle: %g, then %g", per[0], per[1]);
+    grid(&s, 120, 1);
+    TEST_ASSERT(overlap_find(&s, &r, &e) == 0 && r.count == 2 && r.first == 2 * 120 * 120,
+                "grid and a quad again: %d from %d", r.count, r.first);
+    scene_free(&s);
+}
+
+int main(void)
+{
+    test_meshes();
+#ifndef OVERLAP_MESHES_ONLY
+    test_cost();
+#endif
+    return TEST_REPORT("test_overlap");
+}
