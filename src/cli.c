@@ -28,6 +28,10 @@ static const char usage_text[] =
     "  --threads N           worker threads (default: all cores; 1 = single thread)\n"
     "  --seed N              random seed (default 1); image = f(scene, seed, iterations)\n"
     "  --size WxH            override the scene's image size\n"
+    "  --camera EYE,LOOK,UP,FOV  override the scene's camera (or the default one that frames\n"
+    "                        a scene without a camera): 10 numbers, as a camera line\n"
+    "  --materials           print the materials as read (where each came from, what it\n"
+    "                        became, every statement ignored) on stdout; render nothing\n"
     "  --stats FILE          write key=value statistics (timings, rays, photons, Table 1/2)\n"
     "  --variance FILE       also write the estimated variance of each pixel (an error bar;\n"
     "                        .pfm keeps it exact; docs/error-bars.md)\n"
@@ -67,6 +71,8 @@ static int bad_usage(const char *fmt, const char *arg)
 #define OPT_IMG_WANTS "a file ending in .png, .ppm or .pfm, or FORMAT:FILE as pfm:- (stdout)"
 #define OPT_AOV_WANTS "FILE=EXPR, FILE ending in .png, .ppm or .pfm, or FORMAT:FILE as pfm:-"
 
+#define OPT_CAMERA_WANTS "EYE,LOOK,UP,FOV: 10 numbers, as 0,1,5,0,1,0,0,1,0,40"
+
 static const char *opt_wants(const char *opt)
 {
     static const char *const t[][2] = {{"-o", OPT_IMG_WANTS},
@@ -75,7 +81,8 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
-                                       {"--aov", OPT_AOV_WANTS}};
+                                       {"--aov", OPT_AOV_WANTS},
+                                       {"--camera", OPT_CAMERA_WANTS}};
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
         if (strcmp(opt, t[i][0]) == 0)
@@ -256,6 +263,41 @@ static int parse_size(struct cli *c, const char *v)
     return 0;
 }
 
+/* --camera ex,ey,ez,lx,ly,lz,ux,uy,uz,fov: the numbers of a camera line,
+ * checked as the scene reader checks one. */
+static int parse_camera(struct cli *c, const char *v)
+{
+    double x[10];
+    struct err e;
+    const char *p = v;
+    char num[64];
+    int n = 0;
+    size_t k;
+    while (n < 10) {
+        k = strcspn(p, ",");
+        if (k >= sizeof num)
+            return bad_value("--camera", v, "not a decimal number", OPT_CAMERA_WANTS);
+        memcpy(num, p, k);
+        num[k] = '\0';
+        if (lex_number(num, &x[n++]) != 0)
+            return bad_value("--camera", v, "not 10 decimal numbers", OPT_CAMERA_WANTS);
+        if (!p[k])
+            break;
+        p += k + 1;
+    }
+    if (n != 10 || p[k])
+        return bad_value("--camera", v, "not 10 numbers", OPT_CAMERA_WANTS);
+    c->camera.eye = v3((real)x[0], (real)x[1], (real)x[2]);
+    c->camera.look = v3((real)x[3], (real)x[4], (real)x[5]);
+    c->camera.up = v3((real)x[6], (real)x[7], (real)x[8]);
+    c->camera.fov_deg = (real)x[9];
+    err_clear(&e);
+    if (scene_camera_check(&c->camera, &e))
+        return bad_value("--camera", v, e.msg, OPT_CAMERA_WANTS);
+    c->have_camera = 1;
+    return 0;
+}
+
 /* Compile a path expression of option `opt` now, so its error names the
  * option and comes before any scene is read. */
 static int check_expr(const char *opt, const char *src)
@@ -310,6 +352,8 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         return parse_aov(c, v);
     } else if (strcmp(a, "--size") == 0) {
         return parse_size(c, v);
+    } else if (strcmp(a, "--camera") == 0) {
+        return parse_camera(c, v);
     } else {
         return bad_usage("unknown option '%s'", a);
     }
@@ -336,6 +380,9 @@ int cli_parse(struct cli *c, int argc, char **argv)
             return 0;
         } else if (strcmp(a, "--quiet") == 0) {
             c->quiet = 1;
+            continue;
+        } else if (strcmp(a, "--materials") == 0) {
+            c->materials = 1;
             continue;
         } else if (a[0] != '-' || strcmp(a, "-") == 0) {
             if (c->scene)

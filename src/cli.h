@@ -18,6 +18,9 @@ struct cli {
     const char *aov_path[PT_MAX_AOV]; /* into argv: see parse_aov */
     int iterations, quiet, size_w, size_h;
     double time_limit, preview;
+    struct scene_camera camera; /* --camera, when have_camera */
+    int have_camera;
+    int materials;              /* --materials: print the material table, render nothing */
 };
 
 /* Parse argv into c (render options from render_opts_default, threads

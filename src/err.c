@@ -109,6 +109,19 @@ const struct err *err_warning_find(const struct err_warnings *w, const char *kin
     return i < 0 ? NULL : &w->at[i];
 }
 
+void err_warning_forget(struct err_warnings *w, const char *kind)
+{
+    int i = w ? warning_index(w, kind) : -1, j;
+    if (i < 0)
+        return;
+    for (j = i + 1; j < w->n; j++) {
+        memcpy(w->kind[j - 1], w->kind[j], sizeof w->kind[j]);
+        w->count[j - 1] = w->count[j];
+        w->at[j - 1] = w->at[j];
+    }
+    w->n--;
+}
+
 void err_warn(struct err_warnings *w, const char *kind, const char *file, int line,
               const char *fmt, ...)
 {

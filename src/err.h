@@ -53,6 +53,10 @@ void err_warn(struct err_warnings *w, const char *kind, const char *file, int li
  * gets how often that kind occurred (0 if never). */
 const struct err *err_warning_find(const struct err_warnings *w, const char *kind, int *count);
 
+/* Drop the record of `kind` (it spoke of something no longer so: a
+ * definition replaced, a camera given).  NULL-safe. */
+void err_warning_forget(struct err_warnings *w, const char *kind);
+
 /* Clear an error record. */
 void err_clear(struct err *e);
 

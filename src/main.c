@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "materials.h"
 #include "parse.h"
 #include "sys.h"
 
@@ -214,6 +215,31 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
     return 0;
 }
 
+/* The scene as the options amend it (--size, --camera), its warnings
+ * printed; --materials prints the material table and ends the run (0, or
+ * 1 if stdout failed); a scene nothing lights is refused (2).  -1 to go
+ * on. */
+static int amend_scene(const struct cli *c, struct scene *s, struct err *e)
+{
+    if (c->size_w) {
+        s->width = c->size_w;
+        s->height = c->size_h;
+    }
+    if (c->have_camera) {
+        s->camera = c->camera;
+        s->has_camera = 1;
+        err_warning_forget(&s->warnings, "camera"); /* no default camera used */
+    }
+    print_warnings(&s->warnings);
+    if (c->materials)
+        return materials_write(s, c->scene, stdout) || fflush(stdout) ? 1 : 0;
+    if (parse_check_light(s, c->scene, e)) {
+        print_err(e);
+        return 2;
+    }
+    return -1;
+}
+
 int main(int argc, char **argv)
 {
     struct cli c;
@@ -224,7 +250,8 @@ int main(int argc, char **argv)
     int rc = cli_parse(&c, argc, argv);
     if (rc < 0) /* before the outputs are probed, so a signal only sets the flag */
         sys_interrupt_catch();
-    if (rc >= 0 || (rc = check_outputs(&c)) >= 0 || (rc = sys_interrupted() ? 130 : -1) >= 0)
+    if (rc >= 0 || (!c.materials && (rc = check_outputs(&c)) >= 0) ||
+        (rc = sys_interrupted() ? 130 : -1) >= 0)
         return rc;
     err_clear(&e);
     scene_init(&s);
@@ -233,11 +260,10 @@ int main(int argc, char **argv)
         scene_free(&s);
         return e.oom ? 1 : 2; /* out of memory is not bad input */
     }
-    if (c.size_w) {
-        s.width = c.size_w;
-        s.height = c.size_h;
+    if ((rc = amend_scene(&c, &s, &e)) >= 0) {
+        scene_free(&s);
+        return rc;
     }
-    print_warnings(&s.warnings);
     if (render_init(&r, &s, &c.ro, &e)) {
         print_err(&e);
         render_free(&r);

@@ -19,8 +19,19 @@
 
 /* Raw values of one newmtl block; defaults follow the MTL specification
  * where it gives them, and "not present" elsewhere. */
+enum mtl_said_key { SAID_KD, SAID_KS, SAID_TF, SAID_NI, SAID_D, SAID_TR, SAID_N };
+
+/* A statement as written, for the material's notes. */
+struct mtl_said {
+    int line;    /* 0: not given */
+    char text[64];
+};
+
 struct mtl_def {
     char name[SCENE_NAME_MAX];
+    int file;    /* the MTL file's index in scene.files */
+    int first_note; /* the block's pending notes (mat -2) start here */
+    struct mtl_said said[SAID_N]; /* Kd Ks Tf Ni d Tr: ignored or not by the kind */
     int line;    /* of the newmtl statement: where a clash is reported */
     int ka_line; /* of the last Ka, 0 if none */
     vec3 ka, kd, ks, ke, tf;
@@ -68,6 +79,8 @@ static void mtl_convert(const struct mtl_def *d, struct scene_material *m, int *
     m->emission = d->ke;
     m->ior = 1;
     m->replaceable = 1;
+    m->at.file = d->file;
+    m->at.line = d->line;
     *lost = refl && see_through ? 32 : 0;
     if (illum_glass(d->illum) || (!refl && see_through)) {
         mtl_glass(d, m);
@@ -104,8 +117,8 @@ static void mtl_own_kind(const struct err_warnings *w, const char *what, int i, 
 /* A material's own warnings (each named once; a scene `material` that
  * replaces it withdraws them): what the mapping changed, and a Ka that
  * looks like a lamp. */
-static void mtl_notes(const struct mtl_def *d, int i, int lost, const char *file,
-                      struct scene *s)
+static int mtl_notes(const struct mtl_def *d, int i, int lost, const char *file,
+                     struct scene *s, struct err *e)
 {
     static const char *const what[] = {"a diffuse surface of albedo Kd",
                                        "a mirror of reflectance Ks", "glass"};
@@ -122,6 +135,12 @@ static void mtl_notes(const struct mtl_def *d, int i, int lost, const char *file
     if (lost)
         err_warn(&s->warnings, kind, file, d->line, "material '%s' (%s) mapped to %s: %s",
                  m->name, il, what[m->kind], text);
+    if (lost) {
+        char note[SCENE_NOTE_MAX];
+        snprintf(note, sizeof note, "changed: %s mapped to %s: %s", il, what[m->kind], text);
+        if (scene_add_note(s, -2, d->file, d->line, note, e) < 0)
+            return -1;
+    }
     mtl_own_kind(&s->warnings, "Ka", i, kind);
     if (d->ka_line && v3_is_zero(d->ke) && (d->ka.x > 1 || d->ka.y > 1 || d->ka.z > 1))
         err_warn(&s->warnings, kind, file, d->ka_line,
@@ -129,6 +148,7 @@ static void mtl_notes(const struct mtl_def *d, int i, int lost, const char *file
                  "emission, so it emits nothing; for a lamp add Ke, or redefine it in the "
                  "scene (material %s emissive R G B)",
                  m->name, (double)d->ka.x, (double)d->ka.y, (double)d->ka.z, m->name);
+    return 0;
 }
 
 static int mat_same(const struct scene_material *a, const struct scene_material *b)
@@ -139,37 +159,78 @@ static int mat_same(const struct scene_material *a, const struct scene_material 
            a->emission.z == b->emission.z;
 }
 
+/* The statements whose use depends on the kind the mapping chose, noted
+ * (pending) where the kind leaves them unused: a colour or a transparency
+ * that asks for nothing (zero, Tf 1, d 1) is not noted. */
+static int mtl_kind_notes(const struct mtl_def *d, const struct scene_material *m,
+                          struct scene *s, struct err *e)
+{
+    int unused[SAID_N], k;
+    char text[SCENE_NOTE_MAX];
+    unused[SAID_KD] = m->kind != MAT_DIFFUSE && !v3_is_zero(clamp3(d->kd));
+    unused[SAID_KS] = m->kind != MAT_MIRROR && !v3_is_zero(clamp3(d->ks));
+    unused[SAID_TF] = m->kind != MAT_GLASS && !(d->tf.x == 1 && d->tf.y == 1 && d->tf.z == 1);
+    unused[SAID_NI] = m->kind != MAT_GLASS;
+    unused[SAID_D] = m->kind != MAT_GLASS && d->d < 1;
+    unused[SAID_TR] = d->have_d || (m->kind != MAT_GLASS && d->tr > 0);
+    for (k = 0; k < SAID_N; k++)
+        if (d->said[k].line && unused[k]) {
+            snprintf(text, sizeof text, "ignored: %s", d->said[k].text);
+            if (scene_add_note(s, -2, d->file, d->said[k].line, text, e) < 0)
+                return -1;
+        }
+    return 0;
+}
+
+/* The block's pending notes go to material i, or (i < 0) are dropped. */
+static void mtl_settle_notes(const struct mtl_def *d, int i, struct scene *s)
+{
+    int k;
+    if (i < 0) {
+        s->nnotes = d->first_note;
+        return;
+    }
+    for (k = d->first_note; k < s->nnotes; k++)
+        if (s->notes[k].mat == -2)
+            s->notes[k].mat = i;
+}
+
 /* Close the current definition: add it, or accept an identical twin; a
  * material the scene file defined wins over the MTL's. */
 static int mtl_finish(const struct mtl_def *d, const char *file, struct scene *s, struct err *e)
 {
     struct scene_material m;
+    char text[SCENE_NOTE_MAX];
     int old, i, lost;
     if (!d->name[0])
         return 0;
     mtl_convert(d, &m, &lost);
     old = scene_find_material(s, m.name);
-    if (old >= 0 && !s->mats[old].replaceable) {
+    if (old >= 0) {
+        mtl_settle_notes(d, -1, s);
+        if (s->mats[old].replaceable)
+            return mat_same(&s->mats[old], &m) ? 0
+                   : err_set(e, file, d->line, "material '%s' already defined", m.name);
         err_warn(&s->warnings, "override", file, d->line,
                  "material '%s' is defined by the scene: this definition is not used", m.name);
-        return 0;
+        snprintf(text, sizeof text, "not used: newmtl %s (the scene's definition wins)", m.name);
+        return scene_add_note(s, old, d->file, d->line, text, e) < 0 ? err_at(e, file, d->line)
+                                                                    : 0;
     }
-    if (old >= 0) {
-        if (mat_same(&s->mats[old], &m))
-            return 0;
-        return err_set(e, file, d->line, "material '%s' already defined", m.name);
-    }
-    if ((i = scene_add_material(s, &m, e)) < 0)
+    if ((i = scene_add_material(s, &m, e)) < 0 || mtl_kind_notes(d, &m, s, e) ||
+        mtl_notes(d, i, lost, file, s, e))
         return err_at(e, file, d->line);
-    mtl_notes(d, i, lost, file, s);
+    mtl_settle_notes(d, i, s);
     return 0;
 }
 
-static void mtl_reset(struct mtl_def *d, const char *name, int line)
+static void mtl_reset(struct mtl_def *d, const char *name, int line, int file, int first_note)
 {
     memset(d, 0, sizeof *d);
     strcpy(d->name, name);
     d->line = line;
+    d->file = file;
+    d->first_note = first_note;
     d->tf = v3(1, 1, 1);
     d->d = 1;
     d->illum = -1;
@@ -297,26 +358,27 @@ static int mtl_illum(const struct lex *lx, struct mtl_def *d, struct err_warning
                  v == 10 ? "not modelled (a shadow matte)"
                          : "not an MTL illumination model (0..10)");
     }
-    return 0;
+    return d->illum < 0;
 }
 
-/* One statement inside a newmtl block. */
+/* One statement inside a newmtl block: 0 read, 1 read and ignored (its
+ * value is not used whatever the kind), -1 malformed. */
 static int mtl_statement(const struct lex *lx, struct mtl_def *d, struct err_warnings *w,
                          struct err *e)
 {
     const char *k = lx->tok[0];
     int r = mtl_unmodelled(lx, w, e);
     if (r)
-        return r < 0 ? -1 : 0;
+        return r;
     if (strcmp(k, "Kd") == 0)
         return mtl_color(lx, &d->kd, e);
     if (strcmp(k, "Ks") == 0)
         return mtl_color(lx, &d->ks, e);
     if (strcmp(k, "Tf") == 0)
         return mtl_color(lx, &d->tf, e);
-    if (strcmp(k, "Ka") == 0) {
+    if (strcmp(k, "Ka") == 0) { /* ambient: nothing in mcpm uses it */
         d->ka_line = lx->lineno;
-        return mtl_color(lx, &d->ka, e);
+        return mtl_color(lx, &d->ka, e) ? -1 : 1;
     }
     if (strcmp(k, "Ke") == 0) {
         static const struct lex_range ke = {0, LEX_NUM_MAX, 0, 0, "'Ke'", ">= 0"};
@@ -340,17 +402,47 @@ static int mtl_statement(const struct lex *lx, struct mtl_def *d, struct err_war
     if (strcmp(k, "illum") == 0)
         return mtl_illum(lx, d, w, e);
     if (mtl_ignored(k))
-        return 0;
+        return 1;
     /* as tinyobjloader and Blender do: a statement of no standard (an
      * exporter's own) is skipped, once per kind with a warning */
     return MTL_WARN(w, lx, k, "unknown mtl statement '%s' in material '%s': skipped",
-                    QTOK(lx, 0), d->name) - 1;
+                    QTOK(lx, 0), d->name);
 }
 
-static int mtl_parse(struct lex *lx, struct scene *s, struct err *e)
+/* The statement as written (tokens joined by one space, bounded). */
+static void mtl_text(const struct lex *lx, char *out, size_t n)
+{
+    int i;
+    out[0] = '\0';
+    for (i = 0; i < lx->ntok && strlen(out) + 1 < n; i++)
+        snprintf(out + strlen(out), n - strlen(out), "%s%s", i ? " " : "", lx->tok[i]);
+}
+
+/* After a statement: a pending note if it was ignored; else, if its use
+ * depends on the kind, what it said (mtl_kind_notes decides at the end). */
+static int mtl_said(const struct lex *lx, struct mtl_def *d, int ignored, struct scene *s,
+                    struct err *e)
+{
+    static const char *const keys[SAID_N] = {"Kd", "Ks", "Tf", "Ni", "d", "Tr"};
+    char text[SCENE_NOTE_MAX];
+    int k;
+    if (ignored) {
+        memcpy(text, "ignored: ", 10);
+        mtl_text(lx, text + 9, sizeof text - 9);
+        return scene_add_note(s, -2, d->file, lx->lineno, text, e) < 0 ? -1 : 0;
+    }
+    for (k = 0; k < SAID_N; k++)
+        if (strcmp(lx->tok[0], keys[k]) == 0) {
+            d->said[k].line = lx->lineno;
+            mtl_text(lx, d->said[k].text, sizeof d->said[k].text);
+        }
+    return 0;
+}
+
+static int mtl_parse(struct lex *lx, int file, struct scene *s, struct err *e)
 {
     struct mtl_def d;
-    int r;
+    int r, k;
     d.name[0] = '\0';
     while ((r = lex_next(lx, e)) == 1) {
         if (strcmp(lx->tok[0], "newmtl") == 0) {
@@ -363,10 +455,11 @@ static int mtl_parse(struct lex *lx, struct scene *s, struct err *e)
                                SCENE_NAME_MAX - 1);
             if (mtl_finish(&d, lx->file, s, e))
                 return -1;
-            mtl_reset(&d, lx->tok[1], lx->lineno);
+            mtl_reset(&d, lx->tok[1], lx->lineno, file, s->nnotes);
         } else if (!d.name[0]) {
             return err_set(e, lx->file, lx->lineno, "'%s' before 'newmtl'", QTOK(lx, 0));
-        } else if (mtl_statement(lx, &d, &s->warnings, e)) {
+        } else if ((k = mtl_statement(lx, &d, &s->warnings, e)) < 0 ||
+                   mtl_said(lx, &d, k, s, e)) {
             return -1;
         }
     }
@@ -378,7 +471,7 @@ int mtl_load(const char *path, const char *efile, int eline, struct scene *s, st
 {
     char *text;
     struct lex *lx;
-    int r;
+    int r, file;
     if (obj_read_text(path, &text, efile, eline, e))
         return -1;
     lx = (struct lex *)malloc(sizeof *lx);
@@ -387,7 +480,10 @@ int mtl_load(const char *path, const char *efile, int eline, struct scene *s, st
         return err_oom(e, efile, eline, "the OBJ reader", sizeof *lx);
     }
     lex_init(lx, text, path);
-    r = lex_check_text(text, strlen(text), path, e) ? -1 : mtl_parse(lx, s, e);
+    if ((file = scene_add_file(s, path, e)) < 0)
+        r = err_at(e, efile, eline);
+    else
+        r = lex_check_text(text, strlen(text), path, e) ? -1 : mtl_parse(lx, file, s, e);
     free(lx);
     free(text);
     return r;

@@ -77,6 +77,8 @@ static int obj_default_mat(struct obj_state *st, struct err *e)
     m.color = v3(R(0.8), R(0.8), R(0.8));
     m.ior = 1;
     m.replaceable = 1;
+    m.at.file = st->file; /* the first face (or usemtl) that took it */
+    m.at.line = st->lx->lineno;
     return scene_add_material(st->s, &m, e);
 }
 

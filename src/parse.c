@@ -59,6 +59,7 @@ struct parse_file {
 #define NARGS(f) ((f)->lx->ntok - 1)
 
 static int parse_text(struct parse_ctx *c, const char *text, const char *name);
+static int has_suffix(const char *p, const char *suf);
 
 /* Argument count in [lo, hi]; `unit` names what is counted. */
 static int want(struct parse_file *f, int lo, int hi, const char *unit)
@@ -125,30 +126,21 @@ static int d_size(struct parse_file *f)
 
 static int d_camera(struct parse_file *f)
 {
-    struct scene_camera *cam = &f->c->s->camera;
+    struct scene_camera cam;
     real v[10];
-    vec3 dir, up;
     if (want(f, 10, 10, "numbers") || nums(f, 1, 10, v))
         return -1;
     if (f->c->s->has_camera)
         return FAIL(f, "camera already defined");
     if (ranged(f, 10, "fov", "in (0, 180)", 0, 180, 1, 1, &v[9]))
         return -1;
-    if (scene_check_coord(v3(v[0], v[1], v[2]), f->c->e) ||
-        scene_check_coord(v3(v[3], v[4], v[5]), f->c->e))
+    cam.eye = v3(v[0], v[1], v[2]);
+    cam.look = v3(v[3], v[4], v[5]);
+    cam.up = v3(v[6], v[7], v[8]);
+    cam.fov_deg = v[9];
+    if (scene_camera_check(&cam, f->c->e))
         return err_at(f->c->e, f->lx->file, f->lx->lineno);
-    dir = v3_sub(v3(v[3], v[4], v[5]), v3(v[0], v[1], v[2]));
-    up = v3(v[6], v[7], v[8]);
-    if (v3_dot(dir, dir) == 0)
-        return FAIL(f, "camera eye and look-at coincide");
-    /* The camera builds right = dir x up; a near-zero cross product would
-     * make that frame meaningless. */
-    if (v3_len(v3_cross(v3_norm(dir), v3_norm(up))) < R(1e-4))
-        return FAIL(f, "camera up is parallel to the view direction");
-    cam->eye = v3(v[0], v[1], v[2]);
-    cam->look = v3(v[3], v[4], v[5]);
-    cam->up = up;
-    cam->fov_deg = v[9];
+    f->c->s->camera = cam;
     f->c->s->has_camera = 1;
     return 0;
 }
@@ -241,36 +233,28 @@ static int mat_options(struct parse_file *f, int k, int have_emit, struct scene_
     return 0;
 }
 
-/* Drop the warning of `kind`: it spoke of a definition no longer used. */
-static void forget_warning(struct err_warnings *w, const char *kind)
-{
-    int i, j;
-    for (i = 0; i < w->n; i++)
-        if (strcmp(w->kind[i], kind) == 0) {
-            for (j = i + 1; j < w->n; j++) {
-                memcpy(w->kind[j - 1], w->kind[j], sizeof w->kind[j]);
-                w->count[j - 1] = w->count[j];
-                w->at[j - 1] = w->at[j];
-            }
-            w->n--;
-            return;
-        }
-}
-
 /* The scene has the last word: a material an MTL file defined (or the OBJ
  * default) is replaced in place, so the faces already imported with it
  * take the scene's; two scene definitions of one name are an error. */
 static int mat_replace(struct parse_file *f, int old, const struct scene_material *m)
 {
     struct scene *s = f->c->s;
-    char kind[ERR_KIND_MAX];
+    struct scene_origin was = s->mats[old].at;
+    char kind[ERR_KIND_MAX], text[SCENE_NOTE_MAX];
     if (!s->mats[old].replaceable)
         return FAIL(f, "material '%s' already defined", m->name);
     s->mats[old] = *m;
+    scene_drop_notes(s, old); /* they spoke of the definition replaced */
+    /* an MTL's newmtl, or the default grey an .obj gave faces */
+    snprintf(text, sizeof text, "replaced: %s%s (the scene's definition wins)",
+             has_suffix(scene_file_name(s, was.file), ".obj") ? "the OBJ default " : "newmtl ",
+             m->name);
+    if (was.file >= 0 && scene_add_note(s, old, was.file, was.line, text, f->c->e) < 0)
+        return err_at(f->c->e, f->lx->file, f->lx->lineno);
     snprintf(kind, sizeof kind, "map #%d", old); /* obj.c's own notes of it */
-    forget_warning(&s->warnings, kind);
+    err_warning_forget(&s->warnings, kind);
     snprintf(kind, sizeof kind, "Ka #%d", old);
-    forget_warning(&s->warnings, kind);
+    err_warning_forget(&s->warnings, kind);
     err_warn(&s->warnings, "replaced", f->lx->file, f->lx->lineno,
              "material '%s' replaces the definition read from an MTL file", m->name);
     return 0;
@@ -288,6 +272,8 @@ static int d_material(struct parse_file *f)
     memset(&m, 0, sizeof m);
     strcpy(m.name, TOK(f, 1));
     m.ior = 1;
+    m.at.file = f->file;
+    m.at.line = f->lx->lineno;
     n = count_plain(f, 3);
     if (mat_kind(f, n, &m) || mat_options(f, 3 + n, strcmp(TOK(f, 2), "emissive") == 0, &m))
         return -1;
@@ -481,6 +467,37 @@ static int parse_text(struct parse_ctx *c, const char *text, const char *name)
     return r == 0 ? 0 : -1;
 }
 
+/* No camera line: the one that frames the geometry (scene.h), and a
+ * warning that gives it as a line to copy or change. */
+static void default_camera(struct scene *s, const char *name)
+{
+    const struct scene_camera *c = &s->camera;
+    scene_frame_camera(s);
+    err_warn(&s->warnings, "camera", name, 0,
+             "no camera: using camera %g %g %g %g %g %g %g %g %g %g (it frames the bounding box; "
+             "a camera line or --camera EYE,LOOK,UP,FOV chooses another)",
+             (double)c->eye.x, (double)c->eye.y, (double)c->eye.z, (double)c->look.x,
+             (double)c->look.y, (double)c->look.z, (double)c->up.x, (double)c->up.y,
+             (double)c->up.z, (double)c->fov_deg);
+}
+
+int parse_check_light(const struct scene *s, const char *name, struct err *e)
+{
+    const char *base = strrchr(name, '/') ? strrchr(name, '/') + 1 : name;
+    int i;
+    if (s->npoints > 0)
+        return 0;
+    for (i = 0; i < scene_nprims(s); i++)
+        if (!v3_is_zero(s->mats[scene_prim_mat(s, i)].emission))
+            return 0;
+    return err_set(e, name, 0,
+                   "no light in the scene (nothing emits: the image would be black); add one in "
+                   "a scene file that includes this one ('include %s', then 'pointlight X Y Z "
+                   "I I I', or 'material lamp emissive R G B' and faces that 'use lamp'), or give "
+                   "the lamp's MTL material a Ke line (Ke R G B)",
+                   base);
+}
+
 int parse_scene_string(const char *text, const char *name, struct scene *s, struct err *e)
 {
     struct parse_ctx *c;
@@ -492,12 +509,12 @@ int parse_scene_string(const char *text, const char *name, struct scene *s, stru
         return err_oom(e, name, 0, "the scene reader", sizeof *c);
     c->s = s;
     c->e = e;
-    r = parse_text(c, text, name);
+    /* a bare .obj is a scene: what an exporter wrote, camera and lights
+     * to be added (the default camera, or a scene file that includes it) */
+    r = has_suffix(name, ".obj") ? obj_load_text(text, name, s, e) : parse_text(c, text, name);
     free(c);
     if (r)
         return -1;
-    if (!s->has_camera)
-        return err_set(e, name, 0, "no camera");
     if (scene_nprims(s) == 0)
         return err_set(e, name, 0, "scene has no geometry");
     if (overlap_warn(s, name, e))
@@ -505,7 +522,11 @@ int parse_scene_string(const char *text, const char *name, struct scene *s, stru
     free(s->tri_at); /* the face lines served the check */
     s->tri_at = NULL;
     s->ntri_at = s->cap_tri_at = 0;
-    return scene_check_extent(s, e) ? err_at(e, name, 0) : 0;
+    if (scene_check_extent(s, e))
+        return err_at(e, name, 0);
+    if (!s->has_camera)
+        default_camera(s, name);
+    return 0;
 }
 
 int parse_scene_file(const char *path, struct scene *s, struct err *e)

@@ -415,6 +415,7 @@ static void fill_stats_input(const struct render *r, double seconds_total,
         in->untrusted_pixels = r->bars.untrusted;
     }
     in->rss_peak_bytes = sys_peak_rss_bytes();
+    materials_count(r->scene, &in->materials);
 }
 
 int render_write_stats_to(const struct render *r, struct io_out *o, double seconds_total,

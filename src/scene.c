@@ -23,6 +23,7 @@ void scene_free(struct scene *s)
         free(s->files[--s->nfiles]);
     free(s->files);
     free(s->tri_at);
+    free(s->notes);
     scene_init(s);
 }
 
@@ -70,6 +71,48 @@ int scene_check_extent(const struct scene *s, struct err *e)
                        "coordinates would underflow): scale the scene up",
                        ext, SCENE_EXTENT_MIN);
     return 0;
+}
+
+int scene_camera_check(const struct scene_camera *c, struct err *e)
+{
+    vec3 dir = v3_sub(c->look, c->eye);
+    if (scene_check_coord(c->eye, e) || scene_check_coord(c->look, e))
+        return -1;
+    if (!(c->fov_deg > 0 && c->fov_deg < 180))
+        return err_set(e, NULL, 0, "camera fov %g is not in (0, 180)", (double)c->fov_deg);
+    if (v3_dot(dir, dir) == 0)
+        return err_set(e, NULL, 0, "camera eye and look-at coincide");
+    /* The camera builds right = dir x up; a near-zero cross product would
+     * make that frame meaningless. */
+    if (v3_len(v3_cross(v3_norm(dir), v3_norm(c->up))) < R(1e-4))
+        return err_set(e, NULL, 0, "camera up is parallel to the view direction");
+    return 0;
+}
+
+void scene_frame_camera(struct scene *s)
+{
+    /* sin(20 degrees): half the default field of view */
+    const double sin_half = 0.34202014332566873;
+    vec3 lo = v3(REAL_MAX, REAL_MAX, REAL_MAX), hi = v3(-REAL_MAX, -REAL_MAX, -REAL_MAX), c;
+    double r;
+    int i, k;
+    for (i = 0; i < s->ntris; i++)
+        for (k = 0; k < 3; k++) {
+            lo = v3_min(lo, s->verts[s->tris[i].v[k]]);
+            hi = v3_max(hi, s->verts[s->tris[i].v[k]]);
+        }
+    for (i = 0; i < s->nspheres; i++) {
+        real rad = s->spheres[i].radius;
+        lo = v3_min(lo, v3_sub(s->spheres[i].center, v3(rad, rad, rad)));
+        hi = v3_max(hi, v3_add(s->spheres[i].center, v3(rad, rad, rad)));
+    }
+    c = v3_scale(v3_add(lo, hi), R(0.5));
+    r = 0.5 * (double)v3_len(v3_sub(hi, lo));
+    s->camera.look = c;
+    s->camera.eye = v3(c.x, c.y, (real)((double)c.z + r / sin_half));
+    s->camera.up = v3(0, 1, 0);
+    s->camera.fov_deg = 40;
+    s->has_camera = 1;
 }
 
 int scene_add_vert(struct scene *s, vec3 p, struct err *e)
@@ -147,6 +190,28 @@ int scene_add_file(struct scene *s, const char *name, struct err *e)
 const char *scene_file_name(const struct scene *s, int i)
 {
     return i >= 0 && i < s->nfiles ? s->files[i] : "";
+}
+
+int scene_add_note(struct scene *s, int mat, int file, int line, const char *text,
+                   struct err *e)
+{
+    struct scene_note *n;
+    if (GROW(s, notes, nnotes, cap_notes, e))
+        return -1;
+    n = &s->notes[s->nnotes];
+    n->mat = mat;
+    n->at.file = file;
+    n->at.line = line;
+    err_escape(n->text, sizeof n->text, text);
+    return s->nnotes++;
+}
+
+void scene_drop_notes(struct scene *s, int mat)
+{
+    int i;
+    for (i = 0; i < s->nnotes; i++)
+        if (s->notes[i].mat == mat)
+            s->notes[i].mat = -1;
 }
 
 int scene_note_tris(struct scene *s, int first, int file, int line, struct err *e)

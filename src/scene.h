@@ -48,6 +48,12 @@ enum scene_mat_kind {
     MAT_GLASS = 2    /* smooth dielectric, index ior, transmission tint = color */
 };
 
+/* Where a reader found something: file `file` of scene.files (-1: built
+ * in code, not read) and its 1-based line. */
+struct scene_origin {
+    int file, line;
+};
+
 struct scene_material {
     char name[SCENE_NAME_MAX];
     enum scene_mat_kind kind;
@@ -57,6 +63,20 @@ struct scene_material {
     int two_sided;  /* emission on both faces (else only the front face) */
     int replaceable; /* read from an MTL file (or the OBJ default): a scene
                         `material` of the same name replaces it */
+    struct scene_origin at; /* its definition: the newmtl or material line, or
+                               the first face that took the OBJ default */
+};
+
+/* What a material's definition asked for that the material does not do,
+ * for --materials (materials.h): "ignored: STATEMENT" for each statement
+ * whose value it does not use, "changed: ..." where the MTL mapping
+ * changed the kind, "replaced: ..." / "not used: ..." for an MTL definition
+ * a scene `material` overrides.  A note of mat -1 was withdrawn. */
+#define SCENE_NOTE_MAX 128
+struct scene_note {
+    int mat;
+    struct scene_origin at;
+    char text[SCENE_NOTE_MAX];
 };
 
 /* Front face of a triangle: the side (v1-v0)x(v2-v0) points to (counter-
@@ -82,12 +102,6 @@ struct scene_camera {
     real fov_deg; /* vertical field of view, degrees, in (0, 180) */
 };
 
-/* Where a reader found something: file `file` of scene.files (-1: built
- * in code, not read) and its 1-based line. */
-struct scene_origin {
-    int file, line;
-};
-
 struct scene {
     vec3 *verts;
     int nverts, cap_verts;
@@ -111,6 +125,8 @@ struct scene {
     int nfiles, cap_files;
     struct scene_origin *tri_at;
     int ntri_at, cap_tri_at;
+    struct scene_note *notes; /* the materials' notes, in the order made */
+    int nnotes, cap_notes;
 };
 
 /* An empty scene (all arrays NULL, default 256x256 image, no camera). */
@@ -135,6 +151,14 @@ int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e);
 int scene_add_file(struct scene *s, const char *name, struct err *e);
 /* The name of file i, "" for -1 (built in code). */
 const char *scene_file_name(const struct scene *s, int i);
+/* A note on material `mat` (-2: the material being read, whose index is
+ * not known yet) at (file, line); text is cut to SCENE_NOTE_MAX - 1 bytes
+ * and escaped (err_escape).  The index of the note, or -1 on out of memory. */
+int scene_add_note(struct scene *s, int mat, int file, int line, const char *text,
+                   struct err *e);
+/* Withdraw the notes of material `mat` (it was replaced). */
+void scene_drop_notes(struct scene *s, int mat);
+
 /* Triangles [first, ntris) were read at (file, line).  0, or -1 on out of
  * memory. */
 int scene_note_tris(struct scene *s, int first, int file, int line, struct err *e);
@@ -146,6 +170,17 @@ struct scene_origin scene_tri_origin(const struct scene *s, int t);
  * the vertex indices.  Returns how many triangles repeat an earlier one,
  * or -1 on out of memory (e filled). */
 int scene_count_repeated_faces(const struct scene *s, struct err *e);
+
+/* 0 if camera c is usable: eye and look within SCENE_COORD_MAX, apart,
+ * up not along the view, fov in (0, 180); else -1 with a message. */
+int scene_camera_check(const struct scene_camera *c, struct err *e);
+
+/* The default camera, for a scene without one (a bare OBJ): it looks at the
+ * centre of the geometry's bounding box from the +z side (OBJ's front
+ * view), y up, a 40 degree vertical field of view, at the distance r /
+ * sin(20 degrees) that puts the box's bounding sphere (radius r, half the
+ * diagonal) just inside the view's vertical extent (docs/scene-format.md). */
+void scene_frame_camera(struct scene *s);
 
 /* Index of the material named `name`, or -1. */
 int scene_find_material(const struct scene *s, const char *name);

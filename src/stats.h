@@ -18,6 +18,7 @@
 #include <stdio.h>
 
 #include "analyse.h"
+#include "materials.h"
 #include "sppm.h"
 #include "pt.h"
 
@@ -50,6 +51,7 @@ struct stats_input {
     double rel_rmse_estimate;             /* variance only */
     long untrusted_pixels;                /* variance only */
     double rss_peak_bytes;                /* 0: the OS cannot say */
+    struct materials_counts materials;    /* the material table (materials.h) */
 };
 
 /* Write every key of the table as a `key=value` line to f, in the table's

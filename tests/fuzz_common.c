@@ -227,8 +227,8 @@ static int fuzz_parse(const struct fuzz_file *entry, struct scene *s, struct err
         r = fuzz_parse_with_nul(entry, path, s, e);
     else if (fuzz_has_ext(entry->name, ".obj") || fuzz_has_ext(entry->name, ".mtl"))
         r = fuzz_parse_obj(entry, text, s, e);
-    else
-        r = parse_scene_string(text, path, s, e);
+    else if ((r = parse_scene_string(text, path, s, e)) == 0)
+        r = parse_check_light(s, path, e); /* refused as the CLI refuses it */
     free(text);
     return r;
 }

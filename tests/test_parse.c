@@ -161,7 +161,7 @@ static const struct {
     {MAT "sphere 0 0 0 -1e-300\n", "t.scene:3: sphere radius must be > 0 (got -1e-300)"},
 #ifdef MCPM_REAL_DOUBLE
     /* representable in double: the range holds, the scene goes on */
-    {MAT "sphere 0 0 0 1e-300\n", "t.scene: no camera"},
+    {MAT "sphere 0 0 0 1e-300\n", "t.scene: scene is only 2e-300 units wide (at least 1e-09: products of three coordinates would underflow): scale the scene up"},
     {"camera 0 0 0  0 0 1  0 1 0  179.999999999\n", "t.scene: scene has no geometry"},
 #else
     /* in range as written, out of it once rounded to float: said so */
@@ -186,8 +186,7 @@ static const struct {
     {"xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\xc3\xa9\n", "t.scene:1: unknown directive 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...'"},
     {TRI3 MAT "f 1 2 -9999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999\n", "t.scene:6: face index -999999999999999999999999999999999999999999999999999999999999999... out of range (have 3 vertices)"},
     {"v 1 2 9999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999\n", "t.scene:1: number out of range '9999999999999999999999999999999999999999999999999999999999999999...' (magnitude must be <= 1e15)"},
-    {"", "t.scene: no camera"},
-    {"# nothing\n" MAT TRI3 "f 1 2 3\n", "t.scene: no camera"},
+    {"", "t.scene: scene has no geometry"},
     {CAM, "t.scene: scene has no geometry"},
     {CAM MAT "v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n", "t.scene: scene has no geometry"},
     {CAM "pointlight 0 1 0 1 1 1\n", "t.scene: scene has no geometry"},

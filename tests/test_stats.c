@@ -30,7 +30,10 @@ static const char expect_head[] =
     "photons.budget_deposit=50000\nphotons.budget_emit=400000\n"
     "gather.hitpoints=11\ngather.photons_found=12\n"
     "ppm.alpha=0.7\nppm.radius_scale=2\npt.max_depth=1024\npt.rr_depth=3\n"
-    "bias.clamp=none\nmemory.peak_bytes=1048576\nmemory.rss_peak_bytes=2500000\n";
+    "bias.clamp=none\nmaterials=9\nmaterials.from_mtl=6\nmaterials.from_scene=2\n"
+    "materials.default=1\nmaterials.replaced=1\nmaterials.changed=3\n"
+    "materials.ignored_statements=12\nmaterials.unused=2\nmaterials.emissive=1\n"
+    "memory.peak_bytes=1048576\nmemory.rss_peak_bytes=2500000\n";
 static const char expect_var[] =
     "variance.rel_rmse_estimate=0.0123457\nvariance.untrusted_pixels=9\n";
 static const char expect_tail[] = "real=" REAL_NAME "\n";
@@ -88,6 +91,15 @@ static void fill(struct analyse_result *an, struct stats_counters *st, struct st
     in->rel_rmse_estimate = 0.0123456789;
     in->untrusted_pixels = 9;
     in->rss_peak_bytes = 2.5e6;
+    in->materials.n = 9;
+    in->materials.from_mtl = 6;
+    in->materials.from_scene = 2;
+    in->materials.dflt = 1;
+    in->materials.replaced = 1;
+    in->materials.changed = 3;
+    in->materials.ignored = 12;
+    in->materials.unused = 2;
+    in->materials.emissive = 1;
 }
 
 /* stats_write(in) as a string in buf; returns its return value. */

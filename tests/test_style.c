@@ -24,7 +24,7 @@ static const struct {
     {"port", 0}, {"err", 0}, {"vec", 0}, {"rng", 0}, {"rmath", 0}, {"sys", 0},
     {"io", 1},
     {"img", 2}, {"png", 2}, {"sched", 2},
-    {"scene", 3}, {"lex", 3}, {"obj", 3}, {"mtl", 3}, {"overlap", 3}, {"parse", 3},
+    {"scene", 3}, {"lex", 3}, {"obj", 3}, {"mtl", 3}, {"overlap", 3}, {"parse", 3}, {"materials", 3},
     {"bvh", 4}, {"kd", 4},
     {"dfa", 5}, {"pathexpr", 5}, {"warp", 5}, {"bsdf", 5}, {"light", 5}, {"aim", 5},
     {"camera", 5},
