@@ -268,6 +268,63 @@ static void test_accepted(void)
     free(out);
 }
 
+/* The material lines of `mcpm --materials scene`, each as
+ * "SCENE: material NAME KIND ..." (without the location and the use
+ * comment), into out; how many. */
+static int mcpm_materials(const char *scene, char *out, size_t cap)
+{
+    char cmd[2048], path[800], *buf = (char *)malloc(1 << 16), *line, *nl, *m, *c;
+    size_t len = 0;
+    int n = 0;
+    out[0] = '\0';
+    if (!buf)
+        return 0;
+    snprintf(path, sizeof path, "%.700s/materials.txt", dir);
+    snprintf(cmd, sizeof cmd, "%.700s --materials '%.600s' >%.700s 2>/dev/null", bin, scene, path);
+    run(cmd);
+    slurp(path, buf, 1 << 16);
+    for (line = buf; line && *line; line = nl ? nl + 1 : NULL) {
+        if ((nl = strchr(line, '\n')) != NULL)
+            *nl = '\0';
+        if (line[0] == '#' || !(m = strstr(line, ": material ")) || m[-1] == ' ')
+            continue;
+        if ((c = strstr(m, "  # ")) != NULL)
+            *c = '\0';
+        len += (size_t)snprintf(out + len, cap - len, "%s: %s\n", scene, m + 2);
+        n++;
+    }
+    free(buf);
+    return n;
+}
+
+/* The reader maps MTL as src/mtl.c does: on the tests/mtl corpus and a
+ * bare OBJ, its materials are mcpm's, kind and numbers (%g) alike. */
+static void test_mtl_agrees(void)
+{
+    static const char *const scenes[] = {"tests/mtl/cases.scene", "tests/mtl/override.scene",
+                                         "tests/mtl/many.scene", "tests/objscene/box.obj"};
+    char *want = (char *)malloc(1 << 16), *got = (char *)malloc(1 << 16), cmd[2048], path[800];
+    size_t k;
+    if (!want || !got) {
+        free(want);
+        free(got);
+        return;
+    }
+    snprintf(path, sizeof path, "%.700s/reader_materials.txt", dir);
+    for (k = 0; k < sizeof scenes / sizeof scenes[0]; k++) {
+        int n = mcpm_materials(scenes[k], want, 1 << 16), rc;
+        snprintf(cmd, sizeof cmd, "%s%s tools/mcpm_scene.py --materials '%s' >%s 2>/dev/null", limit,
+                 py, scenes[k], path);
+        rc = run(cmd);
+        slurp(path, got, 1 << 16);
+        TEST_ASSERT(n > 0 && rc == 0 && strcmp(got, want) == 0,
+                    "%s: the reader's materials (exit %d)\n%s  mcpm's\n%s", scenes[k], rc, got,
+                    want);
+    }
+    free(want);
+    free(got);
+}
+
 /* blender_import.py under plain python3: refused before bpy is needed. */
 static void test_importer(void)
 {
@@ -319,6 +376,7 @@ int main(void)
         printf("cannot make %s\n", dir);
     test_refused();
     test_accepted();
+    test_mtl_agrees();
     test_importer();
     snprintf(cmd, sizeof cmd, "%s/huge.scene", dir);
     remove(cmd);

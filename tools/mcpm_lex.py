@@ -19,6 +19,11 @@ SPHERE_MIN_REL = 2.0 ** -13  # 1024 FLT_EPSILON, src/scene.h
 MAX_DEPTH = 16              # src/parse.c PARSE_MAX_DEPTH
 
 
+def F32(x):
+    """x rounded to float, as mcpm's default build stores it."""
+    return struct.unpack('<f', struct.pack('<f', x))[0]
+
+
 def escape(s):
     """src/err.c err_escape: control characters as \\xNN, U+FEFF as \\ufeff."""
     out = []
@@ -55,6 +60,21 @@ class Material:
     def __init__(self, name, kind, color=(1, 1, 1), ior=1.0, emission=(0, 0, 0), twosided=False):
         self.name, self.kind, self.color, self.ior = name, kind, tuple(color), ior
         self.emission, self.twosided = tuple(emission), twosided
+        self.replaceable = False  # read from an MTL (or the OBJ default): a scene line wins
+
+    def line(self):
+        """src/materials.c write_kind: the scene line that makes it."""
+        c, e = self.color, self.emission
+        emits = any(x != 0 for x in e)
+        if self.kind == 'diffuse' and emits and not any(x != 0 for x in c):
+            t = 'emissive %g %g %g' % tuple(e)
+        elif self.kind == 'glass':
+            t = 'glass %g %g %g %g' % ((self.ior,) + tuple(c))
+        else:
+            t = '%s %g %g %g' % ((self.kind,) + tuple(c))
+        if emits and not (self.kind == 'diffuse' and not any(x != 0 for x in c)):
+            t += ' emit %g %g %g' % tuple(e)
+        return 'material %s %s%s' % (self.name, t, ' twosided' if self.twosided else '')
 
     def same(self, o):
         """src/obj.c mat_same."""
@@ -282,16 +302,28 @@ def check_coord(lx, p):
 
 
 def add_material(sc, m, file, line):
-    if m.name in sc.materials:
+    """src/parse.c d_material / mat_replace: a scene material replaces an
+    MTL's (or the OBJ default) in place, and its warnings are withdrawn."""
+    old = sc.materials.get(m.name)
+    if old is not None and not old.replaceable:
         raise SceneError(file, line, "material '%s' already defined" % m.name)
+    if old is None:
+        sc.order.append(m.name)
+    else:
+        i = sc.order.index(m.name)
+        sc.warnings.pop('map #%d' % i, None)
+        sc.warnings.pop('Ka #%d' % i, None)
+        sc.warn('replaced', file, line, "material '%s' replaces the definition read from an MTL "
+                "file" % m.name)
     sc.materials[m.name] = m
-    sc.order.append(m.name)
 
 
 def default_material(sc):
     """The grey of faces without a (known) usemtl: src/obj.c obj_default_mat."""
     if 'default' not in sc.materials:
-        sc.materials['default'] = Material('default', 'diffuse', (0.8, 0.8, 0.8))
+        m = Material('default', 'diffuse', (F32(0.8),) * 3)
+        m.replaceable = True
+        sc.materials['default'] = m
         sc.order.append('default')
     return 'default'
 

@@ -1,17 +1,20 @@
 """mcpm_scene.py -- mcpm's scene, OBJ and MTL reader in plain Python 3.
 
-    python3 tools/mcpm_scene.py SCENE...
+    python3 tools/mcpm_scene.py [--materials] SCENE...
 
 reads each scene as mcpm does and prints one line per scene: `SCENE: ok
 (T triangles, S spheres, P point lights, M materials)`, or the error
 mcpm would give, `SCENE: error: FILE:LINE: MESSAGE`; warnings go to
-stderr.  Exit 0 if every scene was read, 2 if one was refused.
+stderr.  Exit 0 if every scene was read, 2 if one was refused.  With
+--materials it prints instead, for each material, `SCENE: material NAME
+KIND ...`, the scene line it became, as `mcpm --materials` does (a scene
+nothing lights is then read too).
 tools/blender_import.py builds Blender scenes from what read_scene()
 returns; tests/test_blender_import.c feeds this reader tests/bad/.
 
 The rules and the messages are those of the C reader, which stays the
-reference (src/lex.c, src/parse.c, src/obj.c, src/scene.c, src/io.c;
-grammar and limits in docs/scene-format.md):
+reference (src/lex.c, src/parse.c, src/obj.c, src/mtl.c, src/scene.c,
+src/io.c; grammar, limits and the MTL mapping in docs/scene-format.md):
   - files: only regular files are read, refused from stat() before they
     are opened (a FIFO never blocks, a device is never read), opened
     non-blocking, at most 1 GiB (IO_READ_MAX) read, whatever the file
@@ -31,12 +34,15 @@ grammar and limits in docs/scene-format.md):
     byte-order mark as \\ufeff (src/err.c err_escape).
 The checks compute in double on the float-rounded values, where mcpm
 computes in float: a value within rounding of a limit may be judged
-differently.  Python 3 only, no package beyond the standard library.
+differently.  One warning differs: faces are reported as repeats only when
+they repeat an earlier face exactly (same positions, same winding), where
+mcpm (src/overlap.c) also finds reversed and coplanar overlapping faces.  Python 3 only, no package beyond the standard library.
 """
+import math
 import os
 import sys
 
-from mcpm_lex import (MAX_DEPTH, MAX_RES, NAME_MAX, SPHERE_MIN_REL, EXTENT_MIN, STRTOD, Lex,
+from mcpm_lex import (F32, MAX_DEPTH, MAX_RES, NAME_MAX, SPHERE_MIN_REL, EXTENT_MIN, STRTOD, Lex,
                       Material, Scene, SceneError, add_face, add_material, check_coord,
                       default_material, join, read_text)
 
@@ -253,38 +259,90 @@ def parse_text(sc, data, name, stack):
         run(f)
 
 
-# ---- OBJ and MTL (src/obj.c) -------------------------------------------------
+# ---- OBJ and MTL (src/obj.c, src/mtl.c) -----------------------------------
 
-MTL_IGNORED = ('Ka', 'Ns', 'sharpness', 'Pr', 'Pm', 'Ps', 'Pc', 'Pcr', 'aniso', 'anisor', 'norm')
+MTL_IGNORED = ('Ns', 'sharpness', 'Pr', 'Pm', 'Ps', 'Pc', 'Pcr', 'aniso', 'anisor', 'norm')
 OBJ_IGNORED = ('vp', 'l', 'p', 'o', 'g', 's', 'mg', 'bevel', 'c_interp', 'd_interp', 'lod',
                'usemap', 'maplib', 'shadow_obj', 'trace_obj')
+# src/mtl.c mtl_lost: what a mapping drops of what the author asked for
+MTL_LOST = ('Kd dropped', 'no Fresnel term', 'the Ks highlight taken as a perfect mirror',
+            'the Ks reflection, weaker than Kd, dropped', 'the glossy Ks/Ns highlight dropped',
+            'the transparency (d, Tr) dropped')
+MTL_WHAT = {'diffuse': 'a diffuse surface of albedo Kd', 'mirror': 'a mirror of reflectance Ks',
+            'glass': 'glass'}
+WARN_MAX = 16  # src/err.h ERR_WARN_MAX
+
+
+def _c01(c):
+    return tuple(min(1.0, max(0.0, x)) for x in c)
 
 
 def _mtl_material(d):
-    """src/obj.c mtl_convert: glass-by-illum, mirror-by-illum,
-    glass-by-dissolve, mirror-by-Ks, diffuse."""
-    def c01(c):
-        return tuple(min(1.0, max(0.0, x)) for x in c)
-    illum, see_through = d['illum'], d['d'] < 1 or d['tr'] > 0
+    """src/mtl.c mtl_convert, first match: glass-by-illum (4, 6, 7, 9),
+    mirror-by-illum (3, 5, 8) with Ks dominant, glass-by-dissolve (d wins
+    over Tr), mirror-by-Ks-only, diffuse; glass carries sqrt(Tf) at each of
+    a crossing's two refractions.  Returns (material, bits of MTL_LOST)."""
+    kd, ks, illum = _c01(d['kd']), _c01(d['ks']), d['illum']
+    see = d['d'] < 1 if d['have_d'] else d['tr'] > 0
+    kd0, ks0, refl = not any(kd), not any(ks), illum in (3, 5, 8)
     m = Material(d['name'], 'diffuse', emission=d['ke'])
-    if illum in (4, 6, 7) or (illum != 3 and see_through):
-        m.kind, m.color = 'glass', c01(d['tf'])
+    m.replaceable = True
+    lost = 32 if refl and see else 0
+    if illum in (4, 6, 7, 9) or (not refl and see):
+        m.kind, m.color = 'glass', tuple(F32(math.sqrt(x)) for x in _c01(d['tf']))
         m.ior = d['ni'] if d['ni'] >= 1 else 1.5
-    elif illum == 3 or (any(x > 0 for x in c01(d['ks'])) and not any(x > 0 for x in c01(d['kd']))):
-        m.kind, m.color = 'mirror', c01(d['ks'])
+        lost |= 0 if kd0 else 1
+    elif refl and F32(F32(ks[0] + ks[1]) + ks[2]) > F32(F32(kd[0] + kd[1]) + kd[2]):
+        m.kind, m.color = 'mirror', ks
+        lost |= (0 if kd0 else 1) | (2 if illum == 5 else 0)
+    elif not refl and not ks0 and kd0:
+        m.kind, m.color = 'mirror', ks
+        lost |= 4
     else:
-        m.color = c01(d['kd'])
-    return m
+        m.color = kd
+        lost |= 0 if ks0 else 8 if refl else 16 if illum not in (0, 1) else 0
+    return m, lost
+
+
+def _own_kind(sc, what, i):
+    """src/mtl.c mtl_own_kind: a material's own warning kind, shared once
+    such kinds hold half the records."""
+    own = sum(1 for k in sc.warnings if '#' in k)
+    return '%s #%d' % (what, i) if own < WARN_MAX // 2 - 1 else '%s #more' % what
+
+
+def _mtl_notes(sc, d, m, lost, file):
+    """src/mtl.c mtl_notes: what the mapping changed, and a Ka lamp."""
+    i = sc.order.index(m.name)
+    il = 'illum %d' % d['illum'] if d['illum'] >= 0 else 'no illum'
+    if lost:
+        sc.warn(_own_kind(sc, 'map', i), file, d['line'], "material '%s' (%s) mapped to %s: %s"
+                % (m.name, il, MTL_WHAT[m.kind], '; '.join(t for k, t in enumerate(MTL_LOST)
+                                                           if lost >> k & 1)))
+    ka = d['ka']
+    if d['ka_line'] and not any(d['ke']) and max(ka) > 1:
+        sc.warn(_own_kind(sc, 'Ka', i), file, d['ka_line'],
+                "material '%s' has Ka %g %g %g and no Ke: Ka is ambient reflectance, not "
+                "emission, so it emits nothing; for a lamp add Ke, or redefine it in the scene "
+                "(material %s emissive R G B)" % (m.name, ka[0], ka[1], ka[2], m.name))
 
 
 def _mtl_finish(sc, d, file):
+    """src/mtl.c mtl_finish: add, accept an identical twin, or yield to the
+    scene's own definition."""
     if d is None:
         return
-    m, old = _mtl_material(d), sc.materials.get(d['name'])
-    if old is None:
-        add_material(sc, m, file, d['line'])
-    elif not old.same(m):
-        raise SceneError(file, d['line'], "material '%s' already defined" % m.name)
+    (m, lost), old = _mtl_material(d), sc.materials.get(d['name'])
+    if old is not None and not old.replaceable:
+        sc.warn('override', file, d['line'], "material '%s' is defined by the scene: this "
+                "definition is not used" % m.name)
+    elif old is not None:
+        if not old.same(m):
+            raise SceneError(file, d['line'], "material '%s' already defined" % m.name)
+    else:
+        sc.materials[m.name] = m
+        sc.order.append(m.name)
+        _mtl_notes(sc, d, m, lost, file)
 
 
 def _mtl_colour(lx):
@@ -301,7 +359,7 @@ def _mtl_unmodelled(lx, sc):
     tok, k = lx.tok, lx.tok[0]
     form = tok[1] if len(tok) > 1 else ''
     n = len(tok) - 2
-    if k in ('Kd', 'Ks', 'Ke', 'Tf') and form in ('xyz', 'spectral'):
+    if k in ('Ka', 'Kd', 'Ks', 'Ke', 'Tf') and form in ('xyz', 'spectral'):
         kind = '%s %s' % (k, form)
         if form == 'xyz':
             if n not in (1, 3):
@@ -333,11 +391,14 @@ def _mtl_unmodelled(lx, sc):
 
 
 def _mtl_statement(lx, sc, d):
+    """src/mtl.c mtl_statement."""
     tok, k = lx.tok, lx.tok[0]
     if _mtl_unmodelled(lx, sc):
         return
-    if k in ('Kd', 'Ks', 'Tf', 'Ke'):
+    if k in ('Kd', 'Ks', 'Tf', 'Ke', 'Ka'):
         d[k.lower()] = _mtl_colour(lx)
+        if k == 'Ka':
+            d['ka_line'] = lx.line
         if k == 'Ke':
             for i in range(1, len(tok)):
                 if lx.real(i) < 0:
@@ -346,17 +407,21 @@ def _mtl_statement(lx, sc, d):
         if len(tok) != 2:
             lx.fail("'%s' takes 1 number, got %d" % (k, len(tok) - 1))
         d[k.lower()] = lx.real(1)
+        d['have_d'] = d['have_d'] or k == 'd'
     elif k == 'illum':
         if len(tok) != 2:
             lx.fail("'illum' takes 1 number, got %d" % (len(tok) - 1))
-        d['illum'] = lx.int(1)
-        if not 0 <= d['illum'] <= 10:
-            lx.fail('illum must be in 0..10 (got %s)' % tok[1])
-        if d['illum'] == 5 or d['illum'] >= 8:
-            sc.warn('illum %d' % d['illum'], lx.file, lx.line, 'illum %d is not modelled: the '
-                    'material is mapped from Kd, Ks and d as documented' % d['illum'])
+        v = lx.int(1)
+        d['illum'] = v if 0 <= v < 10 else -1
+        if d['illum'] < 0:
+            sc.warn('illum %d' % v, lx.file, lx.line, "illum %d in material '%s' is %s: mapped as "
+                    "if illum were absent" % (v, d['name'], 'not modelled (a shadow matte)'
+                                              if v == 10 else 'not an MTL illumination model '
+                                              '(0..10)'))
     elif k not in MTL_IGNORED:
-        lx.fail("unknown mtl statement '%s'" % k)
+        # as tinyobjloader and Blender do: skipped, once per kind, with a warning
+        sc.warn(k, lx.file, lx.line, "unknown mtl statement '%s' in material '%s': skipped"
+                % (k, d['name']))
 
 
 def parse_mtl(sc, data, path):
@@ -369,7 +434,8 @@ def parse_mtl(sc, data, path):
                 lx.fail("material name '%s' too long (max %d characters)" % (tok[1], NAME_MAX - 1))
             _mtl_finish(sc, d, path)
             d = {'name': tok[1], 'line': lx.line, 'kd': (0.0,) * 3, 'ks': (0.0,) * 3,
-                 'ke': (0.0,) * 3, 'tf': (1.0,) * 3, 'ni': 0.0, 'd': 1.0, 'tr': 0.0, 'illum': -1}
+                 'ke': (0.0,) * 3, 'ka': (0.0,) * 3, 'ka_line': 0, 'tf': (1.0,) * 3, 'ni': 0.0,
+                 'd': 1.0, 'tr': 0.0, 'have_d': False, 'illum': -1}
         elif d is None:
             lx.fail("'%s' before 'newmtl'" % tok[0])
         else:
@@ -441,12 +507,43 @@ def warn_repeated_faces(sc, path):
                 % (n, ' repeats' if n == 1 else 's repeat'))
 
 
-def read_scene(path):
-    """The scene file at path and what it includes, or SceneError."""
+def frame_camera(sc):
+    """src/scene.c scene_frame_camera: the default camera looks at the
+    centre c of the geometry's bounding box from +z, y up, 40 degrees, at
+    r / sin(20 degrees), r half the box's diagonal (in float, as mcpm)."""
+    pts = [p for t in sc.tris.values() for tri in t for p in tri]
+    for c, r, _ in sc.spheres:
+        pts += [tuple(F32(x - r) for x in c), tuple(F32(x + r) for x in c)]
+    lo = [min(p[k] for p in pts) for k in range(3)]
+    hi = [max(p[k] for p in pts) for k in range(3)]
+    c = tuple(F32(F32(lo[k] + hi[k]) * 0.5) for k in range(3))
+    d = [F32(hi[k] - lo[k]) for k in range(3)]
+    r = 0.5 * F32(math.sqrt(F32(F32(F32(d[0] * d[0]) + F32(d[1] * d[1])) + F32(d[2] * d[2]))))
+    eye = (c[0], c[1], F32(c[2] + r / 0.34202014332566873))
+    sc.camera = (eye, c, (0.0, 1.0, 0.0), 40.0)
+
+
+def check_light(sc, path):
+    """src/parse.c parse_check_light: something must emit."""
+    if sc.points or any(any(sc.materials[n].emission) for n in sc.tris if sc.tris[n]) or \
+            any(any(sc.materials[n].emission) for _, _, n in sc.spheres):
+        return
+    raise SceneError(path, 0, "no light in the scene (nothing emits: the image would be black); "
+                     "add one in a scene file that includes this one ('include %s', then "
+                     "'pointlight X Y Z I I I', or 'material lamp emissive R G B' and faces that "
+                     "'use lamp'), or give the lamp's MTL material a Ke line (Ke R G B)"
+                     % os.path.basename(path))
+
+
+def read_scene(path, need_light=True):
+    """The scene file at path and what it includes (a bare .obj is a scene
+    too), or SceneError; a scene nothing lights is refused, as mcpm refuses
+    it, unless need_light is False."""
     sc = Scene()
-    parse_text(sc, read_text(path), path, [])
-    if sc.camera is None:
-        raise SceneError(path, 0, 'no camera')
+    if path.lower().endswith('.obj'):
+        parse_obj(sc, read_text(path), path)
+    else:
+        parse_text(sc, read_text(path), path, [])
     if sc.ntris() + len(sc.spheres) == 0:
         raise SceneError(path, 0, 'scene has no geometry')
     warn_repeated_faces(sc, path)
@@ -458,6 +555,14 @@ def read_scene(path):
     if not ext >= EXTENT_MIN:
         raise SceneError(path, 0, 'scene is only %g units wide (at least %g: products of three '
                          'coordinates would underflow): scale the scene up' % (ext, EXTENT_MIN))
+    if sc.camera is None:
+        frame_camera(sc)
+        sc.warn('camera', path, 0, 'no camera: using camera %s (it frames the bounding box; a '
+                'camera line or --camera EYE,LOOK,UP,FOV chooses another)'
+                % ' '.join('%g' % x for x in sc.camera[0] + sc.camera[1] + sc.camera[2] +
+                           (sc.camera[3],)))
+    if need_light:
+        check_light(sc, path)
     return sc
 
 
@@ -472,18 +577,24 @@ def print_warnings(sc):
 
 
 def main(argv):
+    materials = bool(argv) and argv[0] == '--materials'
+    argv = argv[1:] if materials else argv
     if not argv or argv[0].startswith('-'):
-        sys.stderr.write('usage: python3 tools/mcpm_scene.py SCENE...\n')
+        sys.stderr.write('usage: python3 tools/mcpm_scene.py [--materials] SCENE...\n')
         return 2
     rc = 0
     for path in argv:
         try:
-            sc = read_scene(path)
+            sc = read_scene(path, need_light=not materials)
         except SceneError as e:
             _out(sys.stdout, '%s: error: %s' % (path, e))
             rc = 2
             continue
         print_warnings(sc)
+        if materials:  # as mcpm --materials names them: the scene line each became
+            for n in sc.order:
+                _out(sys.stdout, '%s: %s' % (path, sc.materials[n].line()))
+            continue
         _out(sys.stdout, '%s: ok (%d triangles, %d spheres, %d point lights, %d materials)'
              % (path, sc.ntris(), len(sc.spheres), len(sc.points), len(sc.materials)))
     return rc
