@@ -21,6 +21,7 @@
  * counts as a skip.  Run from the repository root; scratch files in
  * $MCPM_TMP/blender_import. */
 #include <dirent.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -325,6 +326,59 @@ static void test_mtl_agrees(void)
     free(got);
 }
 
+/* --split-lights R is relative to the scene's size: a box of side 5.55
+ * with a 1.3 x 1.05 lamp, and the same at 100 times the size.  Each of the
+ * lamp's two triangles (|N| = 1.3 x 1.05 s^2, longest edge the quad's
+ * diagonal d s) is cut into n^2 with n = ceil(cbrt(|N| d s / (R D))), D =
+ * 5.55 sqrt(3) s the box's diagonal: n grows as s^(2/3), where an
+ * absolute threshold R made it grow as s (16 M pieces at s = 100 for
+ * R = 0.01, the millimetre-scale case that ran Blender out of memory);
+ * every piece meets the criterion and their area is the lamp's. */
+static void test_split(void)
+{
+    static const double scale[2] = {1, 100};
+    char cmd[4096], path[800], out[512], text[1024], name[32];
+    int k;
+    for (k = 0; k < 2; k++) {
+        double s = scale[k], w = 1.3 * s, h = 1.05 * s, d = sqrt(w * w + h * h);
+        double big = 5.55 * s, D = big * sqrt(3.0), ratio = -1, area = -1;
+        int n = (int)ceil(cbrt(w * h * d / (0.01 * D)) - 1e-9), count = -1;
+        snprintf(text, sizeof text,
+                 "camera %g %g %g  %g %g 0  0 1 0  40\nmaterial w diffuse 0.5 0.5 0.5\n"
+                 "material lamp emissive 10 10 10\nuse w\nv 0 0 0\nv %g 0 0\nv %g %g 0\n"
+                 "v 0 %g 0\nv 0 0 %g\nf 1 2 3 4\nf 1 5 2\nuse lamp\nv %g %g %g\nv %g %g %g\n"
+                 "v %g %g %g\nv %g %g %g\nf 6 7 8 9\n",
+                 big / 2, big / 2, -2 * big, big / 2, big / 2, big, big, big, big, big, 2.1 * s,
+                 big - 0.01 * s, 2.1 * s, 2.1 * s + w, big - 0.01 * s, 2.1 * s, 2.1 * s + w,
+                 big - 0.01 * s, 2.1 * s + h, 2.1 * s, big - 0.01 * s, 2.1 * s + h);
+        snprintf(name, sizeof name, "split%d.scene", k);
+        put(name, text);
+        snprintf(path, sizeof path, "%.700s/split.txt", dir);
+        snprintf(cmd, sizeof cmd,
+                 "%s%s -c 'import sys; sys.path.insert(0, \"tools\"); import blender_import as b; "
+                 "import mcpm_scene as m; sc = m.read_scene(sys.argv[1]); t = b.split_lights(sc, "
+                 "0.01)[\"lamp\"]; R = 0.01 * b.scene_size(sc); "
+                 "c = lambda t: [t[2][(i + 1) %% 3] * t[1][(i + 2) %% 3] - t[2][(i + 2) %% 3] * "
+                 "t[1][(i + 1) %% 3] for i in range(3)]; "
+                 "e = lambda t: [[t[j][i] - t[0][i] for i in range(3)] for j in range(3)]; "
+                 "N = lambda t: sum(x * x for x in c(e(t))) ** 0.5; "
+                 "L = lambda t: max(sum((t[a][i] - t[b][i]) ** 2 for i in range(3)) ** 0.5 "
+                 "for a, b in ((0, 1), (0, 2), (1, 2))); "
+                 "print(len(t), max(N(u) * L(u) for u in t) / R, sum(N(u) for u in t) / 2)' "
+                 "%s/split%d.scene >%s 2>&1",
+                 limit, py, dir, k, path);
+        run(cmd);
+        slurp(path, out, sizeof out);
+        sscanf(out, "%d %lf %lf", &count, &ratio, &area);
+        TEST_ASSERT(count == 2 * n * n, "scale %g: lamp cut into %d, want 2 x %d^2 (%s)", s, count,
+                    n, out);
+        TEST_ASSERT(ratio > 0 && ratio <= 1 + 1e-9, "scale %g: every piece sampled by area "
+                    "beyond R D: |N| L / (R D) up to %g", s, ratio);
+        TEST_ASSERT(fabs(area - w * h) <= 1e-5 * w * h, "scale %g: area %g, the lamp's %g", s,
+                    area, w * h);
+    }
+}
+
 /* blender_import.py under plain python3: refused before bpy is needed. */
 static void test_importer(void)
 {
@@ -377,6 +431,7 @@ int main(void)
     test_refused();
     test_accepted();
     test_mtl_agrees();
+    test_split();
     test_importer();
     snprintf(cmd, sizeof cmd, "%s/huge.scene", dir);
     remove(cmd);

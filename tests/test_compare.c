@@ -98,6 +98,53 @@ static int flagged(const char *out, int k)
     return c && (!b || c < b);
 }
 
+/* tools/crosscheck.sh's table of a compare output `out` (CROSSCHECK_TABLE):
+ * its header names the columns, a legend says what they hold, each row's
+ * `detect` is the critical |z| times the relative standard error |rel / z|
+ * of its channel of largest |z|, and the summary gives their median. */
+static void test_table(const char *out)
+{
+    char path[1200], cmd[4096], got[8192], want[64], build[1024];
+    const char *p = strstr(out, "|z| > ");
+    const char *slash = strrchr(tool, '/');
+    double zc = p ? atof(p + 6) : 0, rel = 0, z = 0, best = -1;
+    FILE *f;
+    int k;
+    snprintf(path, sizeof path, "%s/cmp_out.txt", dir);
+    if ((f = fopen(path, "w")) != NULL) {
+        fputs(out, f);
+        fclose(f);
+    }
+    snprintf(build, sizeof build, "%.*s", slash ? (int)(slash - tool) : 1, slash ? tool : ".");
+    snprintf(cmd, sizeof cmd, "CROSSCHECK_TABLE='%s' sh tools/crosscheck.sh '%s' 2>&1", path, build);
+    got[0] = '\0';
+    if ((f = popen(cmd, "r")) != NULL) {
+        got[fread(got, 1, sizeof got - 1, f)] = '\0';
+        pclose(f);
+    }
+    TEST_ASSERT(strstr(got, " cycles_mean ") && strstr(got, " rel_diff ") && strstr(got, " detect ") &&
+                    strstr(got, "columns: algo = the mcpm algorithm compared"),
+                "the table's header and legend:\n%s", got);
+    /* region 2 (the biased one): its channel of largest |z| */
+    p = strstr(out, "region 2 ");
+    for (k = 0; p && k < 3 && (p = strstr(p, " rel ")) != NULL; k++, p++) {
+        double r = atof(p + 5), zz = atof(strstr(p, " z ") + 3);
+        if (fabs(zz) > best) {
+            best = fabs(zz);
+            rel = r;
+            z = zz;
+        }
+    }
+    snprintf(want, sizeof want, " %.3f%%  ", zc * fabs(rel) / fabs(z));
+    p = strstr(got, "\ntable ");
+    p = p ? strstr(p + 1, "\ntable ") : NULL; /* the second row */
+    TEST_ASSERT(zc > 0 && p && strstr(p, want) && strstr(p, want) < strchr(p + 1, '\n'),
+                "region 2's detect is %.2f x |%g%% / %g| = %s:\n%s", zc, rel, z, want, got);
+    TEST_ASSERT(strstr(got, "its noise detects a relative error of ") &&
+                    strstr(got, "median of 3 counted rows"),
+                "the summary: what size of error the noise can see:\n%s", got);
+}
+
 static void test_synthetic(void)
 {
     char out[8192];
@@ -134,6 +181,12 @@ static void test_synthetic(void)
         if (f)
             fclose(f);
     }
+    /* the map's legend says what its colours can mean: a smooth estimate
+     * against skewed path-traced noise tints it where the means agree */
+    TEST_ASSERT(strstr(out, "\nzmap z.png: per-pixel z") && strstr(out, "skewed") &&
+                    strstr(out, "even where the region means agree"),
+                "the z-map's legend:\n%s", out);
+    test_table(out);
     /* the same from variance images, and regions from a mask */
     make("a1.pfm", 300, 1, "va.pfm");
     make("b1.pfm", 301, 1.05, "vb.pfm"); /* one image, no halves: sigma of a region mean 0.45 % */

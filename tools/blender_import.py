@@ -7,9 +7,12 @@
         [--filter box|gaussian|blackman_harris] [--save FILE.blend] [--no-render]
 
 --split-lights R cuts every emitting triangle until Cycles samples it by
-area for every receiver farther than R from its plane (docs/verification.md:
+area for every receiver farther from its plane than R times the scene's
+size, the diagonal of its geometry's bounding box (docs/verification.md:
 Cycles 3.4's solid-angle sampling of triangle lights reads dark at grazing
-angles); the geometry is unchanged.  --emission twosided and --filter (width 1.5 for the latter two: Cycles'
+angles); the geometry is unchanged.  R is relative, so a scene in
+millimetres is cut as finely, for its size, as one in metres (1e-4 cuts the
+lamp of a 5.55-unit Cornell box as an absolute 0.001 did).  --emission twosided and --filter (width 1.5 for the latter two: Cycles'
 defaults) undo a convention, to measure what it changes on the calibration
 scene; --max-bounces 0 renders direct light only (mcpm: --pt-paths 'EL|EDL').
 
@@ -168,6 +171,29 @@ def split_triangle(t, reach):
     return out
 
 
+def scene_size(sc):
+    """The diagonal of the bounding box of the triangles and spheres."""
+    pts = [p for t in sc.tris.values() for tri in t for p in tri]
+    for c, r, _ in sc.spheres:
+        pts += [tuple(x - r for x in c), tuple(x + r for x in c)]
+    return math.sqrt(sum((max(p[k] for p in pts) - min(p[k] for p in pts)) ** 2
+                         for k in range(3)))
+
+
+def split_lights(sc, rel):
+    """--split-lights: each emitting material's triangles, cut so that
+    Cycles samples them by area for receivers farther than rel x
+    scene_size(sc) from their plane; the other materials' as they are."""
+    reach = rel * scene_size(sc)
+    out = {}
+    for n in sc.order:
+        tris = sc.tris.get(n, [])
+        if rel > 0 and any(x > 0 for x in sc.materials[n].emission):
+            tris = [u for t in tris for u in split_triangle(t, reach)]
+        out[n] = tris
+    return out
+
+
 def build_mesh(bpy, name, tris, mat):
     """One object per material; each triangle keeps its own three vertices
     (flat shading, as in mcpm)."""
@@ -302,12 +328,10 @@ def build(bpy, sc, args):
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
     mats = {n: node_material(bpy, sc.materials[n], args) for n in sc.order}
+    cut = split_lights(sc, args.split_lights)
     for n in sc.order:
-        tris = sc.tris.get(n, [])
-        if args.split_lights > 0 and any(x > 0 for x in sc.materials[n].emission):
-            tris = [u for t in tris for u in split_triangle(t, args.split_lights)]
-        if tris:
-            build_mesh(bpy, n, tris, mats[n])
+        if cut[n]:
+            build_mesh(bpy, n, cut[n], mats[n])
     for i, (c, r, n) in enumerate(sc.spheres):
         if args.spheres == 'points':
             build_sphere_points(bpy, i, c, r, mats[n])

@@ -14,7 +14,13 @@
  *                             rounds to the same integer k >= 1 form region k
  *     --sig P                 significance of the whole test (default 1e-3),
  *                             split over regions x channels (Bonferroni)
- *     --zmap OUT.png          false-colour map of the per-pixel z-score
+ *     --zmap OUT.png          false-colour map of the per-pixel z-score; the
+ *                             output says what its colours can mean: path
+ *                             tracing's per-pixel noise is skewed (most
+ *                             pixels below their mean, a few far above), so
+ *                             against it a smooth estimate (photon mapping, a
+ *                             converged or denoised render) colours the map
+ *                             even where the region means agree
  *
  * For every region and channel it prints the two means, their relative
  * difference and the z-score (difference / standard error of the
@@ -465,6 +471,13 @@ int main(int argc, char **argv)
             printf("no noise estimate (--halves or --var): differences only, no verdict\n");
         if (c.zmap && write_zmap(&c))
             rc = -1;
+        else if (c.zmap)
+            printf("zmap %s: per-pixel z of A - B (channel mean), blue -5 .. white 0 .. red +5 "
+                   "(the bar below it); path-traced noise is skewed (most pixels below their "
+                   "mean, a few far above), so a smooth estimate (photons, a denoised or a far "
+                   "longer render) against it colours the map even where the region means "
+                   "agree: the region verdicts decide, not the map's colour\n",
+                   c.zmap);
     }
     img_free(&c.a);
     img_free(&c.b);

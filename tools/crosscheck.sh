@@ -14,14 +14,15 @@
 # build/compare in its two-halves mode on named regions (fractions of the
 # image, so every size works).  It prints one table row per region and
 # algorithm -- Cycles' mean, mcpm's relative difference and z-score (the
-# channel with the largest |z|) -- and closes with "crosscheck: N passed,
-# N failed" over the counted regions.
+# channel with the largest |z|), and the smallest difference the noise lets
+# the test see there -- and closes with the median of that over the
+# counted rows and "crosscheck: N passed, N failed".
 #
 # Cycles 3.4 samples a triangle light by solid angle for receivers near its
 # plane, and that sampler reads dark there (up to 6 % on diffuse's back
 # wall under the lamp, docs/verification.md).  So the counted comparisons
-# use Cycles with its lights cut small (--split-lights 0.001: sampled by
-# area, exact), and the full version also renders diffuse and cornell as a
+# use Cycles with its lights cut small (--split-lights 1e-4 of the scene's
+# size: sampled by area, exact), and the full version also renders diffuse and cornell as a
 # new user would (whole lamp triangles) and reports those grazing regions
 # in their own table, not counted.
 #
@@ -58,13 +59,11 @@ else
     SCENES=${CROSSCHECK_SCENES:-calib diffuse cornell ring shapes}
 fi
 mkdir -p "$OUT"
+# --split-lights, relative to a scene's size (its bounding-box diagonal):
+# 1e-4 of the 9.6-unit box of cornell and diffuse is the 0.001 the
+# measurements in docs/verification.md used.
+SPLIT=1e-4
 
-if ! command -v blender >/dev/null 2>&1; then
-    echo "crosscheck: installing Debian's blender (apt-get)"
-    DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 install -y -qq blender >/dev/null
-fi
-[ -x "$BUILD/mcpm" ] && [ -x "$BUILD/compare" ] || make -j2 BUILD="$BUILD" all >/dev/null
 
 scene_file() {
     case $1 in
@@ -167,7 +166,7 @@ render_scene() {
     f=$(scene_file "$1")
     sz=$(image_size "$f")
     for seed in 1 2; do
-        cycles "$f" "$OUT/$1.cycles.$seed.pfm" "$seed" --split-lights 0.001
+        cycles "$f" "$OUT/$1.cycles.$seed.pfm" "$seed" --split-lights "$SPLIT"
         case " $WHOLE " in
         *" $1 "*) cycles "$f" "$OUT/$1.cycles_whole.$seed.pfm" "$seed" ;;
         esac
@@ -179,7 +178,10 @@ render_scene() {
 }
 
 # One table row per region from build/compare's output on stdin: the
-# channel with the largest |z|; region names in $1 (space-separated).
+# channel with the largest |z|; region names in $1 (space-separated).  The
+# column `detect` is the smallest |mcpm - Cycles| / Cycles that call's test
+# flags in that channel: its critical |z| (compare's closing line) times
+# the relative standard error |rel / z| ("-" where the two agree exactly).
 rows() {
     awk -v names="$1" -v scene="$2" -v cls="$3" -v algo="$4" '
         BEGIN { n = split(names, nm, " ") }
@@ -189,10 +191,14 @@ rows() {
             sumb[k] += b / 3
             if (az > best[k]) { best[k] = az; r[k] = rel; zz[k] = z; vv[k] = v }
         }
+        /\(\|z\| > / { zc = $0; sub(/.*\|z\| > /, "", zc); zc += 0 }
         END {
-            for (i = 1; i <= k; i++)
-                printf "%-16s %-8s %-26s %-7s %10.5g %9s %7s  %s\n", scene, cls, nm[i], algo,
-                    sumb[i], r[i], zz[i], vv[i] == "consistent" ? "ok" : "INCONSISTENT"
+            for (i = 1; i <= k; i++) {
+                rr = r[i] + 0; rr = rr < 0 ? -rr : rr; a = zz[i] < 0 ? -zz[i] : zz[i]
+                d = a > 0 && zc > 0 ? sprintf("%.3f%%", zc * rr / a) : "-"
+                printf "%-16s %-8s %-26s %-7s %11.5g %9s %7s %8s  %s\n", scene, cls, nm[i], algo,
+                    sumb[i], r[i], zz[i], d, vv[i] == "consistent" ? "ok" : "INCONSISTENT"
+            }
         }'
 }
 
@@ -293,9 +299,10 @@ for reg in regs:
         se = math.sqrt(sum(((a(x, y) - b(x, y)) / 2) ** 2 for x, y in cells)) / len(cells)
         z = (m - want) / se if se > 0 else (0.0 if m == want else float("inf"))
         rel = "%+.3f%%" % (100 * (m / want - 1)) if want else ("%+.2g" % m)
+        det = "%.3f%%" % (100 * zc * se / want) if want and se > 0 else "-"
         ok = "ok" if abs(z) <= zc else "INCONSISTENT"
-        print("ROW %-16s %-8s %-26s %-7s %10.5g %9s %+7.2f  %s" %
-              ("calib", "closed", reg[2], r, want, rel, z, ok))
+        print("ROW %-16s %-8s %-26s %-7s %11.5g %9s %+7.2f %8s  %s" %
+              ("calib", "closed", reg[2], r, want, rel, z, det, ok))
 PY
 }
 
@@ -312,6 +319,54 @@ calib_closed_form() {
         blender -b --factory-startup --python-exit-code 1 --python "$OUT/calib.py" -- "$OUT" "$SIG"
     fi | sed -n 's/^ROW //p'
 }
+
+hdr=$(printf '%-16s %-8s %-26s %-7s %11s %9s %7s %8s  %s' scene class region algo \
+    cycles_mean rel_diff z detect verdict)
+legend() {
+    echo "columns: algo = the mcpm algorithm compared ('closed' rows: the renderer, cycles or pt);"
+    echo "  cycles_mean = Cycles' mean over the region, R, G, B averaged ('closed' rows: the"
+    echo "  closed form); rel_diff = (mcpm - Cycles) / Cycles in the channel of largest |z|"
+    echo "  ('closed' rows: the renderer against the closed form); z = that difference over its"
+    echo "  standard error (from the two seeds' halves); detect = the smallest |rel_diff| this"
+    echo "  noise flags in that channel (critical |z| x the relative standard error)"
+}
+
+# What the noise lets through: the detectable relative error of the rows of
+# table $1 (column 8), median and range; an error smaller than a row's
+# passes unseen there.
+detect_summary() {
+    awk '$8 != "-" { d[++n] = $8 + 0 }
+        END {
+            if (!n) exit
+            for (i = 2; i <= n; i++) {
+                v = d[i]
+                for (j = i - 1; j >= 1 && d[j] > v; j--) d[j + 1] = d[j]
+                d[j + 1] = v
+            }
+            m = n % 2 ? d[(n + 1) / 2] : (d[n / 2] + d[n / 2 + 1]) / 2
+            printf "its noise detects a relative error of %.2g%% (median of %d counted rows; " \
+                "%.2g%% to %.2g%%): a smaller one passes unseen\n", m, n, d[1], d[n]
+        }' "$1"
+}
+
+# CROSSCHECK_TABLE=FILE: only the table of one build/compare output FILE, as
+# region r1, r2, ... of scene "table" (tests/test_compare.c reads it); no
+# render.
+if [ -n "${CROSSCHECK_TABLE:-}" ]; then
+    n=$(grep -c '^region ' "$CROSSCHECK_TABLE" || true)
+    legend
+    echo "$hdr"
+    rows "$(seq -f 'r%g' 1 "$n" | tr '\n' ' ')" table main pt <"$CROSSCHECK_TABLE" | tee "$OUT/table.only"
+    detect_summary "$OUT/table.only"
+    exit 0
+fi
+
+if ! command -v blender >/dev/null 2>&1; then
+    echo "crosscheck: installing Debian's blender (apt-get)"
+    DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 install -y -qq blender >/dev/null
+fi
+[ -x "$BUILD/mcpm" ] && [ -x "$BUILD/compare" ] || make -j2 BUILD="$BUILD" all >/dev/null
 
 CALLS=0
 t0=$(date +%s)
@@ -338,11 +393,10 @@ for s in $SCENES; do
         esac
     done
 done
-hdr=$(printf '%-16s %-8s %-26s %-7s %10s %9s %7s  %s' scene class region mcpm \
-    "Cycles" "mcpm-Cyc" z verdict)
 echo
 echo "mcpm against Cycles ($(blender --version 2>/dev/null | head -n 1)), ${WIDTH} px wide, $SPP spp"
-echo "(Cycles with --split-lights 0.001; calib 'closed' rows: the closed form in the Cycles column)"
+echo "(Cycles with --split-lights $SPLIT, relative to each scene's size)"
+legend
 echo "$hdr"
 cat "$table"
 if [ -n "$WHOLE" ]; then
@@ -359,5 +413,6 @@ echo
 [ -z "$WHOLE" ] || echo "grazing, whole lamp triangles: $gbad of $(wc -l <"$grazing") beyond noise"
 echo "renders $((t1 - t0)) s, total $(($(date +%s) - t0)) s; $CALLS comparisons at significance $SIG each:"
 echo "P(a counted verdict fails by noise alone) <= $(awk -v c="$CALLS" -v s="$SIG" 'BEGIN { print c * s }')"
+detect_summary "$table"
 echo "crosscheck: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
