@@ -488,7 +488,7 @@ def parse_obj(sc, data, path, stack=None):
 
 
 def warn_repeated_faces(sc, path):
-    """src/scene.c scene_warn_repeated_faces: faces with the same three
+    """The exact part of src/overlap.c overlap_warn: faces with the same three
     positions in the same cyclic order, whatever their indices, are kept
     and reported once with their count."""
     keys = set()
