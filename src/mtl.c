@@ -137,7 +137,8 @@ static int mtl_notes(const struct mtl_def *d, int i, int lost, const char *file,
                  m->name, il, what[m->kind], text);
     if (lost) {
         char note[SCENE_NOTE_MAX];
-        snprintf(note, sizeof note, "changed: %s mapped to %s: %s", il, what[m->kind], text);
+        snprintf(note, sizeof note, "changed: %.16s mapped to %.32s: %.100s", il, what[m->kind],
+                 text); /* cut to fit, as every note is */
         if (scene_add_note(s, -2, d->file, d->line, note, e) < 0)
             return -1;
     }

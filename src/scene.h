@@ -72,7 +72,7 @@ struct scene_material {
  * whose value it does not use, "changed: ..." where the MTL mapping
  * changed the kind, "replaced: ..." / "not used: ..." for an MTL definition
  * a scene `material` overrides.  A note of mat -1 was withdrawn. */
-#define SCENE_NOTE_MAX 128
+#define SCENE_NOTE_MAX 192
 struct scene_note {
     int mat;
     struct scene_origin at;
