@@ -297,3 +297,25 @@ long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
         b->untrusted += signbit(out->rgb[3 * i]) ? 1 : 0;
     return b->untrusted;
 }
+
+void bars_parts(const struct bars *b, const double *pt_sum, int n, int spp,
+                const struct sppm_state *ppm, double *v_pt, double *v_ph)
+{
+    double dn = (double)n, scale = (double)spp * (double)spp * dn * (dn - 1);
+    size_t i, k;
+    *v_pt = *v_ph = 0;
+    if (n < 2)
+        return;
+    for (i = 0; i < b->np; i++) {
+        double vc[3];
+        for (k = 3 * i; k < 3 * i + 3; k++) {
+            double ss = b->sum2[k] - pt_sum[k] * pt_sum[k] / dn;
+            *v_pt += (ss > 0 ? ss : 0) / scale;
+        }
+        if (!ppm || !b->z2)
+            continue;
+        bars_photon_variance(b, ppm, i, vc);
+        if (isfinite(vc[0] + vc[1] + vc[2]))
+            *v_ph += vc[0] + vc[1] + vc[2];
+    }
+}

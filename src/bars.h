@@ -132,4 +132,14 @@ double bars_photon_replicates(const struct bars *b, const struct sppm_state *st,
 long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n, int spp,
                    const struct sppm_state *ppm, struct sched *pool);
 
+/* The image's variance split into its two parts, for --balance auto
+ * (balance.h): *v_pt the PT part's v_iid, *v_ph the photon part's
+ * (bars_photon_variance), each summed over every pixel and channel (0
+ * with fewer than 2 iterations; a pixel whose photon part is not yet
+ * known adds nothing).  Neither has kappa: it is the shape of v_iid that
+ * the balance compares, not its level.  Sequential, in pixel order: the
+ * same sums for any thread count. */
+void bars_parts(const struct bars *b, const double *pt_sum, int n, int spp,
+                const struct sppm_state *ppm, double *v_pt, double *v_ph);
+
 #endif

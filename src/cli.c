@@ -24,6 +24,12 @@ static const char usage_text[] =
     "                        sppm: stochastic progressive photon mapping (Hachisuka 2009)\n"
     "  --iterations N        number of iterations (default 32 unless --time is given)\n"
     "  --time SECONDS        stop starting iterations after this wall time\n"
+    "  --target-error E      stop after the first iteration whose estimated relative RMSE\n"
+    "                        (the --variance error bars: docs/error-bars.md) is at most E,\n"
+    "                        e.g. 0.01; --time and --iterations stay caps (none by default)\n"
+    "  --target-region X0,Y0,X1,Y1  estimate the error over pixels X0<=x<X1, Y0<=y<Y1 only\n"
+    "  --balance fixed|auto  photons per pass: the fixed --photons-* (default), or auto,\n"
+    "                        chosen from each part's variance and rays (docs/results.md)\n"
     "  --spp K               eye samples per pixel per iteration (default 2)\n"
     "  --threads N           worker threads (default: all cores; 1 = single thread)\n"
     "  --seed N              random seed (default 1); image = f(scene, seed, iterations)\n"
@@ -75,6 +81,8 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
+                                       {"--balance", "fixed or auto"},
+                                       {"--target-region", "X0,Y0,X1,Y1, integers"},
                                        {"--aov", OPT_AOV_WANTS}};
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
@@ -124,7 +132,7 @@ static int parse_aov(struct cli *c, char *arg)
  * integers are read exactly, so a 64-bit --seed is never rounded. */
 enum num_dest {
     N_ITERATIONS, N_SPP, N_THREADS, N_SEED, N_TIME, N_DEPOSIT, N_EMIT, N_ALPHA, N_RADIUS,
-    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW
+    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW, N_TARGET
 };
 
 struct num_opt {
@@ -149,6 +157,7 @@ static const struct num_opt num_opts[] = {
     {"--max-depth", 1, 1, 1000000, 0, 0, 0, 0, N_MAX_DEPTH},
     {"--rr-depth", 1, 0, 1000000, 0, 0, 0, 0, N_RR_DEPTH},
     {"--preview", 0, 0, 0, 0.01, 1e9, 0, 0, N_PREVIEW},
+    {"--target-error", 0, 0, 0, 0, 1e9, 1, 0, N_TARGET},
 };
 
 /* A real bound as a reader writes it: 1000000000, 0.01, 1e-6. */
@@ -226,6 +235,7 @@ static int parse_number_opt(struct cli *c, const char *opt, const char *val)
     case N_MAX_DEPTH: c->ro.max_depth = (int)iv; break;
     case N_RR_DEPTH: c->ro.rr_depth = (int)iv; break;
     case N_PREVIEW: c->preview = v; break;
+    case N_TARGET: c->ro.target_error = v; break;
     }
     return 0;
 }
@@ -253,6 +263,32 @@ static int parse_size(struct cli *c, const char *v)
         return bad_value("--size", v, "out of range", allowed);
     c->size_w = (int)mw;
     c->size_h = (int)mh;
+    return 0;
+}
+
+/* --target-region X0,Y0,X1,Y1: four integers of the number grammar; the
+ * image's size checks them (target_init). */
+static int parse_region(struct cli *c, const char *v)
+{
+    char buf[128], *p = buf, *q;
+    uint64_t m;
+    int i, neg;
+    if (strlen(v) >= sizeof buf)
+        return bad_value("--target-region", v, "too long", opt_wants("--target-region"));
+    strcpy(buf, v);
+    for (i = 0; i < 4; i++, p = q + 1) {
+        q = p + strcspn(p, ",");
+        if ((*q == ',') != (i < 3))
+            return bad_value("--target-region", v, "not X0,Y0,X1,Y1", opt_wants("--target-region"));
+        *q = '\0';
+        if (lex_integer(p, &neg, &m) || (neg && m) || m > SCENE_MAX_RES)
+            return bad_value("--target-region", v, "not four integers in [0, image size]",
+                             opt_wants("--target-region"));
+        c->ro.target_region[i] = (int)m;
+    }
+    if (c->ro.target_region[2] == 0 && c->ro.target_region[3] == 0)
+        return bad_value("--target-region", v, "empty", opt_wants("--target-region"));
+    c->region = 1;
     return 0;
 }
 
@@ -306,6 +342,12 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         if (strcmp(v, "on") && strcmp(v, "off"))
             return bad_value(a, v, "neither on nor off", opt_wants(a));
         c->ro.photon_aim = strcmp(v, "on") == 0;
+    } else if (strcmp(a, "--balance") == 0) {
+        if (strcmp(v, "fixed") && strcmp(v, "auto"))
+            return bad_value(a, v, "neither fixed nor auto", opt_wants(a));
+        c->ro.balance = strcmp(v, "auto") == 0;
+    } else if (strcmp(a, "--target-region") == 0) {
+        return parse_region(c, v);
     } else if (strcmp(a, "--aov") == 0) {
         return parse_aov(c, v);
     } else if (strcmp(a, "--size") == 0) {
@@ -361,7 +403,9 @@ int cli_parse(struct cli *c, int argc, char **argv)
             return 2;
     if (!c->scene)
         return bad_usage("%s", "no scene file given");
-    if (!c->iterations && c->time_limit <= 0)
+    if (c->region && !(c->ro.target_error > 0))
+        return bad_usage("%s", "--target-region needs --target-error");
+    if (!c->iterations && c->time_limit <= 0 && !(c->ro.target_error > 0))
         c->iterations = 32;
     return -1;
 }

@@ -17,6 +17,7 @@ struct cli {
     const char *scene, *out, *stats, *variance;
     const char *aov_path[PT_MAX_AOV]; /* into argv: see parse_aov */
     int iterations, quiet, size_w, size_h;
+    int region;                       /* --target-region was given */
     double time_limit, preview;
 };
 

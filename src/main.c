@@ -163,33 +163,56 @@ static int write_outputs(const struct cli *c, const struct render *r, double sta
     return -1;
 }
 
-static void progress(const struct cli *c, int it, double elapsed)
+/* The bar's share done: of the iterations, the time, or (with a target
+ * and an ETA) the time to E, whichever is furthest. */
+static double progress_share(const struct cli *c, const struct render *r, double elapsed)
 {
-    double frac = c->iterations ? (double)it / c->iterations : elapsed / c->time_limit;
-    double eta;
-    int i, bar = 30, fill;
-    if (c->iterations && c->time_limit > 0 && elapsed / c->time_limit > frac)
+    double frac = c->iterations ? (double)r->st.iterations / c->iterations : 0;
+    double eta = target_eta(&r->target);
+    if (c->time_limit > 0 && elapsed / c->time_limit > frac)
         frac = elapsed / c->time_limit;
-    if (frac > 1)
-        frac = 1;
-    fill = (int)(frac * bar);
-    eta = frac > 0 ? elapsed * (1 - frac) / frac : 0;
+    if (c->ro.target_error > 0 && eta >= 0 && elapsed / (elapsed + eta) > frac)
+        frac = eta > 0 ? elapsed / (elapsed + eta) : 1;
+    return frac > 1 ? 1 : frac;
+}
+
+static void progress(const struct cli *c, const struct render *r, double elapsed)
+{
+    double frac = progress_share(c, r, elapsed), eta = target_eta(&r->target);
+    int i, bar = 30, fill = (int)(frac * bar);
     fprintf(stderr, "\r[");
     for (i = 0; i < bar; i++)
         fputc(i < fill ? '#' : ' ', stderr);
-    fprintf(stderr, "] %3d%%  iteration %d  %.1fs  ETA %.1fs ", (int)(frac * 100), it, elapsed,
-            eta);
+    fprintf(stderr, "] %3d%%  iteration %d  %.1fs", (int)(frac * 100), r->st.iterations, elapsed);
+    if (c->ro.target_error > 0 && eta >= 0)
+        fprintf(stderr, "  error %.3g -> %g  ETA %.1fs ", r->target.estimate, c->ro.target_error, eta);
+    else if (c->ro.target_error > 0)
+        fprintf(stderr, "  error %.3g -> %g  ETA ? ", r->target.estimate, c->ro.target_error);
+    else
+        fprintf(stderr, "  ETA %.1fs ", frac > 0 ? elapsed * (1 - frac) / frac : 0);
     fflush(stderr);
 }
 
-/* Iterate until the iteration count or the time is reached, or a signal
- * came.  At least one iteration always completes, so an interrupted render
- * still leaves a real image. */
+/* Said once: the estimate reached E but is known to be wrong there
+ * (target.h), so the render goes on. */
+static void note_withheld(const struct render *r, int *said)
+{
+    if (*said || !r->target.withheld)
+        return;
+    fprintf(stderr, "%smcpm: note: estimated error %.3g <= %g at iteration %d, not stopping: %s\n",
+            sys_stderr_is_terminal() ? "\n" : "", r->target.estimate, r->target.error,
+            r->target.iterations, target_why_text(r->target.withheld_why));
+    *said = 1;
+}
+
+/* Iterate until the target error, the iteration count or the time is
+ * reached, or a signal came.  At least one iteration always completes, so
+ * an interrupted render still leaves a real image. */
 static int render_loop(const struct cli *c, struct render *r, double t0)
 {
     struct err e;
     double last_preview = t0;
-    int show = !c->quiet && sys_stderr_is_terminal();
+    int show = !c->quiet && sys_stderr_is_terminal(), said = c->quiet;
     err_clear(&e);
     for (;;) {
         double now;
@@ -199,10 +222,18 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
         }
         now = sched_seconds();
         if (show)
-            progress(c, r->st.iterations, now - t0);
-        if (sys_interrupted() || (c->iterations && r->st.iterations >= c->iterations) ||
-            (c->time_limit > 0 && now - t0 >= c->time_limit))
+            progress(c, r, now - t0);
+        note_withheld(r, &said);
+        if (r->target.stopped_by == TARGET_BY_TARGET || sys_interrupted())
             break;
+        if (c->iterations && r->st.iterations >= c->iterations) {
+            target_finish(&r->target, TARGET_BY_ITERATIONS);
+            break;
+        }
+        if (c->time_limit > 0 && now - t0 >= c->time_limit) {
+            target_finish(&r->target, TARGET_BY_TIME);
+            break;
+        }
         if (c->preview > 0 && now - last_preview >= c->preview) {
             if (write_outputs(c, r, -1))
                 return 1;
@@ -212,6 +243,22 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
     if (show)
         fprintf(stderr, "\n");
     return 0;
+}
+
+/* A region too small for the error bars cannot stop the render: with no
+ * cap it would never end, so that is bad input; with one, a warning. */
+static int check_target(const struct cli *c, const struct render *r)
+{
+    const struct target *t = &r->target;
+    if (!(c->ro.target_error > 0) ||
+        (t->x1 - t->x0 >= TARGET_MIN_EDGE && t->y1 - t->y0 >= TARGET_MIN_EDGE))
+        return 0;
+    fprintf(stderr, "mcpm: %s--target-error: the region is %dx%d pixels, under %dx%d, where the "
+                    "error bars are too small (docs/error-bars.md): it will not stop the render%s\n",
+            c->iterations || c->time_limit > 0 ? "warning: " : "", t->x1 - t->x0, t->y1 - t->y0,
+            TARGET_MIN_EDGE, TARGET_MIN_EDGE,
+            c->iterations || c->time_limit > 0 ? "" : "; give --time or --iterations");
+    return c->iterations || c->time_limit > 0 ? 0 : 2;
 }
 
 int main(int argc, char **argv)
@@ -243,6 +290,11 @@ int main(int argc, char **argv)
         render_free(&r);
         scene_free(&s);
         return e.oom ? 1 : 2;
+    }
+    if ((rc = check_target(&c, &r)) != 0) {
+        render_free(&r);
+        scene_free(&s);
+        return rc;
     }
     if (!c.quiet) {
         fprintf(stderr, "mcpm: %s, %dx%d, %d thread(s); passes: %s (%s)\n",

@@ -22,6 +22,7 @@ struct photon_batch {
     long *owner; /* photon index of each stored photon */
     long n, cap;
     uint64_t rays, nonfinite;
+    uint32_t ray_end[PHOTON_BATCH]; /* rays traced by the batch up to and with photon i */
     size_t failed; /* > 0: an allocation of this many bytes failed */
     /* the round's inputs, set before the parallel loop */
     long first;  /* index of the batch's first photon */
@@ -161,6 +162,7 @@ static void batch_job(void *vctx, int job, int worker)
     for (q = bt->first; q < end; q++) { /* rays counted on the stack: pt.c, tile_job */
         k.q = q;
         photon_trace_one(c->pp, c->iteration, q, batch_store, &k, &rays);
+        bt->ray_end[q - bt->first] = (uint32_t)rays;
     }
     bt->rays = rays;
 }
@@ -209,10 +211,12 @@ static int collect_round(struct photon_map *pm, int nb, const struct photon_pass
                         return 1;
                     }
                 pm->emitted = last + 1;
+                pm->rays_kept += bt->ray_end[last - bt->first];
                 return 1;
             }
         }
         pm->emitted = end;
+        pm->rays_kept += bt->rays;
         if (end >= o->emit_max)
             return 1;
     }
@@ -252,6 +256,7 @@ int photon_run(const struct photon_pass *pp, int iteration, struct sched *pool, 
     pm->n = 0;
     pm->emitted = 0;
     pm->rays = 0;
+    pm->rays_kept = 0;
     pm->traced = 0;
     pm->nonfinite = 0;
     if (pp->lights->n == 0 || pp->emit_max <= 0 || pp->deposit_max <= 0)

@@ -1,10 +1,9 @@
 /* render.c -- see render.h.
  *
  * Buffers (w*h pixels): sum and aov_sum (3 doubles: the PT sums), hit (the
- * iteration's hitpoints), hit_dist (2 doubles: sum and count of the
- * equivalent distances of radius.h, for R_0), ppm.px (N, R^2, tau).  Per-worker counter arrays are
- * summed in worker order after each pass, so totals are exact integers
- * independent of scheduling.
+ * iteration's hitpoints), hit_dist (2 doubles: sum and count of the equivalent
+ * distances of radius.h, for R_0), ppm.px (N, R^2, tau).  Per-worker counter
+ * arrays are summed in worker order after each pass: exact integer totals.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -144,10 +143,10 @@ static int alloc_buffers(struct render *r, struct err *e)
         if (!r->hit || !r->hit_dist)
             return err_oom(e, NULL, 0, "the render buffers", total);
     }
-    if (r->opt.variance && bars_init(&r->bars, np, photons, e))
+    if (r->bars_on && bars_init(&r->bars, np, photons, e))
         return -1;
     total += bars_memory_bytes(&r->bars);
-    if (r->opt.variance && img_alloc(&r->variance, r->w, r->h, e))
+    if ((r->opt.variance || r->opt.target_error > 0) && img_alloc(&r->variance, r->w, r->h, e))
         return -1;
     if (img_alloc(&r->image, r->w, r->h, e))
         return -1;
@@ -194,7 +193,7 @@ static void setup_pt(struct render *r)
     pp->tile = r->opt.tile;
     pp->radius = &r->radius;
     pp->sum = r->sum;
-    if (r->opt.variance) { /* the error bars (bars.h) */
+    if (r->bars_on) { /* the error bars (bars.h) */
         pp->bars.add = bars_add_pt;
         pp->bars.ctx = &r->bars;
     }
@@ -223,7 +222,7 @@ static void setup_photons(struct render *r)
     g->tile = r->opt.tile;
     g->st = &r->ppm;
     g->counters = r->sppm_cnt;
-    if (r->opt.variance) { /* the error bars (bars.h) */
+    if (r->bars_on) { /* the error bars (bars.h) */
         g->bars.add = bars_add_photons;
         g->bars.ctx = &r->bars;
     }
@@ -237,7 +236,12 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     r->opt = *o;
     r->w = s->width;
     r->h = s->height;
+    r->bars_on = o->variance || o->target_error > 0 || o->balance;
     photon_map_init(&r->pm);
+    balance_init(&r->bal, o->balance, o->photons_deposit, o->photons_emit);
+    if (target_init(&r->target, o->target_error, o->target_region[0], o->target_region[1],
+                    o->target_region[2], o->target_region[3], r->w, r->h, e))
+        return -1;
     if (o->naov > PT_MAX_AOV)
         return err_set(e, NULL, 0, "at most %d --aov", PT_MAX_AOV);
     render_analyse(s, o->algo, &r->an);
@@ -271,6 +275,7 @@ static int phase_photons(struct render *r, int iteration, struct err *e)
     if (photon_run(&r->photons, iteration, r->pool, e))
         return -1;
     r->st.rays_photon += r->pm.rays;
+    r->st.rays_photon_kept += r->pm.rays_kept;
     r->st.photons_nonfinite += r->pm.nonfinite;
     r->st.photons_deposited += (double)r->pm.n;
     return 0;
@@ -278,7 +283,7 @@ static int phase_photons(struct render *r, int iteration, struct err *e)
 
 static int phase_gather(struct render *r, struct err *e)
 {
-    if (r->opt.variance)
+    if (r->bars_on)
         bars_photon_pass(&r->bars, (double)r->pm.emitted);
     if (sppm_run(&r->gather, r->pool, e))
         return -1;
@@ -293,7 +298,7 @@ static void phase_compose(struct render *r)
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
     compose_image(&r->image, r->sum, n, ppm, r->pool);
-    if (r->opt.variance)
+    if (r->variance.rgb)
         bars_variance(&r->variance, r->sum, &r->bars, r->st.iterations, r->opt.spp, ppm, r->pool);
     for (i = 0; i < r->opt.naov; i++)
         compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL,
@@ -307,10 +312,36 @@ static void track_memory(struct render *r)
         r->st.memory_peak_bytes = m;
 }
 
+/* --balance auto (balance.h): the photon budget of the passes to come,
+ * from the parts' variance and the rays each part has counted. */
+static void phase_balance(struct render *r)
+{
+    const struct pt_counters *c = &r->st.pt;
+    struct balance_evidence ev = {r->st.iterations, 0, 0, (double)(c->rays_primary +
+                                  c->rays_bounce + c->rays_shadow), (double)r->st.rays_photon_kept};
+    if (!r->an.run_photons || !balance_due(&r->bal, ev.iterations))
+        return;
+    bars_parts(&r->bars, r->sum, ev.iterations, r->opt.spp, &r->ppm, &ev.v_pt, &ev.v_ph);
+    balance_decide(&r->bal, &ev);
+    r->photons.deposit_max = balance_deposit(&r->bal);
+    r->photons.emit_max = balance_emit(&r->bal);
+}
+
+/* The estimate against --target-error (target.h), after the compose. */
+static void phase_target(struct render *r)
+{
+    const struct stats_counters *s = &r->st;
+    struct target_evidence ev = {s->iterations, r->an.run_photons, (double)s->gather.photons_found};
+    if (r->opt.target_error > 0)
+        target_update(&r->target, &r->image, &r->variance, &ev, s->seconds_pt +
+                      s->seconds_photon_trace + s->seconds_gather + s->seconds_reconstruct);
+}
+
 int render_iterate(struct render *r, struct err *e)
 {
     int it = r->st.iterations;
     double t0 = sched_seconds(), t1, t2, t3;
+    phase_balance(r);
     phase_pt(r, it);
     t1 = sched_seconds();
     r->st.seconds_pt += t1 - t0;
@@ -325,6 +356,7 @@ int render_iterate(struct render *r, struct err *e)
     r->st.iterations++;
     phase_compose(r);
     r->st.seconds_reconstruct += sched_seconds() - t3;
+    phase_target(r);
     track_memory(r);
     return 0;
 }
@@ -359,21 +391,9 @@ void render_free(struct render *r)
     memset(r, 0, sizeof *r);
 }
 
-/* The mean of the variance image's magnitudes (bars_variance marks a
- * pixel it does not trust by negating it). */
-static double variance_mean(const struct img *v)
-{
-    size_t i, n = 3 * (size_t)v->w * (size_t)v->h;
-    double s = 0;
-    for (i = 0; i < n; i++)
-        s += fabs((double)v->rgb[i]);
-    return n > 0 ? s / (double)n : 0;
-}
-
 double render_rel_rmse_estimate(const struct render *r)
 {
-    double m = img_mean(&r->image), v = r->opt.variance ? variance_mean(&r->variance) : -1;
-    return v < 0 ? -1 : m > 0 ? sqrt(v) / m : (double)INFINITY;
+    return r->variance.rgb ? target_estimate(&r->image, &r->variance, 0, 0, r->w, r->h, NULL) : -1;
 }
 
 int render_write_stats(const struct render *r, const char *path, double seconds_total,
@@ -415,6 +435,8 @@ static void fill_stats_input(const struct render *r, double seconds_total,
         in->untrusted_pixels = r->bars.untrusted;
     }
     in->rss_peak_bytes = sys_peak_rss_bytes();
+    in->target = r->opt.target_error > 0 ? &r->target : NULL;
+    in->balance = r->bal.on ? &r->bal : NULL;
 }
 
 int render_write_stats_to(const struct render *r, struct io_out *o, double seconds_total,

@@ -26,6 +26,7 @@
 #define MCPM_RENDER_H
 
 #include "analyse.h"
+#include "balance.h"
 #include "bars.h"
 #include "compose.h"
 #include "io.h"
@@ -34,6 +35,7 @@
 #include "sppm.h"
 #include "pt.h"
 #include "stats.h"
+#include "target.h"
 
 enum render_algo { RENDER_HYBRID = 0, RENDER_PT = 1, RENDER_SPPM = 2 };
 
@@ -53,6 +55,9 @@ struct render_opts {
     int variance;             /* keep the error-bar sums: r->variance (--variance) */
     int photon_aim;           /* hybrid: aim photons at specular targets (aim.h; default 1) */
     long pilot_photons;       /* photons the pilot pass may trace (default 500,000) */
+    double target_error;      /* --target-error E: target.h (0: none) */
+    int target_region[4];     /* x0, y0, x1, y1; all 0: the whole image */
+    int balance;              /* --balance auto: balance.h (0: the fixed budget) */
 };
 
 /* Fill `o` with the defaults (documented in --help and README). */
@@ -93,6 +98,9 @@ struct render {
     struct img variance;      /* per-pixel variance of image (opt.variance; negated
                                  where not to be trusted: bars_variance) */
     struct stats_counters st;
+    int bars_on;              /* the error bars' sums are kept (variance, target, balance) */
+    struct target target;     /* the estimate and the stop at E (target.h) */
+    struct balance bal;       /* --balance auto's state between iterations (balance.h) */
 };
 
 /* Analyse the scene for algorithm `algo` (analyse_scene; no allocation). */
@@ -101,7 +109,8 @@ void render_analyse(const struct scene *s, enum render_algo algo, struct analyse
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
                 struct err *e);
 /* One iteration; afterwards r->image (and r->aov_image[]) hold the current
- * estimate. */
+ * estimate, and with a target, r->target its estimated error
+ * (r->target.stopped_by == TARGET_BY_TARGET: E is reached). */
 int render_iterate(struct render *r, struct err *e);
 void render_free(struct render *r);
 

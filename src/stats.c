@@ -6,7 +6,8 @@
  * here) and its offset there.  stats_write() is one loop over the rows, so
  * a key is added, moved or documented in one line, and the writer cannot
  * print a key the table lacks.  A row may be conditional (`only`): the
- * variance keys exist only with --variance.
+ * variance keys exist only with --variance, the error.* keys with
+ * --target-error, the balance.* keys with --balance auto.
  *
  * Each kind keeps the printf format its value has always had, so a file
  * read by scripts keeps its bytes: seconds %.6f, counts held in doubles
@@ -29,11 +30,13 @@ enum kind {
     K_SEC,   /* double seconds, %.6f */
     K_COUNT, /* double holding an integer count, %.0f */
     K_OPT,   /* double option, %g */
-    K_EST    /* double estimate, %.6g */
+    K_EST,   /* double estimate, %.6g */
+    K_CHECKPOINTS, /* struct target: its checkpoints (target_write_checkpoints) */
+    K_DECISIONS    /* struct balance: its decisions (balance_write_decisions) */
 };
 
-enum src { S_IN, S_AN, S_ST, S_DER };
-enum only { ALWAYS, IF_VARIANCE };
+enum src { S_IN, S_AN, S_ST, S_DER, S_TARGET, S_BALANCE };
+enum only { ALWAYS, IF_VARIANCE, IF_TARGET, IF_BALANCE };
 
 /* The values computed from the input rather than read from it. */
 struct derived {
@@ -41,6 +44,10 @@ struct derived {
     unsigned long long rays_traced; /* every ray, the pilot's included */
     const char *bias_clamp;       /* no clamp exists (design.md, "Numbers") */
     const char *real;             /* REAL_NAME: float or double */
+    char region[64];              /* the target's region, x0,y0,x1,y1 */
+    const char *stopped_by, *withheld_why; /* target_stop_name, target_why_text */
+    const char *balance;          /* "auto" */
+    double scale_min, scale_max;  /* the photon budget's floor and cap (balance.h) */
 };
 
 struct row {
@@ -56,6 +63,10 @@ struct row {
 #define ST(k, kind, f) {k, kind, S_ST, offsetof(struct stats_counters, f), ALWAYS}
 #define DER(k, kind, f) {k, kind, S_DER, offsetof(struct derived, f), ALWAYS}
 #define VAR(k, kind, f) {k, kind, S_IN, offsetof(struct stats_input, f), IF_VARIANCE}
+#define TGT(k, kind, f) {k, kind, S_TARGET, offsetof(struct target, f), IF_TARGET}
+#define TGD(k, kind, f) {k, kind, S_DER, offsetof(struct derived, f), IF_TARGET}
+#define BAL(k, kind, f) {k, kind, S_BALANCE, offsetof(struct balance, f), IF_BALANCE}
+#define BAD(k, kind, f) {k, kind, S_DER, offsetof(struct derived, f), IF_BALANCE}
 
 /* The --stats keys, in the file's order (README.md and docs/ name them). */
 static const struct row stats_rows[] = {
@@ -110,6 +121,17 @@ static const struct row stats_rows[] = {
     IN("memory.rss_peak_bytes", K_COUNT, rss_peak_bytes),
     VAR("variance.rel_rmse_estimate", K_EST, rel_rmse_estimate),
     VAR("variance.untrusted_pixels", K_LONG, untrusted_pixels),
+    TGT("error.target", K_OPT, error),
+    TGD("error.region", K_CHARS, region),
+    TGT("error.estimate", K_EST, estimate),
+    TGT("error.checkpoints", K_CHECKPOINTS, nck),
+    TGD("error.stopped_by", K_STR, stopped_by),
+    TGT("error.withheld", K_INT, withheld),
+    TGD("error.withheld_why", K_STR, withheld_why),
+    BAD("balance", K_STR, balance),
+    BAD("balance.scale_min", K_OPT, scale_min),
+    BAD("balance.scale_max", K_OPT, scale_max),
+    BAL("balance.decisions", K_DECISIONS, ndec),
     DER("real", K_STR, real),
 };
 #undef IN
@@ -117,6 +139,10 @@ static const struct row stats_rows[] = {
 #undef ST
 #undef DER
 #undef VAR
+#undef TGT
+#undef TGD
+#undef BAL
+#undef BAD
 #define NROWS ((int)(sizeof stats_rows / sizeof stats_rows[0]))
 
 int stats_nrows(void)
@@ -137,10 +163,21 @@ static void derive(const struct stats_input *in, struct derived *d)
                                           s->pt.rays_shadow + s->rays_photon + in->an->pilot_rays);
     d->bias_clamp = "none";
     d->real = REAL_NAME;
+    d->region[0] = '\0';
+    if (in->target) {
+        const struct target *t = in->target;
+        snprintf(d->region, sizeof d->region, "%d,%d,%d,%d", t->x0, t->y0, t->x1, t->y1);
+        d->stopped_by = target_stop_name(t->stopped_by);
+        d->withheld_why = t->withheld ? target_why_text(t->withheld_why) : "none";
+    }
+    d->balance = "auto";
+    d->scale_min = BALANCE_SCALE_MIN;
+    d->scale_max = BALANCE_SCALE_MAX;
 }
 
-/* One `key=value` line; p points at the row's value. */
-static void write_row(FILE *f, const struct row *r, const void *p)
+/* One `key=value` line; p points at the row's value (for the two list
+ * kinds, at a field of the struct target or balance that base is). */
+static void write_row(FILE *f, const struct row *r, const void *p, const void *base)
 {
     fprintf(f, "%s=", r->key);
     switch (r->kind) {
@@ -156,6 +193,8 @@ static void write_row(FILE *f, const struct row *r, const void *p)
     case K_COUNT: fprintf(f, "%.0f", *(const double *)p); break;
     case K_OPT: fprintf(f, "%g", *(const double *)p); break;
     case K_EST: fprintf(f, "%.6g", *(const double *)p); break;
+    case K_CHECKPOINTS: target_write_checkpoints(base, f); break;
+    case K_DECISIONS: balance_write_decisions(base, f); break;
     }
     fputc('\n', f);
 }
@@ -163,18 +202,21 @@ static void write_row(FILE *f, const struct row *r, const void *p)
 int stats_write(const struct stats_input *in, FILE *f)
 {
     struct derived d;
-    const void *base[4];
+    const void *base[6];
     int i;
     derive(in, &d);
     base[S_IN] = in;
     base[S_AN] = in->an;
     base[S_ST] = in->st;
     base[S_DER] = &d;
+    base[S_TARGET] = in->target;
+    base[S_BALANCE] = in->balance;
     for (i = 0; i < NROWS; i++) {
         const struct row *r = &stats_rows[i];
-        if (r->only == IF_VARIANCE && !in->variance)
+        if ((r->only == IF_VARIANCE && !in->variance) || (r->only == IF_TARGET && !in->target) ||
+            (r->only == IF_BALANCE && !in->balance))
             continue;
-        write_row(f, r, (const char *)base[r->src] + r->off);
+        write_row(f, r, (const char *)base[r->src] + r->off, base[r->src]);
     }
     return ferror(f) ? -1 : 0;
 }

@@ -18,8 +18,10 @@
 #include <stdio.h>
 
 #include "analyse.h"
+#include "balance.h"
 #include "sppm.h"
 #include "pt.h"
+#include "target.h"
 
 /* The render's running totals (the driver adds into them each iteration). */
 struct stats_counters {
@@ -28,6 +30,7 @@ struct stats_counters {
     struct pt_counters pt;        /* the PT passes' totals */
     struct sppm_counters gather;   /* the gathers' totals */
     uint64_t rays_photon, photons_nonfinite;
+    uint64_t rays_photon_kept;    /* the photons' before each pass's cut (photon.h) */
     double photons_emitted;       /* N_e (the gather's count, sppm.h) */
     double photons_deposited;     /* stored, over all passes */
     size_t memory_bytes, memory_peak_bytes;
@@ -50,6 +53,8 @@ struct stats_input {
     double rel_rmse_estimate;             /* variance only */
     long untrusted_pixels;                /* variance only */
     double rss_peak_bytes;                /* 0: the OS cannot say */
+    const struct target *target;          /* --target-error: the error.* keys, else NULL */
+    const struct balance *balance;        /* --balance auto: the balance.* keys, else NULL */
 };
 
 /* Write every key of the table as a `key=value` line to f, in the table's

@@ -30,7 +30,7 @@ static const struct {
     {"camera", 5},
     {"path", 6}, {"radius", 6}, {"diff", 6},
     {"pt", 7}, {"photon", 7}, {"sppm", 7}, {"compose", 7},
-    {"bars", 8},
+    {"bars", 8}, {"target", 8}, {"balance", 8},
     {"analyse", 9}, {"stats", 9},
     {"render", 10},
     {"cli", 11}, {"main", 11},

@@ -3,7 +3,8 @@
  *
  *   convergence [--size WxH] [--seconds S] [--runs R] [--threads N]
  *               [--ref FILE.pfm | --ref-iterations N] [--algos a,b,c]
- *               [--photon-scale K] [--photon-aim on|off] [--spp K] [--checkpoints N]
+ *               [--photon-scale K] [--photon-aim on|off] [--balance auto] [--clock cpu]
+ *               [--spp K] [--checkpoints N]
  *               [--seed-base B] [--csv FILE] [--save PREFIX] SCENE
  *
  * The photon budget per pass is the paper's (50,000 stored / 400,000
@@ -28,7 +29,14 @@
  * tables; --save PREFIX writes the first run's final image of each
  * algorithm to PREFIX-ALGO.pfm, the equal-time images of docs/results.md.
  * --spp sets the eye samples per iteration (the balance sweep of
- * tools/results.sh), --seed-base the first seed (default 1000).
+ * tools/results.sh), --balance auto lets the render choose the photon
+ * budget (balance.h), --seed-base the first seed (default 1000), --clock
+ * cpu places the checkpoints in the process's CPU seconds instead of wall
+ * seconds (a machine shared with other jobs gives each run a different
+ * share of its cores; the CSV's seconds column is then CPU seconds too).
+ * A --ref of k times the size in each direction is box-filtered down (the
+ * pixel filter is a box, camera.h: the expected pixel is the mean of the
+ * k x k it covers), so smaller runs measure against the 256x256 references.
  *
  * Note that the reference has noise of its own: RMSE values far below the
  * reference's own noise level are not meaningful. */
@@ -112,6 +120,34 @@ static double cpu_seconds(void)
 static double photon_scale = 0;
 static int spp_opt = 0; /* 0: render_opts_default's */
 static int photon_aim = 1; /* --photon-aim on|off: the hybrid's aimed photons (aim.h) */
+static int balance_opt = 0; /* --balance auto */
+static int cpu_clock = 0;   /* --clock cpu: checkpoints in this process's CPU seconds */
+
+/* ref box-filtered to w x h when it is an integer multiple of it; 0, or
+ * -1 when it is not. */
+static int fit_reference(struct img *ref, int w, int h)
+{
+    struct img out;
+    struct err e;
+    int f = ref->w / w, x, y, c, i, j;
+    if (ref->w == w && ref->h == h)
+        return 0;
+    if (f < 1 || ref->w != f * w || ref->h != f * h || img_alloc(&out, w, h, &e))
+        return -1;
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++)
+            for (c = 0; c < 3; c++) {
+                double sum = 0;
+                for (j = 0; j < f; j++)
+                    for (i = 0; i < f; i++)
+                        sum += (double)ref->rgb[3 * ((size_t)(y * f + j) * (size_t)ref->w +
+                                                     (size_t)(x * f + i)) + (size_t)c];
+                out.rgb[3 * ((size_t)y * (size_t)w + (size_t)x) + (size_t)c] = (float)(sum / (f * f));
+            }
+    img_free(ref);
+    *ref = out;
+    return 0;
+}
 
 static int timed_run(const struct scene *s, enum render_algo a, int threads, uint64_t seed,
                      const double *ck, int nck, const struct img *ref, const char *save,
@@ -129,6 +165,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
     if (spp_opt > 0)
         o.spp = spp_opt;
     o.photon_aim = photon_aim;
+    o.balance = balance_opt;
     o.photons_deposit = (long)(o.photons_deposit * photon_scale + 0.5);
     o.photons_emit = (long)(o.photons_emit * photon_scale + 0.5);
     if (o.photons_deposit < 1)
@@ -146,7 +183,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
         double t;
         if (render_iterate(&r, &e))
             break;
-        t = sched_seconds() - t0;
+        t = cpu_clock ? cpu_seconds() - c0 : sched_seconds() - t0;
         while (k < nck && t >= ck[k]) {
             out->err[k] = rmse(&r.image, ref);
             out->t[k] = t;
@@ -247,12 +284,16 @@ int main(int argc, char **argv)
             save = argv[++i];
         else if (strcmp(argv[i], "--photon-aim") == 0 && i + 1 < argc)
             photon_aim = strcmp(argv[++i], "off") != 0;
+        else if (strcmp(argv[i], "--balance") == 0 && i + 1 < argc)
+            balance_opt = strcmp(argv[++i], "auto") == 0;
+        else if (strcmp(argv[i], "--clock") == 0 && i + 1 < argc)
+            cpu_clock = strcmp(argv[++i], "cpu") == 0;
         else if (argv[i][0] != '-')
             scene = argv[i];
         else {
             fprintf(stderr, "usage: convergence [--size WxH] [--seconds S] [--runs R] "
                             "[--threads N] [--ref F.pfm | --ref-iterations N] [--algos LIST]\n"
-                            "       [--photon-scale K] [--photon-aim on|off] [--spp K] "
+                            "       [--photon-scale K] [--photon-aim on|off] [--balance auto] [--clock cpu] [--spp K] "
                             "[--checkpoints N] [--seed-base B] [--csv F] [--save PREFIX] SCENE\n");
             return 2;
         }
@@ -292,6 +333,11 @@ int main(int argc, char **argv)
             fprintf(stderr, "convergence: cannot make the reference %s\n", refpath);
             return 1;
         }
+    }
+    if (fit_reference(&ref, w, h)) {
+        fprintf(stderr, "convergence: %s is %dx%d, not a multiple of %dx%d\n", refpath, ref.w,
+                ref.h, w, h);
+        return 2;
     }
     for (i = 0; i < nck; i++) /* geometric checkpoints ending at `seconds` */
         ck[i] = seconds * pow(2.0, (double)(i - nck + 1));

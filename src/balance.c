@@ -1,0 +1,85 @@
+/* balance.c -- see balance.h.
+ *
+ * The scale is kept as an integer step (2^(step/2)), so that the budgets
+ * are exact functions of the step and a decision that changes nothing
+ * writes the same numbers again.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "balance.h"
+
+void balance_init(struct balance *b, int on, long deposit, long emit)
+{
+    memset(b, 0, sizeof *b);
+    b->on = on;
+    b->deposit = deposit;
+    b->emit = emit;
+}
+
+int balance_due(const struct balance *b, int iterations)
+{
+    return b->on && iterations >= BALANCE_FIRST && (iterations & (iterations - 1)) == 0;
+}
+
+double balance_scale(const struct balance *b)
+{
+    return pow(2.0, 0.5 * (double)b->step);
+}
+
+/* The budget n scaled, rounded, at least 1 (and within a long). */
+static long scaled(long n, const struct balance *b)
+{
+    double v = floor((double)n * balance_scale(b) + 0.5);
+    return v < 1 ? 1 : v > 2e9 ? 2000000000L : (long)v;
+}
+
+long balance_deposit(const struct balance *b)
+{
+    return scaled(b->deposit, b);
+}
+
+long balance_emit(const struct balance *b)
+{
+    return scaled(b->emit, b);
+}
+
+/* The step whose scale is nearest (in log) to s, within the floors. */
+static int step_of(double s)
+{
+    double k = floor(2.0 * log(s) / log(2.0) + 0.5);
+    return k < BALANCE_STEP_MIN ? BALANCE_STEP_MIN : k > BALANCE_STEP_MAX ? BALANCE_STEP_MAX : (int)k;
+}
+
+void balance_decide(struct balance *b, const struct balance_evidence *ev)
+{
+    double d_pt = ev->rays_pt - b->last_pt, d_ph = ev->rays_ph - b->last_ph;
+    double a = ev->v_pt * ev->rays_pt, c = ev->v_ph * ev->rays_ph;
+    struct balance_decision *d;
+    /* Without both parts' evidence (a part with no variance or no rays)
+     * there is nothing to trade: keep the scale. */
+    if (a > 0 && c > 0 && d_pt > 0 && d_ph > 0 && isfinite(a) && isfinite(c)) {
+        double want = sqrt(c / a);  /* photon rays per PT ray that minimise V */
+        double now = d_ph / d_pt;   /* what the current scale has been spending */
+        b->step = step_of(balance_scale(b) * want / now);
+    }
+    b->last_pt = ev->rays_pt;
+    b->last_ph = ev->rays_ph;
+    if (b->ndec < BALANCE_MAX_DECISIONS) {
+        d = &b->dec[b->ndec++];
+        d->iteration = ev->iterations;
+        d->step = b->step;
+        d->v_pt = ev->v_pt;
+        d->v_ph = ev->v_ph;
+        d->rays_pt = ev->rays_pt;
+        d->rays_ph = ev->rays_ph;
+    }
+}
+
+void balance_write_decisions(const struct balance *b, FILE *f)
+{
+    int i;
+    for (i = 0; i < b->ndec; i++)
+        fprintf(f, "%s%d:%.4g", i ? " " : "", b->dec[i].iteration,
+                pow(2.0, 0.5 * (double)b->dec[i].step));
+}

@@ -1,0 +1,87 @@
+/* balance.h -- --balance auto: the photon budget of the next iteration,
+ * chosen from the estimated variance of each part of the image and the
+ * rays each part costs.
+ *
+ * Not the paper: it fixes 2 eye samples per pixel and 50,000 stored /
+ * 400,000 emitted photons per iteration and names automatic balancing as
+ * future work [paper §5].  The model: the image's variance is the PT
+ * part's plus the photon part's (bars.h keeps them apart), and each falls
+ * as 1 / (the rays spent on it): V = a / R_pt + b / R_ph.  For a fixed
+ * total of rays that is least when R_ph / R_pt = sqrt(b / a), with a and
+ * b read off the render so far (a = V_pt R_pt, b = V_ph R_ph).  At
+ * iterations 8, 16, 32, ... (a power of two each, so a decision rests on
+ * twice the evidence of the one before), the photon budget is scaled so
+ * that the next iterations spend photon rays and PT rays in that ratio,
+ * from the rays the iterations since the last decision counted per part.
+ *
+ * Cost is counted rays, never seconds: every input is an exact count or
+ * an error-bar sum that is the same for any thread count, so the
+ * decisions, and with them the image, are bit-identical for any --threads
+ * and on every platform that renders the same image.
+ *
+ * The eye samples per pixel stay --spp every iteration: the PT pass's
+ * positions in its (0,2)-sequence and the error bars' PT estimator rest on
+ * one spp per render (pt.h, bars.h), and the photon budget alone reaches
+ * any ratio between the two parts.  Floors: PT keeps its --spp samples in
+ * every iteration, and the photon budget stays within BALANCE_SCALE_MIN
+ * and BALANCE_SCALE_MAX times the fixed one (--photons-deposit and
+ * --photons-emit), in steps of sqrt(2), so neither part is starved.
+ *
+ * The whole state is one small plain struct (no pointers), for a resumed
+ * render to save and restore.  Owns nothing; not thread-safe (the driver
+ * calls it between iterations).
+ */
+#ifndef MCPM_BALANCE_H
+#define MCPM_BALANCE_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#define BALANCE_FIRST 8        /* the first decision, after this many iterations */
+#define BALANCE_STEP_MIN (-4)  /* scale 2^(step/2): 1/4 ... */
+#define BALANCE_STEP_MAX 6     /* ... 8 */
+#define BALANCE_SCALE_MIN 0.25
+#define BALANCE_SCALE_MAX 8.0
+#define BALANCE_MAX_DECISIONS 40
+
+/* What one decision read and chose. */
+struct balance_decision {
+    int iteration;           /* iterations done when it was taken */
+    int step;                /* the scale chosen, 2^(step/2) */
+    double v_pt, v_ph;       /* the parts' variance summed over pixels and channels */
+    double rays_pt, rays_ph; /* the rays spent on each part so far */
+};
+
+struct balance {
+    int on;
+    long deposit, emit;      /* the fixed budget, scale 1 */
+    int step;                /* the current scale, 2^(step/2) */
+    double last_pt, last_ph; /* the rays of each part at the last decision */
+    int ndec;
+    struct balance_decision dec[BALANCE_MAX_DECISIONS];
+};
+
+/* What a decision needs from the render. */
+struct balance_evidence {
+    int iterations;          /* done */
+    double v_pt, v_ph;       /* bars_parts */
+    double rays_pt, rays_ph; /* totals so far: PT rays, photon-pass rays */
+};
+
+void balance_init(struct balance *b, int on, long deposit, long emit);
+
+/* Is a decision due after `iterations` iterations? */
+int balance_due(const struct balance *b, int iterations);
+
+/* Decide the scale for the iterations to come (call when balance_due). */
+void balance_decide(struct balance *b, const struct balance_evidence *ev);
+
+/* The photon budget of the next pass at the current scale (at least 1). */
+long balance_deposit(const struct balance *b);
+long balance_emit(const struct balance *b);
+double balance_scale(const struct balance *b);
+
+/* The decisions as `ITERATION:SCALE` pairs, space separated (stats). */
+void balance_write_decisions(const struct balance *b, FILE *f);
+
+#endif
