@@ -22,7 +22,6 @@ struct photon_batch {
     long *owner; /* photon index of each stored photon */
     long n, cap;
     uint64_t rays, nonfinite;
-    uint32_t ray_end[PHOTON_BATCH]; /* rays traced by the batch up to and with photon i */
     size_t failed; /* > 0: an allocation of this many bytes failed */
     /* the round's inputs, set before the parallel loop */
     long first;  /* index of the batch's first photon */
@@ -162,7 +161,6 @@ static void batch_job(void *vctx, int job, int worker)
     for (q = bt->first; q < end; q++) { /* rays counted on the stack: pt.c, tile_job */
         k.q = q;
         photon_trace_one(c->pp, c->iteration, q, batch_store, &k, &rays);
-        bt->ray_end[q - bt->first] = (uint32_t)rays;
     }
     bt->rays = rays;
 }
@@ -211,7 +209,10 @@ static int collect_round(struct photon_map *pm, int nb, const struct photon_pass
                         return 1;
                     }
                 pm->emitted = last + 1;
-                pm->rays_kept += bt->ray_end[last - bt->first];
+                /* the cut batch's rays in the share of its photons kept: a
+                 * batch traces the same photons for any thread count */
+                pm->rays_kept += (uint64_t)((double)bt->rays * (double)(last + 1 - bt->first) /
+                                            (double)(end - bt->first) + 0.5);
                 return 1;
             }
         }

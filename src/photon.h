@@ -21,7 +21,8 @@
  * emitted count are the same for every thread count; the rays and the
  * photons traced (pm->rays, pm->traced) count all the work, discarded or
  * not, and so depend on the round sizes; pm->rays_kept counts the rays of
- * the photons before the cut alone, which do not.
+ * the batches before the cut (and the cut batch's in proportion to the
+ * photons it kept), which do not.
  *
  * The tracer is a loop over path_next() and path_scatter() (path.h), the
  * same two calls the path tracer makes; photons scatter in BSDF_IMPORTANCE
@@ -54,8 +55,9 @@ struct photon_map {
     long n, cap;
     long emitted;       /* photons emitted in the last pass (counts rejected ones) */
     uint64_t rays;      /* rays traced in the last pass, including discarded work */
-    uint64_t rays_kept; /* ... of the photons before the cut only: the same for any
-                           thread count (the cost --balance auto counts) */
+    uint64_t rays_kept; /* ... of the batches before the cut, and the cut batch's in
+                           proportion to its photons kept: the same for any thread
+                           count (the cost --balance auto counts) */
     long traced;        /* photons traced in the last pass, past the cut included */
     uint64_t nonfinite; /* photons dropped for a non-finite flux */
     struct photon_batch *batch;

@@ -107,14 +107,15 @@ static int write_to(const struct stats_input *in, char *buf, size_t n)
 }
 
 /* The keys of text, in order, are the table's (skipping the variance keys
- * when skip_var). */
-static int keys_match(const char *text, int skip_var)
+ * when skip_var, and the error.* and balance.* keys unless `all`). */
+static int keys_match(const char *text, int skip_var, int all)
 {
     int i, n = 0;
     for (i = 0; i < stats_nrows(); i++) {
         const char *k = stats_row_key(i);
         size_t kl = strlen(k);
-        if (skip_var && strncmp(k, "variance.", 9) == 0)
+        if ((skip_var && strncmp(k, "variance.", 9) == 0) ||
+            (!all && (strncmp(k, "error.", 6) == 0 || strncmp(k, "balance", 7) == 0)))
             continue;
         if (strncmp(text, k, kl) != 0 || text[kl] != '=')
             return 0;
@@ -122,6 +123,43 @@ static int keys_match(const char *text, int skip_var)
         n++;
     }
     return *text == '\0' && n > 0 && stats_row_key(stats_nrows()) == NULL;
+}
+
+/* With a target and the balance: their keys after the variance keys,
+ * the checkpoints and decisions as lists. */
+static void target_and_balance(struct stats_input *in, char *buf, size_t n)
+{
+    static struct target t;
+    static struct balance b;
+    struct err e;
+    char want[8192];
+    TEST_ASSERT(target_init(&t, 0.01, 8, 16, 40, 48, 64, 64, &e) == 0, "the region");
+    t.estimate = 0.0098765;
+    t.nck = 2;
+    t.ck_iteration[0] = 1;
+    t.ck_estimate[0] = (double)INFINITY;
+    t.ck_iteration[1] = 37;
+    t.ck_estimate[1] = 0.0098765;
+    t.stopped_by = TARGET_BY_TARGET;
+    t.withheld = 3;
+    t.withheld_why = TARGET_NO_PHOTONS;
+    balance_init(&b, 1, 1000, 8000);
+    b.ndec = 2;
+    b.dec[0].iteration = 8;
+    b.dec[0].step = -1;
+    b.dec[1].iteration = 16;
+    b.dec[1].step = 2;
+    in->target = &t;
+    in->balance = &b;
+    snprintf(want, sizeof want, "%s%s%s%s", expect_head, expect_var,
+             "error.target=0.01\nerror.region=8,16,40,48\nerror.estimate=0.0098765\n"
+             "error.checkpoints=1:inf 37:0.0098765\nerror.stopped_by=target\nerror.withheld=3\n"
+             "error.withheld_why=no photon found yet\nbalance=auto\nbalance.scale_min=0.25\n"
+             "balance.scale_max=8\nbalance.decisions=8:0.7071 16:2\n",
+             expect_tail);
+    TEST_ASSERT(write_to(in, buf, n) == 0, "write");
+    TEST_ASSERT(strcmp(buf, want) == 0, "the file with a target and the balance:\n%s", buf);
+    TEST_ASSERT(keys_match(buf, 0, 1), "the table's keys are the file's, all of them");
 }
 
 int main(void)
@@ -135,12 +173,16 @@ int main(void)
     snprintf(want, sizeof want, "%s%s%s", expect_head, expect_var, expect_tail);
     TEST_ASSERT(write_to(&in, buf, sizeof buf) == 0, "write");
     TEST_ASSERT(strcmp(buf, want) == 0, "the file with variance:\n%s", buf);
-    TEST_ASSERT(keys_match(buf, 0), "the table's keys are the file's");
+    TEST_ASSERT(keys_match(buf, 0, 0), "the table's keys are the file's");
     in.variance = 0;
     snprintf(want, sizeof want, "%s%s", expect_head, expect_tail);
     TEST_ASSERT(write_to(&in, buf, sizeof buf) == 0, "write");
     TEST_ASSERT(strcmp(buf, want) == 0, "the file without variance:\n%s", buf);
-    TEST_ASSERT(keys_match(buf, 1), "the table's keys are the file's, variance skipped");
+    TEST_ASSERT(keys_match(buf, 1, 0), "the table's keys are the file's, variance skipped");
+    in.variance = 1;
+    target_and_balance(&in, buf, sizeof buf);
+    in.target = NULL;
+    in.balance = NULL;
     st.pt.imprecise = st.pt.rays_bounce; /* every bounce segment imprecise */
     TEST_ASSERT(write_to(&in, buf, sizeof buf) == 0 && strstr(buf, "\nwarning.imprecise=1\n"),
                 "the imprecision warning is pt_imprecise_warning's");

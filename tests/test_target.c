@@ -238,17 +238,22 @@ static void refusals(void)
 }
 
 /* The command line: --target-error stops the render there and says so in
- * --stats (error.stopped_by, error.checkpoints). */
+ * --stats (error.stopped_by, error.checkpoints).  Only where $MCPM_BIN
+ * names the program (make test; tools/mutants.sh builds the tests alone). */
 static void cli_stop(void)
 {
     const char *bin = getenv("MCPM_BIN"), *tmp = getenv("MCPM_TMP");
     char cmd[1024], line[512];
     int target = 0, its = 0, ck = 0;
     FILE *p;
+    if (!bin) {
+        printf("# test_target: no $MCPM_BIN, the command-line check left out\n");
+        return;
+    }
     snprintf(cmd, sizeof cmd,
              "%s --quiet --size 64x64 --threads 2 --photons-deposit 781 --photons-emit 6250 "
              "--target-error 0.15 --iterations 300 --stats - -o %s/target.pfm scenes/cornell.scene",
-             bin ? bin : "build/mcpm", tmp ? tmp : "/tmp");
+             bin, tmp ? tmp : "/tmp");
     if (!(p = popen(cmd, "r"))) {
         TEST_ASSERT(0, "cannot run %s", cmd);
         return;
