@@ -20,6 +20,8 @@
 #                        CROSSCHECK_QUICK=1: the short version CI runs)
 #   make results         docs/results.md: Fig. 3 plots, time-to-target, pictures
 #                        (tens of minutes; RESULTS_QUICK=1: a few)
+#   make target-full     --target-error's test at 256x256 (minutes)
+#   make balance-sweep   --balance auto against the fixed balances (90 min; SWEEP_*)
 #   make embree-bench    mcpm's BVH against Embree in one process (needs
 #                        libembree-dev; not part of all or test; a few minutes)
 #
@@ -167,6 +169,19 @@ crosscheck: all
 .PHONY: results
 results: all
 	sh tools/results.sh $(BUILD)
+
+# --target-error at full size: tests/test_target.c at 256x256 against the
+# references, up to 64 iterations (make test runs it at 64x64); minutes.
+.PHONY: target-full
+target-full: all
+	@mkdir -p $(BUILD)/tmp
+	MCPM_TARGET_FULL=1 MCPM_BIN=$(BUILD)/mcpm MCPM_TMP=$(BUILD)/tmp $(BUILD)/test_target
+
+# --balance auto against the fixed balances (tools/balance_sweep.sh; the
+# full measurement is 90 minutes of both cores: SWEEP_* make it smaller).
+.PHONY: balance-sweep
+balance-sweep: all
+	sh tools/balance_sweep.sh $(BUILD)
 
 # build/embree_pair (tools/embree/, docs/performance.md "Ray traversal: the
 # BVH against Embree"): built and run only here, and only where Debian's

@@ -79,7 +79,10 @@ void balance_decide(struct balance *b, const struct balance_evidence *ev)
 void balance_write_decisions(const struct balance *b, FILE *f)
 {
     int i;
-    for (i = 0; i < b->ndec; i++)
-        fprintf(f, "%s%d:%.4g", i ? " " : "", b->dec[i].iteration,
-                pow(2.0, 0.5 * (double)b->dec[i].step));
+    for (i = 0; i < b->ndec; i++) {
+        const struct balance_decision *d = &b->dec[i];
+        double v = d->v_pt + d->v_ph;
+        fprintf(f, "%s%d:%.4g:%.3f", i ? " " : "", d->iteration, pow(2.0, 0.5 * (double)d->step),
+                v > 0 ? d->v_pt / v : 0);
+    }
 }

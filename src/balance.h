@@ -81,7 +81,8 @@ long balance_deposit(const struct balance *b);
 long balance_emit(const struct balance *b);
 double balance_scale(const struct balance *b);
 
-/* The decisions as `ITERATION:SCALE` pairs, space separated (stats). */
+/* The decisions as `ITERATION:SCALE:PT_SHARE`, space separated (stats):
+ * PT_SHARE is the PT part's share of the variance the decision read. */
 void balance_write_decisions(const struct balance *b, FILE *f);
 
 #endif

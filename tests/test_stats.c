@@ -149,13 +149,15 @@ static void target_and_balance(struct stats_input *in, char *buf, size_t n)
     b.dec[0].step = -1;
     b.dec[1].iteration = 16;
     b.dec[1].step = 2;
+    b.dec[1].v_pt = 3;
+    b.dec[1].v_ph = 1;
     in->target = &t;
     in->balance = &b;
     snprintf(want, sizeof want, "%s%s%s%s", expect_head, expect_var,
              "error.target=0.01\nerror.region=8,16,40,48\nerror.estimate=0.0098765\n"
              "error.checkpoints=1:inf 37:0.0098765\nerror.stopped_by=target\nerror.withheld=3\n"
              "error.withheld_why=no photon found yet\nbalance=auto\nbalance.scale_min=0.25\n"
-             "balance.scale_max=8\nbalance.decisions=8:0.7071 16:2\n",
+             "balance.scale_max=8\nbalance.decisions=8:0.7071:0.000 16:2:0.750\n",
              expect_tail);
     TEST_ASSERT(write_to(in, buf, n) == 0, "write");
     TEST_ASSERT(strcmp(buf, want) == 0, "the file with a target and the balance:\n%s", buf);

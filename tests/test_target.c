@@ -26,6 +26,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #include "parse.h"
 #include "render.h"
@@ -269,6 +270,38 @@ static void cli_stop(void)
                 "--stats: stopped_by target %d, checkpoints %d, iterations %d", target, ck, its);
 }
 
+/* Bad uses of the options are bad input (exit 2), and a region too
+ * small to stop on is one when nothing else would end the render. */
+static void cli_refusals(void)
+{
+    static const char *const bad[] = {
+        "--target-region 0,0,32,32",                     /* without --target-error */
+        "--target-error 0.1 --target-region 0,0,32",     /* three numbers */
+        "--target-error 0.1 --target-region 0,0,65,32",  /* past the 64x64 image */
+        "--target-error 0.1 --target-region 8,8,8,40",   /* empty */
+        "--target-error 0.1 --target-region 0,0,16,64",  /* 16 wide, no cap */
+        "--target-error 0 --iterations 2",               /* E must be > 0 */
+        "--balance sometimes --iterations 2",
+    };
+    const char *bin = getenv("MCPM_BIN"), *tmp = getenv("MCPM_TMP");
+    char cmd[1024];
+    size_t i;
+    if (!bin)
+        return;
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        int st;
+        snprintf(cmd, sizeof cmd, "%s --quiet --size 64x64 %s -o %s/refused.pfm scenes/cornell.scene "
+                 "2>/dev/null", bin, bad[i], tmp ? tmp : "/tmp");
+        st = system(cmd);
+        TEST_ASSERT(st != -1 && WIFEXITED(st) && WEXITSTATUS(st) == 2, "'%s': status %d, not 2",
+                    bad[i], st);
+    }
+    snprintf(cmd, sizeof cmd, "%s --quiet --size 64x64 --target-error 0.1 --target-region "
+             "0,0,16,64 --iterations 2 -o %s/refused.pfm scenes/cornell.scene 2>/dev/null", bin,
+             tmp ? tmp : "/tmp");
+    TEST_ASSERT(system(cmd) == 0, "a tiny region with a cap: a warning, and the render");
+}
+
 /* balance_decide's rule on numbers worked by hand: photon rays per PT ray
  * sqrt(V_ph R_ph / (V_pt R_pt)), reached from what the last iterations
  * spent, in steps of sqrt(2) within the floors. */
@@ -357,6 +390,7 @@ int main(void)
     stop_rule("shapes", size, full ? 0.08 : 0.25);
     refusals();
     cli_stop();
+    cli_refusals();
     balance_rule();
     balance_determinism("cornell", quick ? 32 : 64, 32);
     return TEST_REPORT("test_target");
