@@ -3,11 +3,13 @@
  * hybrid"].
  *
  *   render_iterate():
+ *     phase_balance()  (--balance auto) the photon budget of the passes to come
  *     phase_pt()       PT pass, filtered by the path classifier, records hitpoints
  *     phase_photons()  photon pass, filtered on the fly (skipped when the scene
  *                      has no path the photons are for)
  *     phase_gather()   kd-tree build, gather at hitpoints, Eq. 1, 2, 5
  *     phase_compose()  image = PT mean + caustic estimate (and the AOVs)
+ *     phase_target()   (--target-error) the estimated error, and whether E is reached
  *
  * Three algorithms share the machinery:
  *   RENDER_HYBRID  PT keeps `noncaustic`, photons store `photon_caustic`
