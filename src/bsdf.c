@@ -6,6 +6,12 @@
  * the weight of either choice is just the tint (and the eta^2 radiance
  * factor for refraction): the choice's probability divides out exactly
  * [docs/algorithm.md, "Pitfalls"].
+ *
+ * On a smooth vertex the lobes follow the shading normal ns turned to wo's
+ * side of ng; shading_ok() rejects a direction on one side of ng and the
+ * other of ns, and adjoint() is the photons' factor (bsdf.h).  Every
+ * smooth-only step sits under `n.smooth`, so a flat vertex runs the flat
+ * code unchanged.
  */
 #include "bsdf.h"
 #include "warp.h"
@@ -29,17 +35,39 @@ static vec3 reflect(vec3 wo, vec3 n)
     return v3_sub(v3_scale(n, 2 * v3_dot(wo, n)), wo);
 }
 
-static int sample_glass(const struct scene_material *m, vec3 n, vec3 wo, real u0,
+/* Is direction w on the same side of the geometric and the shading
+ * normal?  (Always, on a flat vertex.) */
+static int shading_ok(struct bsdf_normals n, vec3 w)
+{
+    return !n.smooth || v3_dot(w, n.ng) * v3_dot(w, n.ns) > 0;
+}
+
+/* The photons' factor for a sample wo -> wi of a BSDF shaded with ns: the
+ * adjoint of f(wo, wi) |wi.ns| with respect to the geometric measure
+ * [Veach 1997, §5.3, Eq. 5.17]; 1 for eye paths and on flat vertices. */
+static real adjoint(struct bsdf_normals n, vec3 wo, vec3 wi, enum bsdf_mode mode)
+{
+    real num, den;
+    if (mode != BSDF_IMPORTANCE || !n.smooth)
+        return 1;
+    num = r_fabs(v3_dot(wo, n.ns)) * r_fabs(v3_dot(wi, n.ng));
+    den = r_fabs(v3_dot(wo, n.ng)) * r_fabs(v3_dot(wi, n.ns));
+    return den > 0 ? num / den : 0;
+}
+
+static int sample_glass(const struct scene_material *m, struct bsdf_normals n, vec3 wo, real u0,
                         enum bsdf_mode mode, struct bsdf_sample *s)
 {
-    real cos_o = v3_dot(wo, n), eta_o = 1, eta_t = m->ior, F;
-    vec3 nn = n;
-    if (cos_o < 0) { /* wo is inside the glass */
+    real cos_o = v3_dot(wo, n.ns), eta_o = 1, eta_t = m->ior, F;
+    vec3 nn = n.ns;
+    if (v3_dot(wo, n.ng) < 0) { /* wo is inside the glass: ng decides */
         eta_o = m->ior;
         eta_t = 1;
         cos_o = -cos_o;
-        nn = v3_neg(n);
+        nn = v3_neg(n.ns);
     }
+    if (n.smooth && !(cos_o > 0))
+        return 0; /* wo below the shading normal: shading_ok */
     F = bsdf_fresnel(cos_o, eta_o, eta_t);
     s->delta = 1;
     s->pdf = 0;
@@ -59,14 +87,22 @@ static int sample_glass(const struct scene_material *m, vec3 n, vec3 wo, real u0
             s->weight = v3_scale(s->weight, s->eta2);
         }
     }
+    if (n.smooth) { /* reflected on wo's side of ng, refracted across it */
+        int crossed = (v3_dot(s->wi, n.ng) > 0) != (v3_dot(wo, n.ng) > 0);
+        if (!shading_ok(n, s->wi) || crossed != (u0 >= F))
+            return 0;
+        s->weight = v3_scale(s->weight, adjoint(n, wo, s->wi, mode));
+    }
     return !v3_is_zero(s->weight);
 }
 
-int bsdf_sample(const struct scene_material *m, vec3 n, vec3 wo, real u0, real u1, real u2,
-                enum bsdf_mode mode, struct bsdf_sample *s)
+int bsdf_sample(const struct scene_material *m, struct bsdf_normals n, vec3 wo, real u0, real u1,
+                real u2, enum bsdf_mode mode, struct bsdf_sample *s)
 {
-    vec3 ns = v3_dot(wo, n) < 0 ? v3_neg(n) : n;
+    vec3 ns = v3_dot(wo, n.ng) < 0 ? v3_neg(n.ns) : n.ns;
     s->eta2 = 1;
+    if (m->kind != MAT_GLASS && n.smooth && !(v3_dot(wo, ns) > 0))
+        return 0; /* wo below the shading normal: shading_ok */
     switch (m->kind) {
     case MAT_DIFFUSE:
         s->wi = v3_from_local(ns, warp_cosine_hemisphere(u0, u1));
@@ -74,34 +110,56 @@ int bsdf_sample(const struct scene_material *m, vec3 n, vec3 wo, real u0, real u
         s->delta = 0;
         s->weight = m->color;
         (void)u2;
-        return s->pdf > 0 && !v3_is_zero(m->color);
+        break;
     case MAT_MIRROR:
         s->wi = reflect(wo, ns);
         s->pdf = 0;
         s->delta = 1;
         s->weight = m->color;
-        return !v3_is_zero(m->color);
+        break;
     case MAT_GLASS:
         return sample_glass(m, n, wo, u0, mode, s);
     }
-    return 0;
+    if (n.smooth) { /* reflected: on wo's side of ng too */
+        if (!shading_ok(n, s->wi) || v3_dot(s->wi, n.ng) * v3_dot(wo, n.ng) <= 0)
+            return 0;
+        s->weight = v3_scale(s->weight, adjoint(n, wo, s->wi, mode));
+    }
+    return (s->delta || s->pdf > 0) && !v3_is_zero(s->weight);
 }
 
-vec3 bsdf_f(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi)
+/* The Lambertian lobe's support: wo and wi on one side of ng, each on the
+ * same side of ns as of ng. */
+static int diffuse_pair(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi)
 {
-    if (m->kind != MAT_DIFFUSE || v3_dot(wo, n) * v3_dot(wi, n) <= 0)
+    return m->kind == MAT_DIFFUSE && v3_dot(wo, n.ng) * v3_dot(wi, n.ng) > 0 &&
+           shading_ok(n, wo) && shading_ok(n, wi);
+}
+
+vec3 bsdf_f(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi)
+{
+    if (!diffuse_pair(m, n, wo, wi))
         return v3(0, 0, 0);
     return v3_scale(m->color, R_INV_PI);
 }
 
-vec3 bsdf_eval(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi)
+vec3 bsdf_eval(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi)
 {
-    return v3_scale(bsdf_f(m, n, wo, wi), r_fabs(v3_dot(wi, n)));
+    return v3_scale(bsdf_f(m, n, wo, wi), r_fabs(v3_dot(wi, n.ns)));
 }
 
-real bsdf_pdf(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi)
+real bsdf_shading_ratio(struct bsdf_normals n, vec3 w)
 {
-    if (m->kind != MAT_DIFFUSE || v3_dot(wo, n) * v3_dot(wi, n) <= 0)
+    if (!n.smooth)
+        return 1;
+    if (!shading_ok(n, w))
         return 0;
-    return warp_cosine_hemisphere_pdf(r_fabs(v3_dot(wi, n)));
+    return r_fabs(v3_dot(w, n.ns)) / r_fabs(v3_dot(w, n.ng));
+}
+
+real bsdf_pdf(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi)
+{
+    if (!diffuse_pair(m, n, wo, wi))
+        return 0;
+    return warp_cosine_hemisphere_pdf(r_fabs(v3_dot(wi, n.ns)));
 }

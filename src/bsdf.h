@@ -14,9 +14,20 @@
  * (BSDF_IMPORTANCE) and get no such factor.
  * A path that enters and leaves glass gets both factors; they cancel.
  *
- * Conventions: `n` is the unit geometric front normal; every BSDF here is
- * two-sided (the side is taken from wo).  Delta BSDFs have eval = pdf = 0.
- * Thread-safety: pure functions.
+ * Shading normals [Veach 1997, §5.3; docs/algorithm.md, "Shading
+ * normals"].  A vertex has two normals (struct bsdf_normals): the
+ * geometric ng decides every side -- which side wo and wi are on, inside
+ * or outside the glass -- and the shading normal ns (a mesh's interpolated
+ * vn) shapes the lobes and their cosines.  A direction whose side differs
+ * between the two normals scatters nothing (f = 0: no light leaks through
+ * the surface).  The BSDF so defined is not symmetric: photons
+ * (BSDF_IMPORTANCE) scatter with its adjoint, the sample's weight times
+ * |wo.ns| |wi.ng| / (|wo.ng| |wi.ns|), so that they and the eye paths
+ * solve the same equation.  On a flat vertex (smooth = 0, ns = ng) every
+ * function computes what it always did, bit for bit.
+ *
+ * Conventions: every BSDF here is two-sided (the side is taken from wo).
+ * Delta BSDFs have eval = pdf = 0.  Thread-safety: pure functions.
  */
 #ifndef MCPM_BSDF_H
 #define MCPM_BSDF_H
@@ -34,6 +45,24 @@ struct bsdf_sample {
                      refraction in BSDF_RADIANCE mode */
 };
 
+/* The normals of a surface vertex: ng, the unit geometric front normal;
+ * ns, the unit shading normal, on ng's side (ns.ng > 0); smooth = 0 when
+ * ns is ng. */
+struct bsdf_normals {
+    vec3 ng, ns;
+    int smooth;
+};
+
+/* A flat vertex of geometric normal n. */
+MCPM_INLINE struct bsdf_normals bsdf_flat(vec3 n)
+{
+    struct bsdf_normals b;
+    b.ng = n;
+    b.ns = n;
+    b.smooth = 0;
+    return b;
+}
+
 /* 1 if a vertex on this material is `S` (delta BSDF), 0 if `D`. */
 MCPM_INLINE int bsdf_is_specular(const struct scene_material *m)
 {
@@ -42,8 +71,8 @@ MCPM_INLINE int bsdf_is_specular(const struct scene_material *m)
 
 /* Sample wi given wo using the three uniforms u0, u1, u2.  Returns 0 when
  * the sample carries no energy (black albedo, grazing numerical edge). */
-int bsdf_sample(const struct scene_material *m, vec3 n, vec3 wo, real u0, real u1, real u2,
-                enum bsdf_mode mode, struct bsdf_sample *s);
+int bsdf_sample(const struct scene_material *m, struct bsdf_normals n, vec3 wo, real u0, real u1,
+                real u2, enum bsdf_mode mode, struct bsdf_sample *s);
 
 /* Russian roulette [Arvo & Kirk 1990] at the k-th vertex since roulette
  * began (k = 0, 1, ...): the path survives with probability
@@ -69,15 +98,27 @@ MCPM_INLINE int bsdf_roulette(real q, int k, real u, vec3 *w)
     return 1;
 }
 
-/* f(wo, wi) |cos(wi)| for the non-delta part (0 for mirror and glass). */
-vec3 bsdf_eval(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
+/* f(wo, wi) |wi.ns| for the non-delta part (0 for mirror and glass). */
+vec3 bsdf_eval(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi);
 
 /* f(wo, wi) alone, no cosine: the Lambertian albedo/pi if wi and wo are on
- * the same side, else 0.  The photon gather uses it [paper Eq. 4]. */
-vec3 bsdf_f(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
+ * the same side (of both normals), else 0.  The photon gather uses it
+ * [paper Eq. 4], with photons whose flux bsdf_shading_ratio has turned
+ * into the shading normal's measure. */
+vec3 bsdf_f(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi);
+
+/* |w.ns| / |w.ng|: what turns flux arriving from w per unit of the
+ * geometric surface into flux per unit area projected on the shading
+ * normal, the measure f |wi.ns| integrates in; 0 if w lies on different
+ * sides of the two normals, 1 on a flat vertex.  A photon stored on a
+ * smooth surface carries it, computed there, on its own triangle: the
+ * gather mixes photons of neighbouring triangles, and a photon grazing
+ * the hitpoint's triangle but not its own would otherwise weigh
+ * 1 / |w.ng| of the wrong triangle. */
+real bsdf_shading_ratio(struct bsdf_normals n, vec3 w);
 
 /* Solid-angle pdf with which bsdf_sample would pick wi (0 for delta). */
-real bsdf_pdf(const struct scene_material *m, vec3 n, vec3 wo, vec3 wi);
+real bsdf_pdf(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi);
 
 /* Unpolarised Fresnel reflectance of a smooth dielectric for an incident
  * cosine cos_i (> 0 from the side of index eta_i) [Born & Wolf 1999, §1.5;

@@ -38,6 +38,8 @@ static const char usage_text[] =
     "  --photons-deposit N   photon pass stops at N stored photons (default 50000)\n"
     "  --photons-emit M      ... or at M emitted photons, whichever first (default 400000)\n"
     "  --photon-aim on|off   (hybrid) aim photons at the specular objects (default on)\n"
+    "  --shading-normals on|off  smooth shading from the meshes' OBJ vn (default on);\n"
+    "                        off: every triangle flat, as if the files had no vn\n"
     "  --alpha A             SPPM radius reduction, Eq. 1/2, in (0,1) (default 0.7)\n"
     "  --radius K            initial gather radius in pixel footprints (default 2)\n"
     "  --max-depth N         safety cap on path vertices (default 1024; Russian roulette\n"
@@ -75,6 +77,7 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
+                                       {"--shading-normals", "on or off"},
                                        {"--aov", OPT_AOV_WANTS}};
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
@@ -306,6 +309,10 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         if (strcmp(v, "on") && strcmp(v, "off"))
             return bad_value(a, v, "neither on nor off", opt_wants(a));
         c->ro.photon_aim = strcmp(v, "on") == 0;
+    } else if (strcmp(a, "--shading-normals") == 0) {
+        if (strcmp(v, "on") && strcmp(v, "off"))
+            return bad_value(a, v, "neither on nor off", opt_wants(a));
+        c->flat = strcmp(v, "off") == 0;
     } else if (strcmp(a, "--aov") == 0) {
         return parse_aov(c, v);
     } else if (strcmp(a, "--size") == 0) {

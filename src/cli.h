@@ -17,6 +17,7 @@ struct cli {
     const char *scene, *out, *stats, *variance;
     const char *aov_path[PT_MAX_AOV]; /* into argv: see parse_aov */
     int iterations, quiet, size_w, size_h;
+    int flat; /* --shading-normals off: scene_drop_normals after loading */
     double time_limit, preview;
 };
 

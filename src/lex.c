@@ -328,9 +328,10 @@ static const char *face_quote(const struct face_parts *fp, int k, struct lex_quo
     return q->s;
 }
 
-/* Token k of the face line -> local vertex index (range-checks t and n). */
+/* Token k of the face line -> local vertex index (range-checks t and n)
+ * and local normal index (-1: none, or nvn < 0). */
 static int face_index(const struct lex *lx, int k, int nv, int nvt, int nvn, int *out,
-                      struct err *e)
+                      int *nout, struct err *e)
 {
     const char *t = lx->tok[k];
     struct lex_quoted q;
@@ -353,42 +354,53 @@ static int face_index(const struct lex *lx, int k, int nv, int nvt, int nvn, int
         return err_set(e, lx->file, lx->lineno, "face index %s out of range (have %d vertices)",
                        face_quote(&f, 0, &q), nv);
     *out = r;
+    *nout = f.has[2] && nvn >= 0 ? face_resolve(&f, 2, nvn) : -1;
     return 0;
 }
 
 /* Append triangle (a,b,c) unless its normal cannot be formed: an exactly
  * zero cross product means zero area [scene.h invariant].  (Not |n|^2 == 0:
- * that underflows for a triangle 1e-11 wide, which is a real triangle.) */
-static int face_add(struct scene *s, int a, int b, int c, int mat, struct err *e)
+ * that underflows for a triangle 1e-11 wide, which is a real triangle.)
+ * vn: its scene vertex normals, or vn[0] < 0 (flat). */
+static int face_add(struct scene *s, int a, int b, int c, const int *vn, int mat, struct err *e)
 {
     vec3 n = v3_cross(v3_sub(s->verts[b], s->verts[a]), v3_sub(s->verts[c], s->verts[a]));
+    int t;
     if (v3_is_zero(n))
         return 0;
-    return scene_add_tri(s, a, b, c, mat, e) < 0 ? -1 : 0;
+    if ((t = scene_add_tri(s, a, b, c, mat, e)) < 0)
+        return -1;
+    if (vn[0] < 0 || vn[1] < 0 || vn[2] < 0)
+        return 0; /* a corner without a normal: the triangle shades flat */
+    return scene_set_tri_normals(s, t, vn[0], vn[1], vn[2], e);
 }
 
 int lex_face(const struct lex *lx, int nv, int nvt, int nvn, const int *map, int base,
-                 int mat, struct scene *s, struct err *e)
+             int nbase, int mat, struct scene *s, struct err *e)
 {
-    int k, first, prev, cur;
+    int k, first, prev, cur, vn[3];
     if (lx->ntok < 4)
         return err_set(e, lx->file, lx->lineno, "'%s' needs at least 3 vertices, got %d",
                        lx->tok[0], lx->ntok - 1);
     /* Validate every index before adding anything, so a bad line adds no
      * triangle. */
     for (k = 1; k < lx->ntok; k++)
-        if (face_index(lx, k, nv, nvt, nvn, &cur, e))
+        if (face_index(lx, k, nv, nvt, nvn, &cur, &vn[2], e))
             return -1;
-    face_index(lx, 1, nv, nvt, nvn, &first, e);
-    face_index(lx, 2, nv, nvt, nvn, &prev, e);
+    face_index(lx, 1, nv, nvt, nvn, &first, &vn[0], e);
+    face_index(lx, 2, nv, nvt, nvn, &prev, &vn[1], e);
     first = map ? map[first] : base + first;
     prev = map ? map[prev] : base + prev;
+    for (k = 0; k < 2; k++) /* local normal -> scene normal; -1 stays -1 */
+        vn[k] = nbase >= 0 && vn[k] >= 0 ? nbase + vn[k] : -1;
     for (k = 3; k < lx->ntok; k++) {
-        face_index(lx, k, nv, nvt, nvn, &cur, e);
+        face_index(lx, k, nv, nvt, nvn, &cur, &vn[2], e);
         cur = map ? map[cur] : base + cur;
-        if (face_add(s, first, prev, cur, mat, e))
+        vn[2] = nbase >= 0 && vn[2] >= 0 ? nbase + vn[2] : -1;
+        if (face_add(s, first, prev, cur, vn, mat, e))
             return err_at(e, lx->file, lx->lineno);
         prev = cur;
+        vn[1] = vn[2];
     }
     return 0;
 }

@@ -98,8 +98,10 @@ const char *lex_quote(const char *t, struct lex_quoted *q);
  * material `mat`.  Each index is i, i/t, i//n or i/t/n, 1-based, negative
  * counting back from the last of nv vertices (nvt texture coordinates, nvn
  * normals; pass -1 to skip those range checks).  Local vertex k becomes
- * scene vertex map[k], or base + k when map is NULL. */
-int lex_face(const struct lex *lx, int nv, int nvt, int nvn, const int *map, int base, int mat,
-             struct scene *s, struct err *e);
+ * scene vertex map[k], or base + k when map is NULL; local normal k scene
+ * normal nbase + k (nbase < 0: normals ignored), and a triangle whose three
+ * corners all name one shades smooth (scene_set_tri_normals). */
+int lex_face(const struct lex *lx, int nv, int nvt, int nvn, const int *map, int base,
+             int nbase, int mat, struct scene *s, struct err *e);
 
 #endif

@@ -233,6 +233,8 @@ int main(int argc, char **argv)
         scene_free(&s);
         return e.oom ? 1 : 2; /* out of memory is not bad input */
     }
+    if (c.flat)
+        scene_drop_normals(&s);
     if (c.size_w) {
         s.width = c.size_w;
         s.height = c.size_h;

@@ -2,9 +2,9 @@
  *
  * Lines are cut and numbers read by lex.c.  The importer
  * (obj_load_text) keeps the counts of the obj's own `v`, `vt`, `vn` lines.
- * An .obj cannot include anything, so its vertices are contiguous in
- * scene.verts from `base` (= nverts when the import started): local vertex
- * k is scene vertex base + k.
+ * An .obj cannot include anything, so its vertices and normals are
+ * contiguous in scene.verts and scene.normals from `base` and `nbase`:
+ * local vertex k is scene vertex base + k, local normal k normal nbase + k.
  *
  * MTL materials are collected as raw statement values (struct mtl_def) and
  * converted to one of the three mcpm kinds when the next `newmtl` or the
@@ -437,7 +437,7 @@ static int mtl_load(const char *path, const char *efile, int eline, struct scene
 struct obj_state {
     struct scene *s;
     struct lex *lx;
-    int base;          /* scene index of this file's first vertex */
+    int base, nbase;   /* scene index of this file's first vertex, first normal */
     int nv, nvt, nvn;  /* this file's v / vt / vn counts so far */
     int mat;           /* current usemtl, -1 before the first */
 };
@@ -458,11 +458,11 @@ static int obj_default_mat(struct obj_state *st, struct err *e)
     return scene_add_material(st->s, &m, e);
 }
 
-static int obj_counted(struct obj_state *st, int lo, int hi, const char *range, struct err *e)
+/* A statement of lo..hi numbers, read into v. */
+static int obj_counted(struct obj_state *st, int lo, int hi, const char *range, real *v, struct err *e)
 {
     const struct lex *lx = st->lx;
     int n = lx->ntok - 1;
-    real v[7];
     if (n < lo || n > hi || (hi == 6 && n == 5))
         return err_set(e, lx->file, lx->lineno, "'%s' takes %s numbers, got %d", lx->tok[0],
                        range, n);
@@ -472,9 +472,9 @@ static int obj_counted(struct obj_state *st, int lo, int hi, const char *range, 
 static int obj_vertex(struct obj_state *st, struct err *e)
 {
     const struct lex *lx = st->lx;
-    real v[3];
+    real v[6];
     /* x y z, x y z w, or x y z r g b (vertex colours, as some tools write) */
-    if (obj_counted(st, 3, 6, "3, 4 or 6", e) || lex_reals(lx, 1, 3, v, e))
+    if (obj_counted(st, 3, 6, "3, 4 or 6", v, e))
         return -1;
     if (scene_add_vert(st->s, v3(v[0], v[1], v[2]), e) < 0)
         return err_at(e, lx->file, lx->lineno);
@@ -538,24 +538,23 @@ static int obj_statement(struct obj_state *st, struct err *e)
 {
     const struct lex *lx = st->lx;
     const char *k = lx->tok[0];
+    real v[3];
     if (strcmp(k, "v") == 0)
         return obj_vertex(st, e);
-    if (strcmp(k, "vt") == 0) {
-        if (obj_counted(st, 1, 3, "1 to 3", e))
+    if (strcmp(k, "vt") == 0 || strcmp(k, "vn") == 0) { /* vn: smooth shading */
+        int vn = k[1] == 'n';
+        if (obj_counted(st, vn ? 3 : 1, 3, vn ? "3" : "1 to 3", v, e))
             return -1;
-        st->nvt++;
-        return 0;
-    }
-    if (strcmp(k, "vn") == 0) {
-        if (obj_counted(st, 3, 3, "3", e))
-            return -1;
-        st->nvn++;
+        if (vn && scene_add_normal(st->s, v3(v[0], v[1], v[2]), e) < 0)
+            return err_at(e, lx->file, lx->lineno);
+        *(vn ? &st->nvn : &st->nvt) += 1;
         return 0;
     }
     if (strcmp(k, "f") == 0) {
         if (st->mat < 0 && (st->mat = obj_default_mat(st, e)) < 0)
             return err_at(e, lx->file, lx->lineno);
-        return lex_face(lx, st->nv, st->nvt, st->nvn, NULL, st->base, st->mat, st->s, e);
+        return lex_face(lx, st->nv, st->nvt, st->nvn, NULL, st->base, st->nbase, st->mat,
+                        st->s, e);
     }
     if (strcmp(k, "usemtl") == 0)
         return obj_usemtl(st, e);
@@ -573,6 +572,7 @@ int obj_load_text(const char *text, const char *name, struct scene *s, struct er
     memset(&st, 0, sizeof st);
     st.s = s;
     st.base = s->nverts;
+    st.nbase = s->nnormals;
     st.mat = -1;
     if (lex_check_text(text, strlen(text), name, e))
         return -1;

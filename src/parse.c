@@ -336,7 +336,7 @@ static int d_face(struct parse_file *f)
 {
     if (need_mat(f))
         return -1;
-    return lex_face(f->lx, f->nmap, -1, -1, f->map, 0, f->mat, f->c->s, f->c->e);
+    return lex_face(f->lx, f->nmap, -1, -1, f->map, 0, -1, f->mat, f->c->s, f->c->e);
 }
 
 static int d_sphere(struct parse_file *f)

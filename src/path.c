@@ -23,6 +23,11 @@ int path_next(const struct scene *s, const struct bvh *b, const struct path *pa,
     bvh_surface(s, &pa->ray, &h, &v->p, &v->n, &v->perr);
     v->wo = v3_neg(pa->ray.d);
     v->nf = v3_dot(v->n, v->wo) < 0 ? v3_neg(v->n) : v->n;
+    v->sh = bsdf_flat(v->n);
+    v->bu = h.u;
+    v->bv = h.v;
+    if (h.prim < s->ntri_vn) /* a triangle of a mesh with vertex normals */
+        v->sh.smooth = scene_shading_normal(s, h.prim, h.u, h.v, v->n, &v->sh.ns);
     v->t = h.t;
     v->prim = h.prim;
     v->mat = scene_prim_mat(s, h.prim);
@@ -36,7 +41,7 @@ int path_scatter(struct path *pa, const struct path_vertex *v, struct rng *r)
     struct bsdf_sample bs;
     real u0 = rng_uniform(r), u1 = rng_uniform(r), u2 = rng_uniform(r), u3 = rng_uniform(r);
     int k = pa->depth - pa->rr_depth;
-    if (!bsdf_sample(v->m, v->n, v->wo, u0, u1, u2, pa->mode, &bs))
+    if (!bsdf_sample(v->m, v->sh, v->wo, u0, u1, u2, pa->mode, &bs))
         return 0;
     pa->beta = v3_mul(pa->beta, bs.weight);
     pa->eta2 *= bs.eta2;

@@ -20,8 +20,11 @@
  * factors it holds: those cancel when the path leaves the glass, so they
  * say nothing about what the path will still carry.
  *
- * Shading: mcpm shades flat (docs/scene-format.md: `vn` is ignored), so
- * the shading normal is the geometric normal and the record has one.
+ * Shading: a vertex on a mesh with vertex normals (OBJ `vn`) carries the
+ * interpolated shading normal beside the geometric one (sh, bsdf.h): the
+ * BSDF follows the shading normal, every side test the geometric one
+ * (nf, the offsets of the next rays, the photons' and hitpoints' sides).
+ * --shading-normals off drops the normals (scene_drop_normals): sh.ns = n.
  *
  * Thread-safety: values owned by one thread; the scene and bvh are read.
  */
@@ -37,8 +40,10 @@
 struct path_vertex {
     vec3 p;     /* position */
     real perr;  /* bound on p's rounding and distance from the surface (bvh_surface) */
-    vec3 n;     /* unit geometric (= shading) front normal */
+    vec3 n;     /* unit geometric front normal */
     vec3 nf;    /* n turned to the side of wo: the side the path arrived on */
+    struct bsdf_normals sh; /* n and the shading normal (= n unless sh.smooth) */
+    real bu, bv; /* a triangle's barycentrics of p (bvh_hit u, v) */
     vec3 wo;    /* unit direction back along the incoming ray */
     real t;     /* length of the incoming ray */
     int prim;   /* primitive index (scene_prim_mat) */

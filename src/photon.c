@@ -97,8 +97,12 @@ int photon_trace_one(const struct photon_pass *pp, int iteration, long q,
             ph.wi = v.wo;
             ph.n = v.nf;
             ph.flux = v3_mul(flux0, pa.beta);
-            fn(ctx, &ph);
-            stored++;
+            if (v.sh.smooth) /* to the shading normal's measure (bsdf.h); 0: below it */
+                ph.flux = v3_scale(ph.flux, bsdf_shading_ratio(v.sh, v.wo));
+            if (!v3_is_zero(ph.flux)) {
+                fn(ctx, &ph);
+                stored++;
+            }
         }
         if (!pathexpr_live(pp->store, state))
             break; /* no continuation can be stored: terminate at once */

@@ -43,7 +43,8 @@ struct photon {
     vec3 pos;
     vec3 wi;   /* unit direction back toward where the photon came from */
     vec3 n;    /* unit geometric normal, flipped to the side it arrived on */
-    vec3 flux; /* Phi_j, not yet divided by the number of photons emitted */
+    vec3 flux; /* Phi_j, not yet divided by the number of photons emitted; on a
+                  smooth surface times bsdf_shading_ratio (bsdf.h) */
 };
 
 struct photon_batch; /* per-batch scratch, private to photon.c */

@@ -146,7 +146,7 @@ static vec3 nee(const struct pt_pass *pp, const struct path_vertex *v, struct rn
         return v3(0, 0, 0);
     dist = r_sqrt(dist2);
     d = v3_scale(d, 1 / dist);
-    f = bsdf_eval(v->m, v->n, v->wo, d); /* f |cos_x| */
+    f = bsdf_eval(v->m, v->sh, v->wo, d); /* f |cos_x| (about the shading normal) */
     if (v3_is_zero(f))
         return v3(0, 0, 0);
     if (ls.delta) {
@@ -161,7 +161,7 @@ static vec3 nee(const struct pt_pass *pp, const struct path_vertex *v, struct rn
         if (v3_is_zero(Le) || cos_y <= 0)
             return v3(0, 0, 0);
         pdf_light = prob * ls.pdf_area * dist2 / cos_y;
-        pdf_bsdf = bsdf_pdf(v->m, v->n, v->wo, d);
+        pdf_bsdf = bsdf_pdf(v->m, v->sh, v->wo, d);
         Le = v3_scale(Le, pt_mis_power(pdf_light, pdf_bsdf) / pdf_light);
         /* leave the light's surface toward p by its own error bound, so
          * the shadow ray ends just off the light: an occluder near the
@@ -203,6 +203,7 @@ static void record_hitpoint(const struct pt_pass *pp, size_t pix, const struct p
     struct pt_hitpoint *hp = &pp->hit[pix];
     hp->p = v->p;
     hp->n = v->nf;
+    hp->ns = v3_dot(v->nf, v->n) < 0 ? v3_neg(v->sh.ns) : v->sh.ns;
     hp->wo = v->wo;
     hp->weight = beta;
     hp->mat = v->mat;

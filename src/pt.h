@@ -56,6 +56,7 @@
 struct pt_hitpoint {
     vec3 p;      /* position */
     vec3 n;      /* unit geometric normal, flipped to the side of wo */
+    vec3 ns;     /* unit shading normal on n's side (= n on a flat surface) */
     vec3 wo;     /* unit direction back along the eye path */
     vec3 weight; /* throughput of E S* up to (excluding) this vertex */
     int mat;     /* material index (diffuse) */

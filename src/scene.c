@@ -19,6 +19,8 @@ void scene_free(struct scene *s)
     free(s->spheres);
     free(s->mats);
     free(s->points);
+    free(s->normals);
+    free(s->tri_vn);
     scene_init(s);
 }
 
@@ -263,4 +265,63 @@ void scene_scale(struct scene *s, real k)
     }
     s->camera.eye = v3_scale(s->camera.eye, k);
     s->camera.look = v3_scale(s->camera.look, k);
+}
+
+int scene_add_normal(struct scene *s, vec3 n, struct err *e)
+{
+    if (GROW(s, normals, nnormals, cap_normals, e))
+        return -1;
+    s->normals[s->nnormals] = v3_norm_big(n);
+    return s->nnormals++;
+}
+
+int scene_set_tri_normals(struct scene *s, int tri, int a, int b, int c, struct err *e)
+{
+    struct scene_tri_vn *t;
+    if (v3_is_zero(s->normals[a]) || v3_is_zero(s->normals[b]) || v3_is_zero(s->normals[c]))
+        return 0;
+    while (s->ntri_vn <= tri) { /* the triangles before tri without normals are flat */
+        if (GROW(s, tri_vn, ntri_vn, cap_tri_vn, e))
+            return -1;
+        s->tri_vn[s->ntri_vn++].n[0] = -1;
+    }
+    t = &s->tri_vn[tri];
+    t->n[0] = a;
+    t->n[1] = b;
+    t->n[2] = c;
+    return 0;
+}
+
+void scene_drop_normals(struct scene *s)
+{
+    s->ntri_vn = 0;
+}
+
+int scene_smooth_tris(const struct scene *s)
+{
+    int i, n = 0;
+    for (i = 0; i < s->ntri_vn; i++)
+        n += s->tri_vn[i].n[0] >= 0;
+    return n;
+}
+
+int scene_shading_normal(const struct scene *s, int tri, real u, real v, vec3 ng, vec3 *ns)
+{
+    const int *k;
+    vec3 n;
+    real d;
+    *ns = ng;
+    if (tri >= s->ntri_vn || s->tri_vn[tri].n[0] < 0)
+        return 0;
+    k = s->tri_vn[tri].n;
+    n = v3_add(v3_add(v3_scale(s->normals[k[0]], 1 - u - v), v3_scale(s->normals[k[1]], u)),
+               v3_scale(s->normals[k[2]], v));
+    n = v3_norm_big(n);
+    d = v3_dot(n, ng);
+    if (!(d != 0) || !v3_isfinite(n))
+        return 0;
+    /* the file's normals may disagree with its winding: the geometric
+     * front decides which side is which, the vn only the tilt */
+    *ns = d < 0 ? v3_neg(n) : n;
+    return 1;
 }

@@ -66,6 +66,13 @@ struct scene_tri {
     int mat;  /* index into scene.mats */
 };
 
+/* Vertex normals of a smooth triangle (OBJ `f v//vn`): indices into
+ * scene.normals, the shading normal interpolated from them at a hit
+ * (scene_shading_normal). */
+struct scene_tri_vn {
+    int n[3];
+};
+
 struct scene_sphere {
     vec3 center;
     real radius;
@@ -89,6 +96,10 @@ struct scene {
     int ntris, cap_tris;
     struct scene_sphere *spheres;
     int nspheres, cap_spheres;
+    vec3 *normals;              /* unit vertex normals (OBJ vn; zero if the file's was) */
+    int nnormals, cap_normals;
+    struct scene_tri_vn *tri_vn; /* triangles 0..ntri_vn-1 (n[0] < 0: flat), NULL: all */
+    int ntri_vn, cap_tri_vn;     /* flat; triangles from ntri_vn on are flat */
     struct scene_material *mats;
     int nmats, cap_mats;
     struct scene_point_light *points;
@@ -145,6 +156,24 @@ void scene_bounds(const struct scene *s, vec3 *lo, vec3 *hi);
 /* Geometric facts of a triangle: area and unit front normal. */
 real scene_tri_area(const struct scene *s, int tri);
 vec3 scene_tri_normal(const struct scene *s, int tri);
+
+/* Smooth shading [docs/algorithm.md, "Shading normals"].  A vertex
+ * normal n (OBJ `vn`), stored unit (a zero n stays zero); returns its
+ * index, or -1 on out of memory (e filled). */
+int scene_add_normal(struct scene *s, vec3 n, struct err *e);
+/* Triangle tri shades smooth with vertex normals a, b, c (indices from
+ * scene_add_normal); a triangle one of whose normals is zero stays flat.
+ * 0, or -1 on out of memory. */
+int scene_set_tri_normals(struct scene *s, int tri, int a, int b, int c, struct err *e);
+/* Forget every vertex normal: all triangles shade flat (--shading-normals off). */
+void scene_drop_normals(struct scene *s);
+/* Number of triangles that shade smooth. */
+int scene_smooth_tris(const struct scene *s);
+/* The shading normal of triangle tri at barycentrics (u, v) (bvh_hit):
+ * its vertex normals interpolated, normalised and turned to the side of
+ * the unit geometric normal ng.  Returns 0 (and *ns = ng) when the
+ * triangle is flat or the interpolation leaves no direction on ng's side. */
+int scene_shading_normal(const struct scene *s, int tri, real u, real v, vec3 ng, vec3 *ns);
 
 /* Multiply every position (vertices, sphere centres and radii, point light
  * positions, camera eye/look) by k.  Used by the scale-invariance test. */

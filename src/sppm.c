@@ -57,6 +57,7 @@ struct gather_acc {
     const struct photon *ph;
     const struct scene_material *m;
     const struct pt_hitpoint *hp;
+    struct bsdf_normals nrm; /* the hitpoint's, both on its side */
     double phi[3];
     double M;
 };
@@ -70,7 +71,7 @@ static void visit(void *ctx, int i, real d2)
     (void)d2;
     if (v3_dot(p->n, a->hp->n) <= 0)
         return; /* arrived on the other side of the surface */
-    f = bsdf_f(a->m, a->hp->n, a->hp->wo, p->wi);
+    f = bsdf_f(a->m, a->nrm, a->hp->wo, p->wi);
     a->M += 1;
     a->phi[0] += (double)f.x * (double)p->flux.x;
     a->phi[1] += (double)f.y * (double)p->flux.y;
@@ -121,6 +122,9 @@ static void gather_pixel(const struct sppm_pass *g, const struct gather_block *b
     a.ph = g->st->tph;
     a.m = &g->scene->mats[hp->mat];
     a.hp = hp;
+    a.nrm = bsdf_flat(hp->n);
+    a.nrm.ns = hp->ns;
+    a.nrm.smooth = !(hp->ns.x == hp->n.x && hp->ns.y == hp->n.y && hp->ns.z == hp->n.z);
     a.phi[0] = a.phi[1] = a.phi[2] = 0;
     a.M = 0;
     if (b->n < 0)

@@ -197,8 +197,8 @@ static void test_crossing(void)
     m.kind = MAT_GLASS;
     m.ior = R(1.5);
     m.color = v3((real)sqrt(tf), (real)sqrt(tf), (real)sqrt(tf)); /* as the MTL reader maps Tf 0.1 */
-    TEST_ASSERT(bsdf_sample(&m, n, n, R(0.99), 0, 0, BSDF_IMPORTANCE, &in), "refracts in");
-    TEST_ASSERT(bsdf_sample(&m, v3_neg(n), v3_neg(in.wi), R(0.99), 0, 0, BSDF_IMPORTANCE, &out),
+    TEST_ASSERT(bsdf_sample(&m, bsdf_flat(n), n, R(0.99), 0, 0, BSDF_IMPORTANCE, &in), "refracts in");
+    TEST_ASSERT(bsdf_sample(&m, bsdf_flat(v3_neg(n)), v3_neg(in.wi), R(0.99), 0, 0, BSDF_IMPORTANCE, &out),
                 "refracts out");
     TEST_NEAR(in.weight.x * out.weight.x, tf, 1e-6, "one crossing carries Tf");
 }

@@ -91,6 +91,7 @@ static void test_convergence(void)
     camera_init(&cam, &sc, 1, 1);
     hp.p = v3(R(0.5), R(0.5), 0);
     hp.n = v3(0, 0, 1);
+    hp.ns = hp.n; /* flat */
     hp.wo = v3(0, 0, 1);
     hp.weight = v3(1, 1, 1);
     hp.mat = 0;
@@ -172,6 +173,7 @@ static void test_counting_rule(void)
     camera_init(&cam, &sc, 1, 1);
     hp.p = v3(0, 0, 0);
     hp.n = v3(0, 0, 1);
+    hp.ns = hp.n; /* flat */
     hp.wo = v3(0, 0, 1);
     hp.weight = v3(1, 1, 1);
     hp.mat = 0;
