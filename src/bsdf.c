@@ -44,7 +44,7 @@ static int shading_ok(struct bsdf_normals n, vec3 w)
 
 /* The photons' factor for a sample wo -> wi of a BSDF shaded with ns: the
  * adjoint of f(wo, wi) |wi.ns| with respect to the geometric measure
- * [Veach 1997, §5.3, Eq. 5.17]; 1 for eye paths and on flat vertices. */
+ * [Veach 1997, §5.3]; 1 for eye paths and on flat vertices. */
 static real adjoint(struct bsdf_normals n, vec3 wo, vec3 wi, enum bsdf_mode mode)
 {
     real num, den;

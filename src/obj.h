@@ -3,8 +3,9 @@
  * What it does: obj_load() appends the triangles of a Wavefront .obj file
  * (and the materials of the .mtl files its `mtllib` lines name) to a
  * struct scene.  Polygons are fanned into triangles (I,J,K), (I,K,L), ...;
- * zero-area triangles are dropped; texture coordinates and normals are
- * range-checked but not stored (mcpm shades with geometric normals).
+ * zero-area triangles are dropped; texture coordinates are range-checked
+ * but not stored; vertex normals (`vn`) are stored, and a face whose
+ * corners name them shades smooth (scene_shading_normal).
  * MTL statements map onto the three material kinds as documented in
  * docs/scene-format.md ("OBJ/MTL import"); a material name that already
  * exists in the scene is an error unless both definitions are identical

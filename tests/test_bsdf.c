@@ -220,11 +220,11 @@ static void test_lights(void)
  *     = int L(wl) E[weight_I(wl -> we) W(we)] |wl.ng| dwl,
  * the first side what an eye path carries from L to W, the second what a
  * photon carries from L to W.  Both sides by Monte Carlo over uniform
- * directions and one BSDF sample each, N each; they must agree within 4.5
- * standard errors of their difference.  The adjoint factor's share of the
- * answer, 1 - (the second side without it) / (the second side), is
- * printed: with a shading normal tilted 30 degrees it is far beyond the
- * noise, so a photon that scatters without the factor fails. */
+ * directions and one BSDF sample each, 400,000 each; they must agree
+ * within 4.5 standard errors of their difference.  Tilted 0 degrees the
+ * flat code checks itself; tilted 15 or 30, photons that scatter without
+ * the adjoint factor miss by 11 to 87 standard errors
+ * (tests/mutants/shading_no_adjoint.patch). */
 static double adj_w(vec3 w) { return 1 + 0.9 * (double)v3_dot(w, v3_norm(v3(R(0.6), R(-0.3), R(0.74)))); }
 static double adj_l(vec3 w) { return exp(2 * (double)v3_dot(w, v3_norm(v3(R(-0.5), R(0.2), R(0.84))))); }
 

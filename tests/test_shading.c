@@ -378,6 +378,10 @@ static void test_cli_off(void)
     const char *bin = getenv("MCPM_BIN"), *t = getenv("MCPM_TMP");
     char dir[1024], cmd[4096], obj[4096], room[1024];
     int k, st[3];
+    if (!bin) { /* make test sets it; tools/mutants.sh builds no mcpm */
+        printf("  MCPM_BIN not set: the CLI check skipped\n");
+        return;
+    }
     snprintf(dir, sizeof dir, "%s/shading", t ? t : "build/tmp");
     snprintf(cmd, sizeof cmd, "mkdir -p '%s'", dir);
     snprintf(room, sizeof room, room_text, "diffuse");
@@ -398,7 +402,7 @@ static void test_cli_off(void)
         snprintf(cmd, sizeof cmd,
                  "d=$(pwd) && cd '%s' && \"%s%s\" --quiet --iterations 2 --size 16x16 %s -o r%d.pfm "
                  "s%d.scene",
-                 dir, bin && bin[0] == '/' ? "" : "$d/", bin ? bin : "build/mcpm",
+                 dir, bin[0] == '/' ? "" : "$d/", bin,
                  k == 0 ? "--shading-normals off" : "", k, k == 1);
         st[k] = system(cmd);
     }
