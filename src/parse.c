@@ -323,7 +323,7 @@ static int d_vertex(struct parse_file *f)
 static int d_face(struct parse_file *f)
 {
     int first = f->c->s->ntris;
-    if (need_mat(f) || lex_face(f->lx, f->nmap, -1, -1, f->map, 0, f->mat, f->c->s, f->c->e))
+    if (need_mat(f) || lex_face(f->lx, f->nmap, -1, -1, f->map, 0, -1, f->mat, f->c->s, f->c->e))
         return -1;
     return scene_note_tris(f->c->s, first, f->file, f->lx->lineno, f->c->e)
                ? err_at(f->c->e, f->lx->file, f->lx->lineno)
