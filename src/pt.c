@@ -223,6 +223,16 @@ static vec3 emission_found(const struct pt_pass *pp, const struct path *pa,
     return v3_scale(v3_mul(pa->beta, Le), w);
 }
 
+/* An eye sample's equivalent distance, for a pixel that has none yet
+ * (radius.h: R_0's own samples found none). */
+static void add_distance(const struct pt_pass *pp, size_t pix, real d)
+{
+    if (pp->hit_dist[2 * pix + 1] > 0)
+        return;
+    pp->hit_dist[2 * pix] = (double)radius_sample(pp->radius, d);
+    pp->hit_dist[2 * pix + 1] = 1;
+}
+
 /* Trace one eye path through image position (px, py) [paper §3.2];
  * record_hit: this sample gives the pixel's hitpoint.  Along E S* the
  * ray's differentials (diff.h) follow it, for the initial radius. */
@@ -252,11 +262,8 @@ static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, i
             seen_diffuse = 1;
             if (need_hit)
                 record_hitpoint(pp, pix, &v, pa.beta);
-            if (track) {
-                real d = diff_distance(&df, pa.ray.d);
-                pp->hit_dist[2 * pix] += (double)radius_sample(pp->radius, d);
-                pp->hit_dist[2 * pix + 1] += 1;
-            }
+            if (track)
+                add_distance(pp, pix, diff_distance(&df, pa.ray.d));
             need_hit = 0;
         }
         if (!need_hit && !states_any_live(pp, &st))
@@ -271,6 +278,49 @@ static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, i
             diff_scatter(&df, pp->scene, &v, pa.ray.d);
         cnt->rays_bounce++;
     }
+}
+
+/* R_0's own samples (radius.h): before the first iteration every pixel
+ * follows RADIUS_SAMPLES eye rays, one in each cell of a grid over the
+ * pixel, along E S* to their first diffuse vertex, for their equivalent
+ * distances alone; radius_typical() makes the pixel's one distance of
+ * them.  The rays choose their Fresnel branches as the eye paths do. */
+static int radius_chain(const struct pt_pass *pp, real px, real py, struct rng *r,
+                        struct pt_counters *cnt, real *d)
+{
+    struct path pa;
+    struct path_vertex v;
+    struct diff df;
+    path_start(&pa, camera_ray(pp->cam, px, py), BSDF_RADIANCE, pp->rr_depth);
+    diff_camera(&df, pp->cam, px, py);
+    cnt->rays_primary++;
+    while (pa.depth < pp->max_depth && path_next(pp->scene, pp->bvh, &pa, &v)) {
+        diff_transfer(&df, pa.ray.d, &v);
+        if (v.letter == PATH_D) {
+            *d = radius_sample(pp->radius, diff_distance(&df, pa.ray.d));
+            return 1;
+        }
+        if (!path_scatter(&pa, &v, r))
+            return 0;
+        diff_scatter(&df, pp->scene, &v, pa.ray.d);
+        cnt->rays_bounce++;
+    }
+    return 0;
+}
+
+static void radius_samples(const struct pt_pass *pp, int x, int y, size_t pix,
+                           struct pt_counters *cnt)
+{
+    real d[RADIUS_SAMPLES];
+    int k, n = 0, g = RADIUS_GRID;
+    for (k = 0; k < g * g; k++) {
+        struct rng r = rng_make(pp->seed, RNG_STREAM_RADIUS, (uint64_t)pix, (uint64_t)k);
+        real u = ((real)(k % g) + rng_uniform(&r)) / (real)g;
+        real v = ((real)(k / g) + rng_uniform(&r)) / (real)g;
+        n += radius_chain(pp, (real)x + u, (real)y + v, &r, cnt, &d[n]);
+    }
+    pp->hit_dist[2 * pix] = n > 0 ? (double)radius_typical(d, n) : 0;
+    pp->hit_dist[2 * pix + 1] = n > 0 ? 1 : 0;
 }
 
 /* Which of the pixel's spp samples records this iteration's hitpoint: a
@@ -299,6 +349,8 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         pp->hit[pix].valid = 0;
         khit = hitpoint_sample(pp, iteration, pix);
     }
+    if (pp->hit_dist && iteration == 0)
+        radius_samples(pp, x, y, pix, c);
     if (pp->bars.add)
         for (k = 0; k < 3; k++)
             before[k] = pp->sum[3 * pix + k];

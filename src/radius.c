@@ -19,6 +19,18 @@ real radius_sample(const struct radius_rule *rr, real dist)
     return dist;
 }
 
+real radius_typical(real *d, int n)
+{
+    int i, j;
+    for (i = 1; i < n; i++) /* insertion sort: n is RADIUS_SAMPLES at most */
+        for (j = i; j > 0 && d[j - 1] > d[j]; j--) {
+            real t = d[j];
+            d[j] = d[j - 1];
+            d[j - 1] = t;
+        }
+    return (d[(n - 1) / 2] + d[n / 2]) / 2;
+}
+
 double radius_initial(const struct radius_rule *rr, double length_sum, double count)
 {
     double d = count > 0 ? length_sum / count : 0;

@@ -1,9 +1,10 @@
 /* render.c -- see render.h.
  *
  * Buffers (w*h pixels): sum and aov_sum (3 doubles: the PT sums), hit (the
- * iteration's hitpoints), hit_dist (2 doubles: sum and count of the equivalent
- * distances of radius.h, for R_0), ppm.px (N, R^2, tau).  Per-worker counter
- * arrays are summed in worker order after each pass: exact integer totals.
+ * iteration's hitpoints), hit_dist (2 doubles: the equivalent distance
+ * of radius.h for R_0, and its count), ppm.px (N, R^2, tau).  Per-worker
+ * counter arrays are summed in worker order after each pass: exact integer
+ * totals.
  */
 #include <stdio.h>
 #include <stdlib.h>

@@ -25,7 +25,8 @@ enum rng_stream {
     RNG_STREAM_PHOTON = 2,  /* a = iteration, b = photon index */
     RNG_STREAM_TEST = 3,    /* unit tests and tools */
     RNG_STREAM_BENCH = 4,
-    RNG_STREAM_HITPOINT = 5 /* a = iteration, b = pixel: which sample records it */
+    RNG_STREAM_HITPOINT = 5, /* a = iteration, b = pixel: which sample records it */
+    RNG_STREAM_RADIUS = 6    /* a = pixel, b = sample: R_0's own samples (pt.c) */
 };
 
 struct rng {

@@ -83,7 +83,7 @@ struct sppm_pass {
     /* inputs (not owned) */
     const struct scene *scene;
     const struct pt_hitpoint *hit;    /* w*h: this iteration's hitpoints (pt.h) */
-    const double *hit_dist;           /* w*h*2: equivalent-distance sums (radius.h) */
+    const double *hit_dist;           /* w*h*2: R_0's distance and count (radius.h) */
     const struct radius_rule *radius; /* R_0 */
     const struct photon_map *pm;      /* this iteration's photons */
     double alpha;                     /* --alpha, in (0, 1): Eq. 1, 2 */
