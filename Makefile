@@ -1,6 +1,9 @@
 # mcpm -- one plain Makefile (GNU make).  See README.md.
 #
-#   make                 build build/mcpm (all cores via pthreads)
+#   make                 (make all) build/mcpm, the tests and the tools
+#   make mcpm            build/mcpm alone (all cores via pthreads)
+#   make tests           the test binaries build/test_* and the fuzz targets' plain forms
+#   make tools           the tools: build/compare, build/rmse, build/raybench, ...
 #   make THREADS=0       single-threaded build: no pthreads at all
 #   make REAL=double     `real` is double instead of float
 #   make PLATFORM=iso    ISO C99 only: no POSIX call or header in the library
@@ -13,6 +16,7 @@
 #                        figures to build/bench.txt (tools/bench_compare A B: ratios);
 #                        BENCH_QUICK=1: about a minute
 #   make onefile         build/mcpm-onefile.c, the whole program in one file
+#   make clean           remove build/ (BUILD=...: that folder) and cornell.png
 #   make mutants         the tests must fail for every patch in tests/mutants/
 #   make fuzz SECONDS=N  fuzz the scene/OBJ/MTL readers (not part of test);
 #                        FUZZ_TARGET=scene: parse and render instead
@@ -84,7 +88,7 @@ TOOL_BIN = $(TOOL_SRC:tools/%.c=$(BUILD)/%)
 
 STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cksum | cut -d' ' -f1)
 
-.PHONY: all test run bench onefile clean fuzz mutants
+.PHONY: all mcpm tests tools test run bench onefile clean fuzz mutants
 # Keep the objects of tests and tools (pattern-chain intermediates), so a
 # second `make` has nothing to do.  They are named one by one: an empty
 # `.SECONDARY:` would make the flags stamp secondary too, and a missing
@@ -92,7 +96,10 @@ STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) 
 # (tests/test_make.c).
 .SECONDARY: $(TEST_SRC:tests/%.c=$(BUILD)/obj/%.o) $(TOOL_SRC:tools/%.c=$(BUILD)/obj/tool_%.o) \
             $(patsubst tests/%.c,$(BUILD)/obj/%.o,$(wildcard tests/fuzz_*.c))
-all: $(BUILD)/mcpm $(TEST_BIN) $(TOOL_BIN) $(BUILD)/fuzz_scene $(BUILD)/fuzz_reader
+all: mcpm tests tools
+mcpm: $(BUILD)/mcpm
+tests: $(TEST_BIN) $(BUILD)/fuzz_scene $(BUILD)/fuzz_reader
+tools: $(TOOL_BIN)
 
 $(STAMP):
 	@mkdir -p $(BUILD)/obj

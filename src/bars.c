@@ -96,30 +96,30 @@ void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted
     }
 }
 
-double bars_photon_replicates(const struct bars *b, const struct sppm_state *st, size_t i,
+double bars_photon_replicates(const struct bars *b, const struct sppm_state *sppm, size_t i,
                               double c0[3], double c1[3])
 {
-    double L[3], e1 = st->emitted - b->emitted_rep;
+    double L[3], e1 = sppm->emitted - b->emitted_rep;
     int c;
-    sppm_radiance(&st->px[i], st->emitted, L);
+    sppm_radiance(&sppm->px[i], sppm->emitted, L);
     for (c = 0; c < 3; c++) { /* sum z over all passes = L_c N_e (Eq. 5) */
         double z = b->zrep[3 * i + c];
         c0[c] = b->emitted_rep > 0 ? z / b->emitted_rep : 0;
-        c1[c] = e1 > 0 ? (L[c] * st->emitted - z) / e1 : 0;
+        c1[c] = e1 > 0 ? (L[c] * sppm->emitted - z) / e1 : 0;
     }
-    return st->emitted > 0 ? b->emitted_rep / st->emitted : 0;
+    return sppm->emitted > 0 ? b->emitted_rep / sppm->emitted : 0;
 }
 
-void bars_photon_variance(const struct bars *b, const struct sppm_state *st, size_t i,
+void bars_photon_variance(const struct bars *b, const struct sppm_state *sppm, size_t i,
                           double out[3])
 {
     double L[3], N = (double)b->passes;
     int c;
-    sppm_radiance(&st->px[i], st->emitted, L);
+    sppm_radiance(&sppm->px[i], sppm->emitted, L);
     for (c = 0; c < 3; c++) {
         double s = b->z2[3 * i + c] - 2 * L[c] * b->nz[3 * i + c] + L[c] * L[c] * b->n2;
-        out[c] = N < 2 || !(st->emitted > 0) ? (double)INFINITY
-                                              : N / (N - 1) * (s > 0 ? s : 0) / (st->emitted * st->emitted);
+        out[c] = N < 2 || !(sppm->emitted > 0) ? (double)INFINITY
+                                              : N / (N - 1) * (s > 0 ? s : 0) / (sppm->emitted * sppm->emitted);
     }
 }
 

@@ -76,7 +76,7 @@ void bars_photon_pass(struct bars *b, double emitted);
  * emitted `emitted` photons, gathered within R^2 = R2 (before Eq. 2). */
 void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted, double R2);
 
-/* Estimated variance of pixel i's L_c (st: the photon statistics).
+/* Estimated variance of pixel i's L_c (sppm: the photon statistics).
  * Eq. 5 makes tau_N / R_N^2 = sum_i Phi_i / R_i^2, so L_c is the mean of
  * the passes' own estimates y_i = Phi_i / (n_i pi R_i^2) weighted by
  * w_i = n_i / N_e (n_i photons emitted in pass i).  The passes are
@@ -86,7 +86,7 @@ void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted
  * bias that remains after N passes is not in it, and the spread of the
  * y_i includes the small drift of their mean as R shrinks.  +Inf with
  * fewer than 2 passes. */
-void bars_photon_variance(const struct bars *b, const struct sppm_state *st, size_t i,
+void bars_photon_variance(const struct bars *b, const struct sppm_state *sppm, size_t i,
                           double out[3]);
 
 /* Pixel i's L_c as two independent estimates, c0 from the passes of
@@ -94,7 +94,7 @@ void bars_photon_variance(const struct bars *b, const struct sppm_state *st, siz
  * pt.h, PT_REPLICATES) and c1 from the odd ones, each sum z / its own
  * photons emitted (0 where a replicate has none); returns replicate 0's
  * share of the photons emitted, N_0 / N_e (0 before any). */
-double bars_photon_replicates(const struct bars *b, const struct sppm_state *st, size_t i,
+double bars_photon_replicates(const struct bars *b, const struct sppm_state *sppm, size_t i,
                               double c0[3], double c1[3]);
 
 /* Per-pixel variance of compose_image's estimate into out (n iterations

@@ -377,10 +377,10 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
 /* Push the child whose slot and entry distance the key carries: the write
  * is unconditional, the stack grows only if the child was hit (key below
  * `miss`, a local of bvh_step4). */
-#define BVH_PUSH(st, sp, nd, key)                                            \
+#define BVH_PUSH(stack, sp, nd, key)                                            \
     do {                                                                     \
-        st[sp].ref = (nd)->ref[(key) & 3];                                   \
-        st[sp].t = bvh_real_of((key) & ~(bvh_key)3);                         \
+        stack[sp].ref = (nd)->ref[(key) & 3];                                   \
+        stack[sp].t = bvh_real_of((key) & ~(bvh_key)3);                         \
         sp += (key) < miss;                                                  \
     } while (0)
 
@@ -416,7 +416,7 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
     } while (0)
 
 MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,
-                          struct bvh_stack *st, int *spp, int *ref)
+                          struct bvh_stack *stack, int *spp, int *ref)
 {
     const bvh_key miss = bvh_key_of(BVH_MISS), low = 3;
     real t[4];
@@ -433,9 +433,9 @@ MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const
     BVH_KSWAP(k0, k2);
     BVH_KSWAP(k1, k3);
     BVH_KSWAP(k1, k2);
-    BVH_PUSH(st, sp, nd, k3);
-    BVH_PUSH(st, sp, nd, k2);
-    BVH_PUSH(st, sp, nd, k1);
+    BVH_PUSH(stack, sp, nd, k3);
+    BVH_PUSH(stack, sp, nd, k2);
+    BVH_PUSH(stack, sp, nd, k1);
     *spp = sp;
     *ref = nd->ref[k0 & 3];
     return k0 < miss;
@@ -450,7 +450,7 @@ MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const
 static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax, int any, int brute,
                         struct bvh_best *h)
 {
-    struct bvh_stack st[BVH_STACK];
+    struct bvh_stack stack[BVH_STACK];
     int sp = 0, ref = brute ? -1 : 0, first = 0, count = b->nprims;
     for (;;) {
         if (ref < 0) {
@@ -460,15 +460,15 @@ static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax,
             }
             if (bvh_leaf(b, first, count, r, tmax, any, h))
                 return 1;
-        } else if (bvh_step4(b, &b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, st, &sp, &ref)) {
+        } else if (bvh_step4(b, &b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, stack, &sp, &ref)) {
             continue;
         }
         do {
             if (!sp)
                 return 0;
             sp--;
-        } while (!any && st[sp].t > h->t * BVH_FAR_SCALE);
-        ref = st[sp].ref;
+        } while (!any && stack[sp].t > h->t * BVH_FAR_SCALE);
+        ref = stack[sp].ref;
     }
 }
 
@@ -546,7 +546,7 @@ static int bvh_seg_box(const double *o, const double *d, double tmax, const real
  * compiler inlines into the hot path. */
 int bvh_prims_crossed(const struct bvh *b, const struct ray *r, real tmax)
 {
-    int st[BVH_STACK], sp = 0, n = 0, k;
+    int stack[BVH_STACK], sp = 0, n = 0, k;
     double o[3], d[3], tm = (double)tmax * (1 + 9.5367431640625e-07);
     if (!b->nprims || !(tmax > 0) || !v3_isfinite(r->o) || !v3_isfinite(r->d) || v3_is_zero(r->d))
         return 0;
@@ -554,9 +554,9 @@ int bvh_prims_crossed(const struct bvh *b, const struct ray *r, real tmax)
         o[k] = (double)v3_get(r->o, k);
         d[k] = (double)v3_get(r->d, k);
     }
-    st[sp++] = 0;
+    stack[sp++] = 0;
     while (sp) {
-        const struct bvh_node4 *nd = &b->nodes[st[--sp]];
+        const struct bvh_node4 *nd = &b->nodes[stack[--sp]];
         for (k = 0; k < 4; k++) {
             real lo[3], hi[3];
             int a;
@@ -569,7 +569,7 @@ int bvh_prims_crossed(const struct bvh *b, const struct ray *r, real tmax)
             if (nd->ref[k] < 0)
                 n += bvh_leaf_count(nd->ref[k]);
             else
-                st[sp++] = nd->ref[k];
+                stack[sp++] = nd->ref[k];
         }
     }
     return n;

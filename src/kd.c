@@ -100,7 +100,7 @@ MCPM_INLINE int kd_scan(const struct kd *t, int lo, int hi, vec3 p, real r2, kd_
  * just-stored stack entry stalled on store-to-load forwarding and took half
  * of the query time [docs/performance.md, "The gather and stage scaling"]. */
 MCPM_INLINE int kd_walk(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx,
-                        struct kd_stats *st, int slots)
+                        struct kd_stats *work, int slots)
 {
     struct kd_cell stk[KD_STACK];
     int sp = 0, found = 0, nodes = 0, leaves = 0, tested = 0, lo = 0, hi = t->n;
@@ -139,11 +139,11 @@ MCPM_INLINE int kd_walk(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, voi
         g1 = stk[sp].g1;
         g2 = stk[sp].g2;
     }
-    if (st) {
-        st->nodes = nodes;
-        st->leaves = leaves;
-        st->tested = tested + nodes;
-        st->found = found;
+    if (work) {
+        work->nodes = nodes;
+        work->leaves = leaves;
+        work->tested = tested + nodes;
+        work->found = found;
     }
     return found;
 }
@@ -224,9 +224,9 @@ void kd_query_slots(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *c
 
 int kd_count(const struct kd *t, vec3 p, real r2) { return kd_walk(t, p, r2, NULL, NULL, NULL, 0); }
 
-int kd_query_stats(const struct kd *t, vec3 p, real r2, struct kd_stats *st)
+int kd_query_stats(const struct kd *t, vec3 p, real r2, struct kd_stats *work)
 {
-    return kd_walk(t, p, r2, NULL, NULL, st, 0);
+    return kd_walk(t, p, r2, NULL, NULL, work, 0);
 }
 
 /* ---- validation --------------------------------------------------------- */

@@ -124,8 +124,8 @@ int kd_query_box(const struct kd *t, vec3 a, vec3 b, real r2, int max, int *slot
 /* Number of points kd_query would visit. */
 int kd_count(const struct kd *t, vec3 p, real r2);
 
-/* kd_count that also fills *st (if non-NULL) with the work done. */
-int kd_query_stats(const struct kd *t, vec3 p, real r2, struct kd_stats *st);
+/* kd_count that also fills *work (if non-NULL) with the work done. */
+int kd_query_stats(const struct kd *t, vec3 p, real r2, struct kd_stats *work);
 
 /* Heap bytes owned by the tree (what the arrays hold, not just n). */
 size_t kd_memory_bytes(const struct kd *t);

@@ -199,8 +199,8 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
         }
         now = sched_seconds();
         if (show)
-            progress(c, r->st.iterations, now - t0);
-        if (sys_interrupted() || (c->iterations && r->st.iterations >= c->iterations) ||
+            progress(c, r->counters.iterations, now - t0);
+        if (sys_interrupted() || (c->iterations && r->counters.iterations >= c->iterations) ||
             (c->time_limit > 0 && now - t0 >= c->time_limit))
             break;
         if (c->preview > 0 && now - last_preview >= c->preview) {
@@ -252,7 +252,7 @@ int main(int argc, char **argv)
     if (r.an.warning[0])
         fprintf(stderr, "mcpm: warning: %s\n", r.an.warning);
     rc = render_loop(&c, &r, t0);
-    if (pt_imprecise_warning(&r.st.pt, e.msg, sizeof e.msg))
+    if (pt_imprecise_warning(&r.counters.pt, e.msg, sizeof e.msg))
         fprintf(stderr, "mcpm: warning: %s\n", e.msg);
     if (rc == 0 && write_outputs(&c, &r, sched_seconds() - t0))
         rc = 1;

@@ -443,10 +443,10 @@ struct obj_state {
 };
 
 /* Faces before any usemtl: the shared grey material `default`. */
-static int obj_default_mat(struct obj_state *st, struct err *e)
+static int obj_default_mat(struct obj_state *rd, struct err *e)
 {
     struct scene_material m;
-    int i = scene_find_material(st->s, "default");
+    int i = scene_find_material(rd->s, "default");
     if (i >= 0)
         return i;
     memset(&m, 0, sizeof m);
@@ -455,12 +455,12 @@ static int obj_default_mat(struct obj_state *st, struct err *e)
     m.color = v3(R(0.8), R(0.8), R(0.8));
     m.ior = 1;
     m.replaceable = 1;
-    return scene_add_material(st->s, &m, e);
+    return scene_add_material(rd->s, &m, e);
 }
 
-static int obj_counted(struct obj_state *st, int lo, int hi, const char *range, struct err *e)
+static int obj_counted(struct obj_state *rd, int lo, int hi, const char *range, struct err *e)
 {
-    const struct lex *lx = st->lx;
+    const struct lex *lx = rd->lx;
     int n = lx->ntok - 1;
     real v[7];
     if (n < lo || n > hi || (hi == 6 && n == 5))
@@ -469,41 +469,41 @@ static int obj_counted(struct obj_state *st, int lo, int hi, const char *range, 
     return lex_reals(lx, 1, n, v, e);
 }
 
-static int obj_vertex(struct obj_state *st, struct err *e)
+static int obj_vertex(struct obj_state *rd, struct err *e)
 {
-    const struct lex *lx = st->lx;
+    const struct lex *lx = rd->lx;
     real v[3];
     /* x y z, x y z w, or x y z r g b (vertex colours, as some tools write) */
-    if (obj_counted(st, 3, 6, "3, 4 or 6", e) || lex_reals(lx, 1, 3, v, e))
+    if (obj_counted(rd, 3, 6, "3, 4 or 6", e) || lex_reals(lx, 1, 3, v, e))
         return -1;
-    if (scene_add_vert(st->s, v3(v[0], v[1], v[2]), e) < 0)
+    if (scene_add_vert(rd->s, v3(v[0], v[1], v[2]), e) < 0)
         return err_at(e, lx->file, lx->lineno);
-    st->nv++;
+    rd->nv++;
     return 0;
 }
 
-static int obj_usemtl(struct obj_state *st, struct err *e)
+static int obj_usemtl(struct obj_state *rd, struct err *e)
 {
-    const struct lex *lx = st->lx;
+    const struct lex *lx = rd->lx;
     if (lx->ntok != 2)
         return err_set(e, lx->file, lx->lineno, "'usemtl' takes 1 name, got %d", lx->ntok - 1);
-    st->mat = scene_find_material(st->s, lx->tok[1]);
-    if (st->mat >= 0)
+    rd->mat = scene_find_material(rd->s, lx->tok[1]);
+    if (rd->mat >= 0)
         return 0;
     /* As other OBJ readers do: a name no mtllib defined (or no mtllib at
      * all, the commonest case in the wild) renders in the default grey. */
-    err_warn(&st->s->warnings, "usemtl", lx->file, lx->lineno,
+    err_warn(&rd->s->warnings, "usemtl", lx->file, lx->lineno,
              "material '%s' is not defined (no mtllib defines it): using the default material "
              "(diffuse grey 0.8)",
              QTOK(lx, 1));
-    if ((st->mat = obj_default_mat(st, e)) < 0)
+    if ((rd->mat = obj_default_mat(rd, e)) < 0)
         return err_at(e, lx->file, lx->lineno);
     return 0;
 }
 
-static int obj_mtllib(struct obj_state *st, struct err *e)
+static int obj_mtllib(struct obj_state *rd, struct err *e)
 {
-    const struct lex *lx = st->lx;
+    const struct lex *lx = rd->lx;
     char *path;
     int k, r;
     if (lx->ntok < 2)
@@ -512,7 +512,7 @@ static int obj_mtllib(struct obj_state *st, struct err *e)
         if (!(path = obj_path_join(lx->file, lx->tok[k])))
             return err_oom(e, lx->file, lx->lineno, "an mtllib path",
                            strlen(lx->file) + strlen(lx->tok[k]) + 1);
-        r = mtl_load(path, lx->file, lx->lineno, st->s, e);
+        r = mtl_load(path, lx->file, lx->lineno, rd->s, e);
         free(path);
         if (r)
             return -1;
@@ -534,33 +534,33 @@ static int obj_ignored(const char *k)
     return 0;
 }
 
-static int obj_statement(struct obj_state *st, struct err *e)
+static int obj_statement(struct obj_state *rd, struct err *e)
 {
-    const struct lex *lx = st->lx;
+    const struct lex *lx = rd->lx;
     const char *k = lx->tok[0];
     if (strcmp(k, "v") == 0)
-        return obj_vertex(st, e);
+        return obj_vertex(rd, e);
     if (strcmp(k, "vt") == 0) {
-        if (obj_counted(st, 1, 3, "1 to 3", e))
+        if (obj_counted(rd, 1, 3, "1 to 3", e))
             return -1;
-        st->nvt++;
+        rd->nvt++;
         return 0;
     }
     if (strcmp(k, "vn") == 0) {
-        if (obj_counted(st, 3, 3, "3", e))
+        if (obj_counted(rd, 3, 3, "3", e))
             return -1;
-        st->nvn++;
+        rd->nvn++;
         return 0;
     }
     if (strcmp(k, "f") == 0) {
-        if (st->mat < 0 && (st->mat = obj_default_mat(st, e)) < 0)
+        if (rd->mat < 0 && (rd->mat = obj_default_mat(rd, e)) < 0)
             return err_at(e, lx->file, lx->lineno);
-        return lex_face(lx, st->nv, st->nvt, st->nvn, NULL, st->base, st->mat, st->s, e);
+        return lex_face(lx, rd->nv, rd->nvt, rd->nvn, NULL, rd->base, rd->mat, rd->s, e);
     }
     if (strcmp(k, "usemtl") == 0)
-        return obj_usemtl(st, e);
+        return obj_usemtl(rd, e);
     if (strcmp(k, "mtllib") == 0)
-        return obj_mtllib(st, e);
+        return obj_mtllib(rd, e);
     if (obj_ignored(k))
         return 0;
     return err_set(e, lx->file, lx->lineno, "unsupported obj statement '%s'", QTOK(lx, 0));
@@ -568,22 +568,22 @@ static int obj_statement(struct obj_state *st, struct err *e)
 
 int obj_load_text(const char *text, const char *name, struct scene *s, struct err *e)
 {
-    struct obj_state st;
+    struct obj_state rd;
     int r;
-    memset(&st, 0, sizeof st);
-    st.s = s;
-    st.base = s->nverts;
-    st.mat = -1;
+    memset(&rd, 0, sizeof rd);
+    rd.s = s;
+    rd.base = s->nverts;
+    rd.mat = -1;
     if (lex_check_text(text, strlen(text), name, e))
         return -1;
-    st.lx = (struct lex *)malloc(sizeof *st.lx);
-    if (!st.lx)
-        return err_oom(e, name, 0, "the OBJ reader", sizeof *st.lx);
-    lex_init(st.lx, text, name);
-    while ((r = lex_next(st.lx, e)) == 1)
-        if (obj_statement(&st, e))
+    rd.lx = (struct lex *)malloc(sizeof *rd.lx);
+    if (!rd.lx)
+        return err_oom(e, name, 0, "the OBJ reader", sizeof *rd.lx);
+    lex_init(rd.lx, text, name);
+    while ((r = lex_next(rd.lx, e)) == 1)
+        if (obj_statement(&rd, e))
             break;
-    free(st.lx);
+    free(rd.lx);
     return r == 0 ? 0 : -1;
 }
 

@@ -229,41 +229,41 @@ static vec3 emission_found(const struct pt_pass *pp, const struct path *pa,
 static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, int record_hit,
                        struct rng *r, struct pt_counters *cnt)
 {
-    struct pt_states st;
+    struct pt_states states;
     struct path pa;
     struct path_vertex v;
     struct diff df;
-    int seen_diffuse = 0, need_hit = pp->hit && record_hit, track = pp->hit_dist != NULL;
+    int seen_diffuse = 0, need_hit = pp->hit && record_hit, track = pp->path_len_sum != NULL;
 
     path_start(&pa, camera_ray(pp->cam, px, py), BSDF_RADIANCE, pp->rr_depth);
     if (track)
         diff_camera(&df, pp->cam, px, py);
-    states_start(pp, &st);
+    states_start(pp, &states);
     cnt->rays_primary++;
     while (pa.depth < pp->max_depth && path_next(pp->scene, pp->bvh, &pa, &v)) {
         if (track && !seen_diffuse)
             diff_transfer(&df, pa.ray.d, &v);
         cnt->imprecise += (uint64_t)path_imprecise(pa.reach, v.t);
         /* 1. emission reached by the last ray: completes prefix + L */
-        contribute(pp, &st, emission_found(pp, &pa, &v), pix, cnt);
+        contribute(pp, &states, emission_found(pp, &pa, &v), pix, cnt);
         /* 2. the vertex's own letter */
-        states_step(pp, &st, v.letter);
+        states_step(pp, &states, v.letter);
         if (v.letter == PATH_D && !seen_diffuse) {
             seen_diffuse = 1;
             if (need_hit)
                 record_hitpoint(pp, pix, &v, pa.beta);
             if (track) {
                 real d = diff_distance(&df, pa.ray.d);
-                pp->hit_dist[2 * pix] += (double)radius_sample(pp->radius, d);
-                pp->hit_dist[2 * pix + 1] += 1;
+                pp->path_len_sum[2 * pix] += (double)radius_sample(pp->radius, d);
+                pp->path_len_sum[2 * pix + 1] += 1;
             }
             need_hit = 0;
         }
-        if (!need_hit && !states_any_live(pp, &st))
+        if (!need_hit && !states_any_live(pp, &states))
             break; /* nothing can be kept any more: stopping changes no kept value */
         /* 3. next-event estimation at a diffuse vertex: prefix + D + L */
         if (v.letter == PATH_D && pp->lights->n > 0)
-            contribute(pp, &st, v3_mul(pa.beta, nee(pp, &v, r, cnt)), pix, cnt);
+            contribute(pp, &states, v3_mul(pa.beta, nee(pp, &v, r, cnt)), pix, cnt);
         /* 4. BSDF sampling, Russian roulette, the next ray */
         if (!path_scatter(&pa, &v, r))
             break;

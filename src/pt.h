@@ -103,19 +103,19 @@ struct pt_pass {
     int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
     int rr_depth;  /* Russian roulette from this depth on */
     int tile;      /* tile edge in pixels */
-    const struct radius_rule *radius; /* what a sample adds to hit_dist (radius.h) */
+    const struct radius_rule *radius; /* what a sample adds to path_len_sum (radius.h) */
     /* outputs (owned by the caller, w*h entries; NULL = not wanted) */
     double *sum;                /* 3 per pixel: sum of kept contributions */
     double *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;    /* the hitpoint sample's first diffuse vertex */
-    double *hit_dist;           /* 2 per pixel: sum and count of distances to E S* D */
+    double *path_len_sum;       /* 2 per pixel: sum and count of equivalent path lengths to E S* D */
     struct pt_counters *counters; /* one per worker */
     struct pt_bars_hook bars;     /* the error bars' hook, or add = NULL */
 };
 
 /* Run the PT pass of iteration `iteration` (0-based) over the whole image
  * on the pool.  Adds into sum and aov_sum, overwrites hit[] and adds into
- * hit_dist[] and the counters.  The pass is set up once per render and
+ * path_len_sum[] and the counters.  The pass is set up once per render and
  * only read here. */
 void pt_run(const struct pt_pass *pp, int iteration, struct sched *pool);
 

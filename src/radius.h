@@ -26,7 +26,7 @@
  * hitpoint must not start with a disk wider than the room.
  *
  * The PT pass feeds radius_sample() per sample into two sums per pixel
- * (pt.h, hit_dist); the gather calls radius_initial() once per pixel.
+ * (pt.h, path_len_sum); the gather calls radius_initial() once per pixel.
  * Thread-safety: a rule is read-only after radius_init.
  */
 #ifndef MCPM_RADIUS_H

@@ -1,7 +1,7 @@
 /* render.c -- see render.h.
  *
  * Buffers (w*h pixels): sum and aov_sum (3 doubles: the PT sums), hit (the
- * iteration's hitpoints), hit_dist (2 doubles: sum and count of the
+ * iteration's hitpoints), path_len_sum (2 doubles: sum and count of the
  * equivalent distances of radius.h, for R_0), ppm.px (N, R^2, tau).  Per-worker counter arrays are
  * summed in worker order after each pass, so totals are exact integers
  * independent of scheduling.
@@ -140,8 +140,8 @@ static int alloc_buffers(struct render *r, struct err *e)
     }
     if (photons) {
         r->hit = zalloc(np, sizeof *r->hit, &total);
-        r->hit_dist = zalloc(np * 2, sizeof(double), &total);
-        if (!r->hit || !r->hit_dist)
+        r->path_len_sum = zalloc(np * 2, sizeof(double), &total);
+        if (!r->hit || !r->path_len_sum)
             return err_oom(e, NULL, 0, "the render buffers", total);
     }
     if (r->opt.variance && bars_init(&r->bars, np, photons, e))
@@ -151,7 +151,7 @@ static int alloc_buffers(struct render *r, struct err *e)
         return -1;
     if (img_alloc(&r->image, r->w, r->h, e))
         return -1;
-    r->st.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov + r->opt.variance);
+    r->counters.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov + r->opt.variance);
     return 0;
 }
 
@@ -199,7 +199,7 @@ static void setup_pt(struct render *r)
         pp->bars.ctx = &r->bars;
     }
     pp->hit = r->an.run_photons ? r->hit : NULL;
-    pp->hit_dist = r->an.run_photons ? r->hit_dist : NULL;
+    pp->path_len_sum = r->an.run_photons ? r->path_len_sum : NULL;
     pp->counters = r->pt_cnt;
 }
 
@@ -216,12 +216,12 @@ static void setup_photons(struct render *r)
     ph->pm = &r->pm;
     g->scene = r->scene;
     g->hit = r->hit;
-    g->hit_dist = r->hit_dist;
+    g->path_len_sum = r->path_len_sum;
     g->radius = &r->radius;
     g->pm = &r->pm;
     g->alpha = r->opt.alpha;
     g->tile = r->opt.tile;
-    g->st = &r->ppm;
+    g->sppm = &r->ppm;
     g->counters = r->sppm_cnt;
     if (r->opt.variance) { /* the error bars (bars.h) */
         g->bars.add = bars_add_photons;
@@ -256,23 +256,23 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     setup_pt(r);
     if (r->an.run_photons)
         setup_photons(r);
-    r->st.memory_bytes += bvh_memory_bytes(r->bvh);
+    r->counters.memory_bytes += bvh_memory_bytes(r->bvh);
     return 0;
 }
 
 static void phase_pt(struct render *r, int iteration)
 {
     pt_run(&r->pt, iteration, r->pool);
-    pt_counters_collect(&r->st.pt, r->pt_cnt, r->opt.threads);
+    pt_counters_collect(&r->counters.pt, r->pt_cnt, r->opt.threads);
 }
 
 static int phase_photons(struct render *r, int iteration, struct err *e)
 {
     if (photon_run(&r->photons, iteration, r->pool, e))
         return -1;
-    r->st.rays_photon += r->pm.rays;
-    r->st.photons_nonfinite += r->pm.nonfinite;
-    r->st.photons_deposited += (double)r->pm.n;
+    r->counters.rays_photon += r->pm.rays;
+    r->counters.photons_nonfinite += r->pm.nonfinite;
+    r->counters.photons_deposited += (double)r->pm.n;
     return 0;
 }
 
@@ -282,19 +282,19 @@ static int phase_gather(struct render *r, struct err *e)
         bars_photon_pass(&r->bars, (double)r->pm.emitted);
     if (sppm_run(&r->gather, r->pool, e))
         return -1;
-    sppm_counters_collect(&r->st.gather, r->sppm_cnt, r->opt.threads);
-    r->st.photons_emitted = r->ppm.emitted;
+    sppm_counters_collect(&r->counters.gather, r->sppm_cnt, r->opt.threads);
+    r->counters.photons_emitted = r->ppm.emitted;
     return 0;
 }
 
 static void phase_compose(struct render *r)
 {
-    double n = (double)r->st.iterations * (double)r->opt.spp;
+    double n = (double)r->counters.iterations * (double)r->opt.spp;
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
     compose_image(&r->image, r->sum, n, ppm, r->pool);
     if (r->opt.variance)
-        bars_variance(&r->variance, r->sum, &r->bars, r->st.iterations, r->opt.spp, ppm, r->pool);
+        bars_variance(&r->variance, r->sum, &r->bars, r->counters.iterations, r->opt.spp, ppm, r->pool);
     for (i = 0; i < r->opt.naov; i++)
         compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL,
                       r->pool);
@@ -302,29 +302,29 @@ static void phase_compose(struct render *r)
 
 static void track_memory(struct render *r)
 {
-    size_t m = r->st.memory_bytes + photon_memory_bytes(&r->pm) + sppm_memory_bytes(&r->ppm);
-    if (m > r->st.memory_peak_bytes)
-        r->st.memory_peak_bytes = m;
+    size_t m = r->counters.memory_bytes + photon_memory_bytes(&r->pm) + sppm_memory_bytes(&r->ppm);
+    if (m > r->counters.memory_peak_bytes)
+        r->counters.memory_peak_bytes = m;
 }
 
 int render_iterate(struct render *r, struct err *e)
 {
-    int it = r->st.iterations;
+    int it = r->counters.iterations;
     double t0 = sched_seconds(), t1, t2, t3;
     phase_pt(r, it);
     t1 = sched_seconds();
-    r->st.seconds_pt += t1 - t0;
+    r->counters.seconds_pt += t1 - t0;
     if (r->an.run_photons && phase_photons(r, it, e))
         return -1;
     t2 = sched_seconds();
-    r->st.seconds_photon_trace += t2 - t1;
+    r->counters.seconds_photon_trace += t2 - t1;
     if (r->an.run_photons && phase_gather(r, e))
         return -1;
     t3 = sched_seconds();
-    r->st.seconds_gather += t3 - t2;
-    r->st.iterations++;
+    r->counters.seconds_gather += t3 - t2;
+    r->counters.iterations++;
     phase_compose(r);
-    r->st.seconds_reconstruct += sched_seconds() - t3;
+    r->counters.seconds_reconstruct += sched_seconds() - t3;
     track_memory(r);
     return 0;
 }
@@ -350,7 +350,7 @@ void render_free(struct render *r)
     bars_free(&r->bars);
     img_free(&r->variance);
     free(r->hit);
-    free(r->hit_dist);
+    free(r->path_len_sum);
     free(r->pt_cnt);
     free(r->sppm_cnt);
     photon_map_free(&r->pm);
@@ -392,7 +392,7 @@ static void fill_stats_input(const struct render *r, double seconds_total,
     memset(in, 0, sizeof *in);
     in->algo = render_algo_name(r->opt.algo);
     in->an = &r->an;
-    in->st = &r->st;
+    in->counters = &r->counters;
     in->aim_on = r->aim.on;
     in->aim_targets = r->aim.ntargets;
     in->aim_lights = r->aim.lights_aiming;

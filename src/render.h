@@ -82,7 +82,7 @@ struct render {
     /* their buffers */
     double *sum, *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;
-    double *hit_dist;
+    double *path_len_sum;      /* 2 per pixel: path-length sum and count (radius.h) */
     struct pt_counters *pt_cnt;
     struct photon_map pm;
     struct sppm_state ppm;
@@ -92,7 +92,7 @@ struct render {
     struct bars bars;         /* the error bars' sums (opt.variance) */
     struct img variance;      /* per-pixel variance of image (opt.variance; negated
                                  where not to be trusted: bars_variance) */
-    struct stats_counters st;
+    struct stats_counters counters;
 };
 
 /* Analyse the scene for algorithm `algo` (analyse_scene; no allocation). */

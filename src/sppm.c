@@ -5,26 +5,26 @@
 #include "bsdf.h"
 #include "sppm.h"
 
-int sppm_init(struct sppm_state *st, int w, int h, struct err *e)
+int sppm_init(struct sppm_state *sppm, int w, int h, struct err *e)
 {
     size_t n = (size_t)w * (size_t)h;
-    memset(st, 0, sizeof *st);
-    st->w = w;
-    st->h = h;
-    kd_init(&st->kd);
-    st->px = calloc(n ? n : 1, sizeof *st->px);
-    if (!st->px)
-        return err_oom(e, NULL, 0, "the photon statistics", n * sizeof *st->px);
+    memset(sppm, 0, sizeof *sppm);
+    sppm->w = w;
+    sppm->h = h;
+    kd_init(&sppm->kd);
+    sppm->px = calloc(n ? n : 1, sizeof *sppm->px);
+    if (!sppm->px)
+        return err_oom(e, NULL, 0, "the photon statistics", n * sizeof *sppm->px);
     return 0;
 }
 
-void sppm_free(struct sppm_state *st)
+void sppm_free(struct sppm_state *sppm)
 {
-    free(st->px);
-    free(st->pos);
-    free(st->tph);
-    kd_free(&st->kd);
-    memset(st, 0, sizeof *st);
+    free(sppm->px);
+    free(sppm->pos);
+    free(sppm->tph);
+    kd_free(&sppm->kd);
+    memset(sppm, 0, sizeof *sppm);
 }
 
 void sppm_update(struct sppm_pixel *px, double M, const double phi[3], double alpha)
@@ -98,11 +98,11 @@ struct gather_block {
 /* R_0 at the pixel's first hitpoint (radius.h); 0 if it gathers nothing. */
 static int pixel_ready(const struct sppm_pass *g, size_t pix)
 {
-    struct sppm_pixel *px = &g->st->px[pix];
+    struct sppm_pixel *px = &g->sppm->px[pix];
     if (!g->hit[pix].valid)
         return 0;
     if (px->R2 <= 0) {
-        double r = radius_initial(g->radius, g->hit_dist[2 * pix], g->hit_dist[2 * pix + 1]);
+        double r = radius_initial(g->radius, g->path_len_sum[2 * pix], g->path_len_sum[2 * pix + 1]);
         if (!(r > 0))
             return 0;
         px->R2 = r * r;
@@ -114,19 +114,19 @@ static void gather_pixel(const struct sppm_pass *g, const struct gather_block *b
                          struct sppm_counters *cnt)
 {
     const struct pt_hitpoint *hp = &g->hit[pix];
-    struct sppm_pixel *px = &g->st->px[pix];
+    struct sppm_pixel *px = &g->sppm->px[pix];
     struct gather_acc a;
     real r2 = (real)px->R2;
     int k;
-    a.ph = g->st->tph;
+    a.ph = g->sppm->tph;
     a.m = &g->scene->mats[hp->mat];
     a.hp = hp;
     a.phi[0] = a.phi[1] = a.phi[2] = 0;
     a.M = 0;
     if (b->n < 0)
-        kd_query_slots(&g->st->kd, hp->p, r2, visit, &a);
+        kd_query_slots(&g->sppm->kd, hp->p, r2, visit, &a);
     for (k = 0; k < b->n; k++) {
-        real d2 = kd_dist2(g->st->kd.pos[b->slot[k]], hp->p);
+        real d2 = kd_dist2(g->sppm->kd.pos[b->slot[k]], hp->p);
         if (d2 <= r2)
             visit(&a, b->slot[k], d2);
     }
@@ -148,7 +148,7 @@ static void gather_block(const struct sppm_pass *g, int x0, int y0, int x1, int 
     vec3 lo = v3(0, 0, 0), hi = lo;
     real r2max = 0;
     int x, y, any = 0;
-    size_t w = (size_t)g->st->w;
+    size_t w = (size_t)g->sppm->w;
     for (y = y0; y < y1; y++)
         for (x = x0; x < x1; x++) {
             size_t pix = (size_t)y * w + (size_t)x;
@@ -157,16 +157,16 @@ static void gather_block(const struct sppm_pass *g, int x0, int y0, int x1, int 
                 continue;
             lo = any ? v3_min(lo, p) : p;
             hi = any ? v3_max(hi, p) : p;
-            r2max = (real)g->st->px[pix].R2 > r2max ? (real)g->st->px[pix].R2 : r2max;
+            r2max = (real)g->sppm->px[pix].R2 > r2max ? (real)g->sppm->px[pix].R2 : r2max;
             any = 1;
         }
     if (!any)
         return;
-    b.n = kd_query_box(&g->st->kd, lo, hi, r2max, SPPM_CANDIDATES, b.slot);
+    b.n = kd_query_box(&g->sppm->kd, lo, hi, r2max, SPPM_CANDIDATES, b.slot);
     for (y = y0; y < y1; y++)
         for (x = x0; x < x1; x++) {
             size_t pix = (size_t)y * w + (size_t)x;
-            if (g->hit[pix].valid && g->st->px[pix].R2 > 0)
+            if (g->hit[pix].valid && g->sppm->px[pix].R2 > 0)
                 gather_pixel(g, &b, pix, cnt);
         }
 }
@@ -174,7 +174,7 @@ static void gather_block(const struct sppm_pass *g, int x0, int y0, int x1, int 
 static void gather_job(void *ctx, int job, int worker)
 {
     const struct sppm_pass *g = ctx;
-    struct sched_tile t = sched_tile_rect(g->st->w, g->st->h, g->tile, job);
+    struct sched_tile t = sched_tile_rect(g->sppm->w, g->sppm->h, g->tile, job);
     struct sppm_counters c = {0, 0}; /* on the stack: no shared cache line (pt.c) */
     int x, y;
     for (y = t.y0; y < t.y1; y += SPPM_BLOCK)
@@ -188,7 +188,7 @@ static void gather_job(void *ctx, int job, int worker)
 #define SPPM_COPY_CHUNK 8192
 
 struct sppm_copy {
-    struct sppm_state *st;
+    struct sppm_state *sppm;
     const struct photon_map *pm;
 };
 
@@ -198,7 +198,7 @@ static void copy_pos_job(void *ctx, int job, int worker)
     long i = (long)job * SPPM_COPY_CHUNK, end = i + SPPM_COPY_CHUNK;
     (void)worker;
     for (end = end < c->pm->n ? end : c->pm->n; i < end; i++)
-        c->st->pos[i] = c->pm->ph[i].pos;
+        c->sppm->pos[i] = c->pm->ph[i].pos;
 }
 
 /* The photons in slot order: the gather then reads each one next to the
@@ -209,53 +209,53 @@ static void copy_tree_job(void *ctx, int job, int worker)
     long i = (long)job * SPPM_COPY_CHUNK, end = i + SPPM_COPY_CHUNK;
     (void)worker;
     for (end = end < c->pm->n ? end : c->pm->n; i < end; i++)
-        c->st->tph[i] = c->pm->ph[c->st->kd.index[i]];
+        c->sppm->tph[i] = c->pm->ph[c->sppm->kd.index[i]];
 }
 
 /* Room for n positions and n photons. */
-static int reserve_copies(struct sppm_state *st, long n, struct err *e)
+static int reserve_copies(struct sppm_state *sppm, long n, struct err *e)
 {
     /* 1/8 headroom: passes stop at slightly different counts (the last
      * photon keeps all its deposits), memory must not creep upward */
     long cap = n + n / 8;
-    if (n <= st->pos_cap)
+    if (n <= sppm->pos_cap)
         return 0;
-    free(st->pos);
-    free(st->tph);
-    st->pos = malloc((size_t)cap * sizeof *st->pos);
-    st->tph = malloc((size_t)cap * sizeof *st->tph);
-    st->pos_cap = st->pos && st->tph ? cap : 0;
-    if (!st->pos_cap)
-        return err_oom(e, NULL, 0, "the photon copies", (size_t)cap * (sizeof *st->pos + sizeof *st->tph));
+    free(sppm->pos);
+    free(sppm->tph);
+    sppm->pos = malloc((size_t)cap * sizeof *sppm->pos);
+    sppm->tph = malloc((size_t)cap * sizeof *sppm->tph);
+    sppm->pos_cap = sppm->pos && sppm->tph ? cap : 0;
+    if (!sppm->pos_cap)
+        return err_oom(e, NULL, 0, "the photon copies", (size_t)cap * (sizeof *sppm->pos + sizeof *sppm->tph));
     return 0;
 }
 
 /* Index pm's photons: positions, kd-tree, photons in slot order. */
-static int build_tree(struct sppm_state *st, const struct photon_map *pm, struct sched *pool,
+static int build_tree(struct sppm_state *sppm, const struct photon_map *pm, struct sched *pool,
                       struct err *e)
 {
     struct sppm_copy c;
     int chunks = (int)((pm->n + SPPM_COPY_CHUNK - 1) / SPPM_COPY_CHUNK);
     double t0 = sched_seconds();
-    c.st = st;
+    c.sppm = sppm;
     c.pm = pm;
-    if (reserve_copies(st, pm->n, e))
+    if (reserve_copies(sppm, pm->n, e))
         return -1;
     sched_for(pool, chunks, copy_pos_job, &c);
-    if (kd_build_pool(&st->kd, st->pos, (int)pm->n, pool, e))
+    if (kd_build_pool(&sppm->kd, sppm->pos, (int)pm->n, pool, e))
         return -1;
     sched_for(pool, chunks, copy_tree_job, &c);
-    st->seconds_kd_build += sched_seconds() - t0;
+    sppm->seconds_kd_build += sched_seconds() - t0;
     return 0;
 }
 
 int sppm_run(const struct sppm_pass *gp, struct sched *pool, struct err *e)
 {
-    struct sppm_state *st = gp->st;
-    if (build_tree(st, gp->pm, pool, e))
+    struct sppm_state *sppm = gp->sppm;
+    if (build_tree(sppm, gp->pm, pool, e))
         return -1;
-    st->emitted += (double)gp->pm->emitted;
-    sched_for(pool, sched_tile_count(st->w, st->h, gp->tile), gather_job, (void *)gp);
+    sppm->emitted += (double)gp->pm->emitted;
+    sched_for(pool, sched_tile_count(sppm->w, sppm->h, gp->tile), gather_job, (void *)gp);
     return 0;
 }
 
@@ -269,9 +269,9 @@ void sppm_counters_collect(struct sppm_counters *total, struct sppm_counters *wo
     }
 }
 
-size_t sppm_memory_bytes(const struct sppm_state *st)
+size_t sppm_memory_bytes(const struct sppm_state *sppm)
 {
-    size_t np = (size_t)st->w * (size_t)st->h;
-    return np * sizeof *st->px + kd_memory_bytes(&st->kd) +
-           (size_t)st->pos_cap * (sizeof *st->pos + sizeof *st->tph);
+    size_t np = (size_t)sppm->w * (size_t)sppm->h;
+    return np * sizeof *sppm->px + kd_memory_bytes(&sppm->kd) +
+           (size_t)sppm->pos_cap * (sizeof *sppm->pos + sizeof *sppm->tph);
 }

@@ -55,8 +55,8 @@ struct sppm_state {
     double seconds_kd_build; /* wall time of sppm_run's copies and kd build */
 };
 
-int sppm_init(struct sppm_state *st, int w, int h, struct err *e);
-void sppm_free(struct sppm_state *st);
+int sppm_init(struct sppm_state *sppm, int w, int h, struct err *e);
+void sppm_free(struct sppm_state *sppm);
 
 /* Eq. 1, 2 and 5 for one pixel: M photons found, total weighted flux phi. */
 void sppm_update(struct sppm_pixel *px, double M, const double phi[3], double alpha);
@@ -83,13 +83,13 @@ struct sppm_pass {
     /* inputs (not owned) */
     const struct scene *scene;
     const struct pt_hitpoint *hit;    /* w*h: this iteration's hitpoints (pt.h) */
-    const double *hit_dist;           /* w*h*2: equivalent-distance sums (radius.h) */
+    const double *path_len_sum;       /* w*h*2: sum, count of path lengths (radius.h) */
     const struct radius_rule *radius; /* R_0 */
     const struct photon_map *pm;      /* this iteration's photons */
     double alpha;                     /* --alpha, in (0, 1): Eq. 1, 2 */
     int tile;                         /* tile edge in pixels */
     /* outputs (owned by the caller) */
-    struct sppm_state *st;
+    struct sppm_state *sppm;
     struct sppm_counters *counters;    /* one per worker */
     struct sppm_bars_hook bars;        /* the error bars' hook, or add = NULL */
 };
@@ -99,7 +99,7 @@ struct sppm_pass {
 int sppm_run(const struct sppm_pass *gp, struct sched *pool, struct err *e);
 
 /* Bytes held: the per-pixel array, the kd-tree and the positions. */
-size_t sppm_memory_bytes(const struct sppm_state *st);
+size_t sppm_memory_bytes(const struct sppm_state *sppm);
 
 /* Add the `n` per-worker counters to *total and zero them. */
 void sppm_counters_collect(struct sppm_counters *total, struct sppm_counters *worker, int n);

@@ -32,7 +32,7 @@ enum kind {
     K_EST    /* double estimate, %.6g */
 };
 
-enum src { S_IN, S_AN, S_ST, S_DER };
+enum src { S_IN, S_AN, S_CNT, S_DER };
 enum only { ALWAYS, IF_VARIANCE };
 
 /* The values computed from the input rather than read from it. */
@@ -53,7 +53,7 @@ struct row {
 
 #define IN(k, kind, f) {k, kind, S_IN, offsetof(struct stats_input, f), ALWAYS}
 #define AN(k, kind, f) {k, kind, S_AN, offsetof(struct analyse_result, f), ALWAYS}
-#define ST(k, kind, f) {k, kind, S_ST, offsetof(struct stats_counters, f), ALWAYS}
+#define CNT(k, kind, f) {k, kind, S_CNT, offsetof(struct stats_counters, f), ALWAYS}
 #define DER(k, kind, f) {k, kind, S_DER, offsetof(struct derived, f), ALWAYS}
 #define VAR(k, kind, f) {k, kind, S_IN, offsetof(struct stats_input, f), IF_VARIANCE}
 
@@ -65,7 +65,7 @@ static const struct row stats_rows[] = {
     AN("warning.coincident_emitters", K_INT, coincident_emitters),
     AN("warning.points_enclosed", K_INT, points_behind_specular),
     DER("warning.imprecise", K_INT, imprecise_warning),
-    ST("warning.imprecise_vertices", K_U64, pt.imprecise),
+    CNT("warning.imprecise_vertices", K_U64, pt.imprecise),
     AN("photons.pilot_emitted", K_LONG, pilot_emitted),
     AN("warning.photons_rare", K_INT, photons_rare),
     IN("photons.aim", K_ONOFF, aim_on),
@@ -76,37 +76,37 @@ static const struct row stats_rows[] = {
     IN("spp", K_INT, spp),
     IN("seed", K_ULL, seed),
     IN("threads", K_INT, threads),
-    ST("iterations", K_INT, iterations),
+    CNT("iterations", K_INT, iterations),
     IN("seconds.total", K_SEC, seconds_total),
-    ST("seconds.pt", K_SEC, seconds_pt),
-    ST("seconds.photon_trace", K_SEC, seconds_photon_trace),
-    ST("seconds.gather", K_SEC, seconds_gather),
+    CNT("seconds.pt", K_SEC, seconds_pt),
+    CNT("seconds.photon_trace", K_SEC, seconds_photon_trace),
+    CNT("seconds.gather", K_SEC, seconds_gather),
     IN("seconds.kd_build", K_SEC, seconds_kd_build), /* part of seconds.gather */
-    ST("seconds.reconstruct", K_SEC, seconds_reconstruct),
+    CNT("seconds.reconstruct", K_SEC, seconds_reconstruct),
     AN("seconds.pilot", K_SEC, pilot_seconds), /* in render_init */
     DER("rays.traced", K_ULL, rays_traced),
     AN("rays.pilot", K_U64, pilot_rays),
-    ST("rays.primary", K_U64, pt.rays_primary),
-    ST("rays.bounce", K_U64, pt.rays_bounce),
-    ST("rays.shadow", K_U64, pt.rays_shadow),
-    ST("rays.photon", K_U64, rays_photon),
-    ST("samples.nonfinite", K_U64, pt.nonfinite),
-    ST("photons.nonfinite", K_U64, photons_nonfinite),
-    ST("contributions", K_U64, pt.contributions),
-    ST("excluded.direct_caustic", K_U64, pt.excluded_direct_caustic),
-    ST("excluded.indirect_caustic", K_U64, pt.excluded_indirect_caustic),
-    ST("photons.emitted", K_COUNT, photons_emitted),
-    ST("photons.deposited", K_COUNT, photons_deposited),
+    CNT("rays.primary", K_U64, pt.rays_primary),
+    CNT("rays.bounce", K_U64, pt.rays_bounce),
+    CNT("rays.shadow", K_U64, pt.rays_shadow),
+    CNT("rays.photon", K_U64, rays_photon),
+    CNT("samples.nonfinite", K_U64, pt.nonfinite),
+    CNT("photons.nonfinite", K_U64, photons_nonfinite),
+    CNT("contributions", K_U64, pt.contributions),
+    CNT("excluded.direct_caustic", K_U64, pt.excluded_direct_caustic),
+    CNT("excluded.indirect_caustic", K_U64, pt.excluded_indirect_caustic),
+    CNT("photons.emitted", K_COUNT, photons_emitted),
+    CNT("photons.deposited", K_COUNT, photons_deposited),
     IN("photons.budget_deposit", K_LONG, photons_deposit),
     IN("photons.budget_emit", K_LONG, photons_emit),
-    ST("gather.hitpoints", K_U64, gather.hitpoints),
-    ST("gather.photons_found", K_U64, gather.photons_found),
+    CNT("gather.hitpoints", K_U64, gather.hitpoints),
+    CNT("gather.photons_found", K_U64, gather.photons_found),
     IN("ppm.alpha", K_OPT, alpha),
     IN("ppm.radius_scale", K_OPT, radius_scale),
     IN("pt.max_depth", K_INT, max_depth),
     IN("pt.rr_depth", K_INT, rr_depth),
     DER("bias.clamp", K_STR, bias_clamp),
-    ST("memory.peak_bytes", K_SIZE, memory_peak_bytes),
+    CNT("memory.peak_bytes", K_SIZE, memory_peak_bytes),
     IN("memory.rss_peak_bytes", K_COUNT, rss_peak_bytes),
     VAR("variance.rel_rmse_estimate", K_EST, rel_rmse_estimate),
     VAR("variance.untrusted_pixels", K_LONG, untrusted_pixels),
@@ -131,7 +131,7 @@ const char *stats_row_key(int i)
 
 static void derive(const struct stats_input *in, struct derived *d)
 {
-    const struct stats_counters *s = in->st;
+    const struct stats_counters *s = in->counters;
     d->imprecise_warning = pt_imprecise_warning(&s->pt, NULL, 0);
     d->rays_traced = (unsigned long long)(s->pt.rays_primary + s->pt.rays_bounce +
                                           s->pt.rays_shadow + s->rays_photon + in->an->pilot_rays);
@@ -168,7 +168,7 @@ int stats_write(const struct stats_input *in, FILE *f)
     derive(in, &d);
     base[S_IN] = in;
     base[S_AN] = in->an;
-    base[S_ST] = in->st;
+    base[S_CNT] = in->counters;
     base[S_DER] = &d;
     for (i = 0; i < NROWS; i++) {
         const struct row *r = &stats_rows[i];

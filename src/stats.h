@@ -37,7 +37,7 @@ struct stats_counters {
 struct stats_input {
     const char *algo;                     /* "hybrid", "pt", "sppm" */
     const struct analyse_result *an;      /* passes, probes, pilot */
-    const struct stats_counters *st;      /* the totals */
+    const struct stats_counters *counters; /* the totals */
     int aim_on, aim_targets, aim_lights;  /* photon aiming (aim.h) */
     int width, height, spp, threads;
     unsigned long long seed;

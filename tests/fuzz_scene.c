@@ -48,7 +48,7 @@ static int fuzz_render_one(const struct scene *s, enum render_algo algo, uint64_
             fuzz_fail(render_algo_name(algo), "pixel not finite and >= 0");
     }
     if (rc == 0)
-        *nonfinite += r.st.pt.nonfinite + r.st.photons_nonfinite;
+        *nonfinite += r.counters.pt.nonfinite + r.counters.photons_nonfinite;
     render_free(&r);
     return rc;
 }

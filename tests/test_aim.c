@@ -154,7 +154,7 @@ static int caustic_mean(const char *path, int aim, int size, int iters, double *
         rc = render_iterate(&r, &e);
     if (rc == 0) {
         *mean = img_mean(&r.aov_image[0]);
-        *st = r.st;
+        *st = r.counters;
     }
     render_free(&r);
     scene_free(&s);

@@ -77,7 +77,7 @@ static int render_mean(const char *text, const struct render_opts *o, int iters,
             }
         *mean = acc / ((double)(x1 - x0) * (double)(y1 - y0));
         if (st)
-            *st = r.st;
+            *st = r.counters;
     }
     render_free(&r);
     scene_free(&s);

@@ -122,18 +122,18 @@ static void check(const char *path, enum render_algo algo, int size)
         rc = render_iterate(&r, &e);
         log_pass(&r, &pl, i == 0);
         if (i == 2)
-            m3 = r.st.memory_peak_bytes;
+            m3 = r.counters.memory_peak_bytes;
     }
     TEST_ASSERT(rc == 0, "%s %s: renders (%s)", path, name, e.msg);
     if (rc == 0) {
-        TEST_ASSERT(r.st.memory_peak_bytes == m3, "%s %s: memory does not grow (%lu -> %lu)", path,
-                    name, (unsigned long)m3, (unsigned long)r.st.memory_peak_bytes);
+        TEST_ASSERT(r.counters.memory_peak_bytes == m3, "%s %s: memory does not grow (%lu -> %lu)", path,
+                    name, (unsigned long)m3, (unsigned long)r.counters.memory_peak_bytes);
         b = budget(&r, &pl);
-        TEST_NEAR((double)b / (double)r.st.memory_peak_bytes, 1.0, BUDGET_TOL,
+        TEST_NEAR((double)b / (double)r.counters.memory_peak_bytes, 1.0, BUDGET_TOL,
                   "the budget of docs/performance.md / memory.peak_bytes");
         printf("# %s %s %dx%d: peak %lu bytes, budget %lu (%+.3f %%)\n", path, name, size, size,
-               (unsigned long)r.st.memory_peak_bytes, (unsigned long)b,
-               100.0 * ((double)b / (double)r.st.memory_peak_bytes - 1));
+               (unsigned long)r.counters.memory_peak_bytes, (unsigned long)b,
+               100.0 * ((double)b / (double)r.counters.memory_peak_bytes - 1));
     }
     render_free(&r);
     scene_free(&s);

@@ -69,7 +69,7 @@ static int run(const char *text, enum render_algo algo, int iters, float **img,
             memcpy(*img, r.image.rgb, n * sizeof **img);
     }
     if (rc == 0 && st)
-        *st = r.st;
+        *st = r.counters;
     if (rc == 0 && an)
         *an = r.an;
     render_free(&r);

@@ -58,7 +58,7 @@ static double r0_of(const char *text, int x, int y, double d_want, double *r0_wa
     o.photons_emit = 10000;
     if (render_init(&r, &s, &o, &e) == 0 && r.an.run_photons && render_iterate(&r, &e) == 0) {
         p = (size_t)y * (size_t)r.w + (size_t)x;
-        r0 = radius_initial(&r.radius, r.hit_dist[2 * p], r.hit_dist[2 * p + 1]);
+        r0 = radius_initial(&r.radius, r.path_len_sum[2 * p], r.path_len_sum[2 * p + 1]);
         *r0_want = o.radius_scale * (double)camera_footprint(&r.cam, (real)d_want);
     } else {
         printf("render: %s (photons %d)\n", e.msg, r.an.run_photons);

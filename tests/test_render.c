@@ -50,7 +50,7 @@ static int run(const struct scene *s, const struct render_opts *o, int iters, st
             memcpy(aov->rgb, r.aov_image[0].rgb, (size_t)r.w * (size_t)r.h * 3 * sizeof(float));
         }
         if (st)
-            *st = r.st;
+            *st = r.counters;
     }
     render_free(&r);
     return rc;
@@ -342,14 +342,14 @@ static void test_memory_and_passes(void)
     render_init(&r, &s, &o, &e);
     for (i = 0; i < 3; i++)
         render_iterate(&r, &e);
-    m3 = r.st.memory_peak_bytes;
+    m3 = r.counters.memory_peak_bytes;
     for (i = 0; i < 12; i++)
         render_iterate(&r, &e);
-    TEST_ASSERT(r.st.memory_peak_bytes == m3, "memory does not grow with iterations (%lu -> %lu)",
-                (unsigned long)m3, (unsigned long)r.st.memory_peak_bytes);
+    TEST_ASSERT(r.counters.memory_peak_bytes == m3, "memory does not grow with iterations (%lu -> %lu)",
+                (unsigned long)m3, (unsigned long)r.counters.memory_peak_bytes);
     TEST_ASSERT(r.an.run_photons && strcmp(r.an.passes, "pt+photons+gather") == 0,
                 "cornell: hybrid runs the photon pass");
-    TEST_ASSERT(r.st.photons_emitted <= 15.0 * 100000 && r.st.photons_deposited >= 15.0 * 20000,
+    TEST_ASSERT(r.counters.photons_emitted <= 15.0 * 100000 && r.counters.photons_deposited >= 15.0 * 20000,
                 "budget: stop at the deposit cap before the emit cap");
     render_free(&r);
     scene_free(&s);

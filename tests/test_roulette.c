@@ -53,7 +53,7 @@ static int run(const char *text, const struct render_opts *o_in, int iters, doub
         for (k = 0; k < n; k++)
             acc += (double)r.image.rgb[k];
         *mean = acc / (double)n;
-        *st = r.st;
+        *st = r.counters;
     }
     render_free(&r);
     scene_free(&s);

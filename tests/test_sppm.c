@@ -52,12 +52,12 @@ static struct sppm_pass gather_pass(const struct scene *s, const struct pt_hitpo
     memset(&gp, 0, sizeof gp);
     gp.scene = s;
     gp.hit = hp;
-    gp.hit_dist = dist;
+    gp.path_len_sum = dist;
     gp.radius = rr;
     gp.pm = pm;
     gp.alpha = 0.7;
     gp.tile = 16;
-    gp.st = st;
+    gp.sppm = st;
     gp.counters = cnt;
     return gp;
 }

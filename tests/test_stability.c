@@ -104,10 +104,10 @@ static void test_scenes(void)
             TEST_ASSERT(ok, "%s (%s): iterations run", cases[c].name, render_algo_name(o.algo));
             TEST_ASSERT(bad == 0, "%s (%s): %lu non-finite or negative pixels", cases[c].name,
                         render_algo_name(o.algo), (unsigned long)bad);
-            TEST_ASSERT(r.st.pt.nonfinite == 0 && r.st.photons_nonfinite == 0,
+            TEST_ASSERT(r.counters.pt.nonfinite == 0 && r.counters.photons_nonfinite == 0,
                         "%s (%s): %llu non-finite samples, %llu photons", cases[c].name,
-                        render_algo_name(o.algo), (unsigned long long)r.st.pt.nonfinite,
-                        (unsigned long long)r.st.photons_nonfinite);
+                        render_algo_name(o.algo), (unsigned long long)r.counters.pt.nonfinite,
+                        (unsigned long long)r.counters.photons_nonfinite);
             render_free(&r);
         }
         scene_free(&s);

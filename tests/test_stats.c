@@ -68,7 +68,7 @@ static void fill(struct analyse_result *an, struct stats_counters *st, struct st
     memset(in, 0, sizeof *in);
     in->algo = "sppm";
     in->an = an;
-    in->st = st;
+    in->counters = st;
     in->aim_targets = 3;
     in->aim_lights = 1;
     in->width = 32;
