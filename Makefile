@@ -3,7 +3,7 @@
 #   make                 (make all) build/mcpm, the tests and the tools
 #   make mcpm            build/mcpm alone (all cores via pthreads)
 #   make tests           the test binaries build/test_* and the fuzz targets' plain forms
-#   make tools           the tools: build/compare, build/rmse, build/raybench, ...
+#   make tools           the tools: build/compare, build/rmse, ... (tools/README.md)
 #   make THREADS=0       single-threaded build: no pthreads at all
 #   make REAL=double     `real` is double instead of float
 #   make PLATFORM=iso    ISO C99 only: no POSIX call or header in the library
@@ -13,7 +13,7 @@
 #   make test            build and run every test; ends "N passed, N failed"
 #   make run             render scenes/cornell.scene to cornell.png
 #   make bench           ray throughput, stage seconds 1 vs 2 threads, accuracy vs time;
-#                        figures to build/bench.txt (tools/bench_compare A B: ratios);
+#                        figures to build/bench.txt (build/bench_compare A B: ratios);
 #                        BENCH_QUICK=1: about a minute
 #   make onefile         build/mcpm-onefile.c, the whole program in one file
 #   make clean           remove build/ (BUILD=...: that folder) and cornell.png
@@ -83,8 +83,12 @@ LIB_SRC  = $(filter-out $(CLI_SRC),$(wildcard src/*.c))
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/%)
-TOOL_SRC = $(wildcard tools/*.c)
-TOOL_BIN = $(TOOL_SRC:tools/%.c=$(BUILD)/%)
+# tools/README.md: the tools by audience, one folder each; every C tool is
+# one file there and builds to build/NAME, whatever its folder.
+TOOL_DIRS = user results bench gen
+TOOL_SRC = $(foreach d,$(TOOL_DIRS),$(wildcard tools/$(d)/*.c))
+TOOL_NAMES = $(notdir $(TOOL_SRC:.c=))
+TOOL_BIN = $(TOOL_NAMES:%=$(BUILD)/%)
 
 STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cksum | cut -d' ' -f1)
 
@@ -94,7 +98,8 @@ STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) 
 # `.SECONDARY:` would make the flags stamp secondary too, and a missing
 # secondary file is never remade, so a changed switch would rebuild nothing
 # (tests/test_make.c).
-.SECONDARY: $(TEST_SRC:tests/%.c=$(BUILD)/obj/%.o) $(TOOL_SRC:tools/%.c=$(BUILD)/obj/tool_%.o) \
+.SECONDARY: $(TEST_SRC:tests/%.c=$(BUILD)/obj/%.o) $(TOOL_NAMES:%=$(BUILD)/obj/tools/%.o) $(BUILD)/obj/tools/tool.o \
+            $(BUILD)/obj/tools/raybench_rays.o \
             $(patsubst tests/%.c,$(BUILD)/obj/%.o,$(wildcard tests/fuzz_*.c))
 all: mcpm tests tools
 mcpm: $(BUILD)/mcpm
@@ -112,8 +117,25 @@ $(BUILD)/obj/%.o: src/%.c $(STAMP)
 $(BUILD)/obj/test_%.o: tests/test_%.c $(STAMP)
 	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc $(DEPF) -c $< -o $@
 
-$(BUILD)/obj/tool_%.o: tools/%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc $(DEPF) -c $< -o $@
+# A tool's object is obj/tools/NAME.o, whatever its folder (one pattern rule
+# per folder; a dependency file never names a path a tool has left).
+TOOL_CC = $(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc -Itools $(DEPF) -c $< -o $@
+$(BUILD)/obj/tools/%.o: tools/user/%.c $(STAMP) | $(BUILD)/obj/tools
+	$(TOOL_CC)
+$(BUILD)/obj/tools/%.o: tools/results/%.c $(STAMP) | $(BUILD)/obj/tools
+	$(TOOL_CC)
+$(BUILD)/obj/tools/%.o: tools/bench/%.c $(STAMP) | $(BUILD)/obj/tools
+	$(TOOL_CC)
+$(BUILD)/obj/tools/%.o: tools/gen/%.c $(STAMP) | $(BUILD)/obj/tools
+	$(TOOL_CC)
+$(BUILD)/obj/tools/tool.o: tools/tool.c $(STAMP) | $(BUILD)/obj/tools
+	$(TOOL_CC)
+# A tool in more than one file keeps its other parts in a folder of its name.
+$(BUILD)/obj/tools/raybench_%.o: tools/bench/raybench/%.c $(STAMP) | $(BUILD)/obj/tools
+	$(TOOL_CC)
+$(BUILD)/raybench: $(BUILD)/obj/tools/raybench_rays.o
+$(BUILD)/obj/tools:
+	mkdir -p $@
 
 $(BUILD)/libmcpm.a: $(LIB_OBJ)
 	rm -f $@
@@ -125,7 +147,7 @@ $(BUILD)/mcpm: $(BUILD)/obj/main.o $(BUILD)/obj/cli.o $(BUILD)/libmcpm.a
 $(BUILD)/test_%: $(BUILD)/obj/test_%.o $(BUILD)/libmcpm.a
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
 
-$(BUILD)/%: $(BUILD)/obj/tool_%.o $(BUILD)/libmcpm.a
+$(BUILD)/%: $(BUILD)/obj/tools/%.o $(BUILD)/obj/tools/tool.o $(BUILD)/libmcpm.a
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
 
 # The fuzz targets' plain-main forms (tests/test_bad.c runs them over
@@ -153,35 +175,35 @@ run: $(BUILD)/mcpm
 	$(BUILD)/mcpm -o cornell.png scenes/cornell.scene
 
 bench: all
-	SECONDS=$(SECONDS) RUNS=$(RUNS) SIZE=$(SIZE) sh tools/bench.sh $(BUILD) $(OBJ)
+	SECONDS=$(SECONDS) RUNS=$(RUNS) SIZE=$(SIZE) sh tools/bench/bench.sh $(BUILD) $(OBJ)
 
 # Each deliberate estimator error of tests/mutants/ must fail the tests
-# (tools/mutants.sh, docs/verification.md); minutes on two cores.
+# (tools/ports/mutants.sh, docs/verification.md); minutes on two cores.
 mutants:
-	sh tools/mutants.sh $(BUILD)
+	sh tools/ports/mutants.sh $(BUILD)
 
 # mcpm pt and hybrid against Cycles on named regions, and Cycles against a
-# closed form (tools/crosscheck.sh, docs/verification.md); 10-20 minutes,
+# closed form (tools/ports/crosscheck.sh, docs/verification.md); 10-20 minutes,
 # CROSSCHECK_QUICK=1 under 2 minutes.
 .PHONY: crosscheck
 crosscheck: all
-	sh tools/crosscheck.sh $(BUILD)
+	sh tools/ports/crosscheck.sh $(BUILD)
 
-# docs/results.md and docs/results/ (tools/results.sh): the paper's Fig. 3,
+# docs/results.md and docs/results/ (tools/results/results.sh): the paper's Fig. 3,
 # time-to-target and equal-time tables, pictures, the balance sweep, against
 # the references in scenes/ref/ (RESULTS_REFS=rebuild makes them again);
 # about 40 minutes, RESULTS_QUICK=1 about 5.  Not part of `make test`.
 .PHONY: results
 results: all
-	sh tools/results.sh $(BUILD)
+	sh tools/results/results.sh $(BUILD)
 
-# build/embree_pair (tools/embree/, docs/performance.md "Ray traversal: the
+# build/embree_pair (tools/bench/embree/, docs/performance.md "Ray traversal: the
 # BVH against Embree"): built and run only here, and only where Debian's
 # libembree-dev is installed; nothing else depends on it.
 # EMBREE_ARGS="--pairs 11" passes options through.
 EMBREE_H    ?= /usr/include/embree3/rtcore.h
 EMBREE_ARGS ?=
-EMBREE_SRC   = tools/embree/embree_pair.c tools/embree/agree.c tools/embree/mesh.c tools/embree/rays.c
+EMBREE_SRC   = $(addprefix tools/bench/embree/,embree_pair.c agree.c mesh.c rays.c)
 .PHONY: embree-bench
 embree-bench:
 	@if [ ! -f $(EMBREE_H) ]; then \
@@ -190,16 +212,16 @@ embree-bench:
 	@$(MAKE) --no-print-directory $(BUILD)/embree_pair
 	nice $(BUILD)/embree_pair $(EMBREE_ARGS) cornell spheres
 
-$(BUILD)/embree_pair: $(EMBREE_SRC) $(wildcard tools/embree/*.h) $(BUILD)/libmcpm.a
-	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc -Itools/embree -o $@ $(EMBREE_SRC) $(BUILD)/libmcpm.a $(LDFLAGS_ALL) \
+$(BUILD)/embree_pair: $(EMBREE_SRC) $(wildcard tools/bench/embree/*.h) $(BUILD)/libmcpm.a
+	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc -Itools/bench/embree -o $@ $(EMBREE_SRC) $(BUILD)/libmcpm.a $(LDFLAGS_ALL) \
 	    -lembree3 $(LIBS)
 
 onefile:
 	@mkdir -p $(BUILD)
-	sh tools/onefile.sh > $(BUILD)/mcpm-onefile.c
+	sh tools/ports/onefile.sh > $(BUILD)/mcpm-onefile.c
 	$(CC) $(CFLAGS_ALL) -o $(BUILD)/mcpm-onefile $(BUILD)/mcpm-onefile.c $(LIBS)
 
 clean:
 	rm -rf $(BUILD) cornell.png
 
--include $(wildcard $(BUILD)/obj/*.d)
+-include $(wildcard $(BUILD)/obj/*.d $(BUILD)/obj/*/*.d)

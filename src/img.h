@@ -92,7 +92,7 @@ double img_mean(const struct img *im);
  * double): the RMSE, the RMSE relative to b's mean (b is the reference:
  * +Inf if b is black and a is not, NaN if either holds a NaN), both means
  * and the largest absolute difference.  The one place mcpm's tools
- * measure an image error (tools/rmse, tools/convergence); img_mean the
+ * measure an image error (tools/user/rmse, tools/results/convergence); img_mean the
  * one mean. */
 struct img_diff {
     double rmse, rel_rmse, mean_a, mean_b, max_abs;

@@ -1,5 +1,5 @@
-/* test_bench_compare.c -- tools/bench_compare on two small hand-written
- * bench files (the format of tools/bench.sh, docs/performance.md "make
+/* test_bench_compare.c -- tools/bench/bench_compare on two small hand-written
+ * bench files (the format of tools/bench/bench.sh, docs/performance.md "make
  * bench: build/bench.txt"):
  *   - B/A for keys in both files, in A's order, comments and blank lines
  *     skipped, a lone value read as median = min = max;

@@ -1,5 +1,5 @@
-/* test_blender_import.c -- the scene reader of tools/blender_import.py
- * (tools/mcpm_scene.py, plain python3) refuses what mcpm refuses, with
+/* test_blender_import.c -- the scene reader of tools/ports/blender_import.py
+ * (tools/ports/mcpm_scene.py, plain python3) refuses what mcpm refuses, with
  * mcpm's own message, and reads what mcpm reads:
  *   - every tests/bad/ scene that needs no command-line option, and the
  *     hostile inputs below, each in one run of the reader: its line for
@@ -184,7 +184,7 @@ static int read_all(const struct bcase *c, int n, char *out, size_t cap)
     int i, rc;
     if (!cmd)
         return -1;
-    len += (size_t)snprintf(cmd, size, "%s%s tools/mcpm_scene.py", limit, py);
+    len += (size_t)snprintf(cmd, size, "%s%s tools/ports/mcpm_scene.py", limit, py);
     for (i = 0; i < n; i++)
         len += (size_t)snprintf(cmd + len, size - len, " '%s'", c[i].path);
     snprintf(path, sizeof path, "%s/reader.txt", dir);
@@ -277,7 +277,7 @@ static void test_importer(void)
     snprintf(errf, sizeof errf, "%s/importer_err.txt", dir);
     snprintf(outp, sizeof outp, "%s/bi_out.pfm", dir);
     remove(outp);
-    snprintf(cmd, sizeof cmd, "%s%s tools/blender_import.py tests/bad/number_nan.scene %s 4 "
+    snprintf(cmd, sizeof cmd, "%s%s tools/ports/blender_import.py tests/bad/number_nan.scene %s 4 "
              ">/dev/null 2>%s", limit, py, outp, errf);
     rc = run(cmd);
     slurp(errf, err, sizeof err);
@@ -288,7 +288,7 @@ static void test_importer(void)
     if (run(cmd) == 0) {
         printf("# bpy is importable here: the without-Blender check is not run\n");
     } else {
-        snprintf(cmd, sizeof cmd, "%s%s tools/blender_import.py scenes/cornell.scene %s 4 "
+        snprintf(cmd, sizeof cmd, "%s%s tools/ports/blender_import.py scenes/cornell.scene %s 4 "
                  ">/dev/null 2>%s", limit, py, outp, errf);
         rc = run(cmd);
         slurp(errf, err, sizeof err);
@@ -306,7 +306,7 @@ int main(void)
     bin = getenv("MCPM_BIN") ? getenv("MCPM_BIN") : "build/mcpm";
     snprintf(cmd, sizeof cmd, "command -v '%s' >/dev/null 2>&1", py);
     if (run(cmd) != 0) {
-        printf("# blender_import: skipped: %s not found, so tools/mcpm_scene.py is not tested\n",
+        printf("# blender_import: skipped: %s not found, so tools/ports/mcpm_scene.py is not tested\n",
                py);
         return TEST_REPORT("blender_import");
     }

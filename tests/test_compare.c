@@ -1,4 +1,4 @@
-/* test_compare.c -- tools/compare, the consistency check of two renders:
+/* test_compare.c -- tools/user/compare, the consistency check of two renders:
  *   - synthetic images (a smooth truth plus Gaussian noise of known sigma,
  *     in two independent halves each): two unbiased "renders" are
  *     consistent for every one of 8 seeds; a 2 % bias planted in one

@@ -124,7 +124,7 @@ static int module_defines(const char *path, const char *name)
 /* The files `ls PATTERN` lists, one per slot of out[]; their count. */
 static int list(const char *pattern, char out[][256], int max)
 {
-    char cmd[300];
+    char cmd[600];
     FILE *p;
     int n = 0;
     snprintf(cmd, sizeof cmd, "ls %s 2>/dev/null", pattern);
@@ -343,14 +343,14 @@ int main(void)
 {
     static char docs[64][256];
     int i, ndocs;
-    ncode = list("src/*.c src/*.h tools/*.c tools/*.h tools/embree/*.[ch] tests/*.c tests/*.h", code_files,
-                 MAX_NAMES);
+    ncode = list("src/*.[ch] tools/*.[ch] tools/*/*.[ch] tools/*/*/*.[ch] tests/*.[ch] tests/*/*.[ch]",
+                 code_files, MAX_NAMES);
     TEST_ASSERT(ncode > 50, "%d source files found (run from the repository root)", ncode);
-    nscript = list("src/*.[ch] tools/*.[ch] tools/embree/*.[ch] tools/*.sh tools/*.py tests/*.[ch] tests/*.sh "
-                   "tests/fuzz/*.sh Makefile .ci/run",
+    nscript = list("src/*.[ch] tools/*.[ch] tools/*/*.[ch] tools/*/*/*.[ch] tools/*/*.sh tools/*/*.py "
+                   "tests/*.[ch] tests/*/*.[ch] tests/*.sh tests/fuzz/*.sh Makefile .ci/run",
                    script_files, MAX_NAMES);
     check_anchors();
-    ndocs = list("README.md docs/*.md", docs, 64);
+    ndocs = list("README.md docs/*.md tools/README.md", docs, 64);
     TEST_ASSERT(ndocs >= 10, "%d documents found", ndocs);
     for (i = 0; i < ndocs; i++) {
         char *t = slurp(docs[i]);

@@ -1,5 +1,5 @@
 /* test_embree_mesh.c -- the meshes of the Embree comparison
- * (tools/embree/mesh.c, docs/performance.md): the triangle and vertex
+ * (tools/bench/embree/mesh.c, docs/performance.md): the triangle and vertex
  * counts the docs quote, every sphere vertex on its sphere, every sphere a
  * closed surface with consistent winding (each directed edge meets its
  * reverse exactly once), and every front face pointing where mesh.h says.
@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "../tools/embree/mesh.c"
+#include "../tools/bench/embree/mesh.c"
 #include "test.h"
 
 static int cmp_u64(const void *a, const void *b)

@@ -15,7 +15,7 @@
  *     to a floor, against the same closed form as the mirror;
  *   - photons that bounce many times (Russian roulette): an SPPM white
  *     furnace of albedo 0.8 against Le / (1 - a).
- * tools/mutants.sh (make mutants) checks that these tests fail for
+ * tools/ports/mutants.sh (make mutants) checks that these tests fail for
  * deliberate estimator errors (docs/verification.md).
  * Each tolerance states the noise measured over 8 seeds that it sits above.
  * MCPM_TEST_QUICK=1 (the sanitizer build) skips the statistical renders. */

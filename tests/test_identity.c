@@ -19,8 +19,8 @@
  * compiler, thread count and libm (docs/porting.md, "Float
  * reproducibility").  A REAL=double build renders other bits, and an
  * excess-precision build (FLT_EVAL_METHOD != 0) too: there the test says
- * "skipped" and checks nothing.  tools/cross.sh, tools/windows.sh and
- * tools/baremetal.sh compare other architectures' and libms' renders with
+ * "skipped" and checks nothing.  tools/ports/cross.sh, tools/ports/windows.sh and
+ * tools/ports/baremetal.sh compare other architectures' and libms' renders with
  * the native ones.
  *
  * A change that is meant to change images regenerates the table and says

@@ -1,4 +1,4 @@
-/* test_refcombine.c -- tools/refcombine, which makes the references of
+/* test_refcombine.c -- tools/results/refcombine, which makes the references of
  * scenes/ref/ from two halves each of PT and the hybrid, on synthetic
  * halves whose truth, noise and bias are known:
  *   - the bias the reference shares with the hybrid (ref.shared_bias_*)

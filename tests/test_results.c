@@ -1,9 +1,9 @@
-/* test_results.c -- the pure functions of tools/results_lib.h, which
- * tools/plot.c uses for docs/results.md: the log-log slope fit and its
+/* test_results.c -- the pure functions of tools/results/results_lib.h, which
+ * tools/results/plot.c uses for docs/results.md: the log-log slope fit and its
  * standard error, the time-to-target interpolation, medians, the
  * standard error of a sum over tiles, the equal-time verdict, the error
  * maps' colour scale and the SVG writer (well-formed XML, escaped text, skipped points). */
-#include "../tools/results_lib.h"
+#include "../tools/results/results_lib.h"
 #include "test.h"
 
 static void test_fit(void)

@@ -1,6 +1,6 @@
 /* test_style.c -- the house rules that a reader relies on, checked on the
- * source itself (docs/design.md): every file of src/ under 600 lines,
- * every function under 60, and the include graph layered as the module
+ * source itself (docs/design.md): every file of src/ and tools/ under 600
+ * lines, every function under 60, and src/'s include graph layered as the module
  * table of docs/design.md says -- a module includes only modules of its
  * own layer or below, and there is no include cycle.  A module missing
  * from the table below fails too, so a new module is placed on purpose.
@@ -67,15 +67,14 @@ static int module_of(const char *file)
     return -1;
 }
 
-/* Read src/NAME: count lines, check function lengths (a body opens with
- * "{" and closes with "}" in column 0, the house layout), collect
- * includes. */
-static void scan(struct file *f)
+/* Read the file at path: count lines, check function lengths (a body opens
+ * with "{" and closes with "}" in column 0, the house layout), collect
+ * includes into f (if non-NULL). */
+static void scan_path(const char *path, struct file *f)
 {
-    char path[128], line[4096];
+    char line[4096];
     FILE *in;
     int lineno = 0, open_at = 0;
-    snprintf(path, sizeof path, "src/%.63s", f->name);
     in = fopen(path, "r");
     TEST_ASSERT(in != NULL, "open %s", path);
     if (!in)
@@ -90,11 +89,35 @@ static void scan(struct file *f)
                         path, open_at, lineno - open_at - 1);
             open_at = 0;
         }
-        if (sscanf(line, " # include \"%63[^\"]\"", inc) == 1 && f->ninc < MAX_INC)
+        if (f && sscanf(line, " # include \"%63[^\"]\"", inc) == 1 && f->ninc < MAX_INC)
             strcpy(f->inc[f->ninc++], inc);
     }
     fclose(in);
     TEST_ASSERT(lineno <= 600, "%s: %d lines (at most 600)", path, lineno);
+}
+
+static void scan(struct file *f)
+{
+    char path[128];
+    snprintf(path, sizeof path, "src/%.63s", f->name);
+    scan_path(path, f);
+}
+
+/* The tools keep the rules of src/ (files under 600 lines, functions
+ * under 60; docs/design.md): every .c and .h in tools/ and its folders. */
+static void scan_tools(void)
+{
+    FILE *p = popen("ls tools/*.[ch] tools/*/*.[ch] tools/*/*/*.[ch] 2>/dev/null", "r");
+    char path[256];
+    int n = 0;
+    TEST_ASSERT(p != NULL, "ls tools");
+    while (p && fscanf(p, "%255s", path) == 1) {
+        scan_path(path, NULL);
+        n++;
+    }
+    if (p)
+        pclose(p);
+    TEST_ASSERT(n >= 15, "%d C files in tools/ (run from the repository root)", n);
 }
 
 static int find_file(const struct file *fs, int n, const char *name)
@@ -173,5 +196,6 @@ int main(void)
     for (i = 0; i < n; i++)
         cyc += cycle_from(fs, n, i, mark);
     TEST_ASSERT(cyc == 0, "no include cycle");
+    scan_tools();
     return TEST_REPORT("style");
 }
