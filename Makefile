@@ -81,8 +81,13 @@ LDFLAGS_ALL = $(SANF) $(LDFLAGS)
 CLI_SRC  = src/main.c src/cli.c
 LIB_SRC  = $(filter-out $(CLI_SRC),$(wildcard src/*.c))
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
-TEST_SRC = $(wildcard tests/test_*.c)
-TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/%)
+# tests/ by kind, one folder each (docs/design.md, "Tests"): unit, oracle
+# (statistical and analytic oracles), cli (the command line and the file
+# system), tools, house (the house rules); build/test_NAME, whatever its
+# folder, run in the order of their names.
+TEST_SRC = $(wildcard tests/*/test_*.c)
+TEST_NAMES = $(sort $(notdir $(TEST_SRC:.c=)))
+TEST_BIN = $(TEST_NAMES:%=$(BUILD)/%)
 # tools/README.md: the tools by audience, one folder each; every C tool is
 # one file there and builds to build/NAME, whatever its folder.
 TOOL_DIRS = user results bench gen
@@ -97,8 +102,8 @@ STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) 
 # second `make` has nothing to do.  They are named one by one: an empty
 # `.SECONDARY:` would make the flags stamp secondary too, and a missing
 # secondary file is never remade, so a changed switch would rebuild nothing
-# (tests/test_make.c).
-.SECONDARY: $(TEST_SRC:tests/%.c=$(BUILD)/obj/%.o) $(TOOL_NAMES:%=$(BUILD)/obj/tools/%.o) $(BUILD)/obj/tools/tool.o \
+# (tests/house/test_make.c).
+.SECONDARY: $(TEST_NAMES:%=$(BUILD)/obj/tests/%.o) $(TOOL_NAMES:%=$(BUILD)/obj/tools/%.o) $(BUILD)/obj/tools/tool.o \
             $(BUILD)/obj/tools/raybench_rays.o \
             $(patsubst tests/%.c,$(BUILD)/obj/%.o,$(wildcard tests/fuzz_*.c))
 all: mcpm tests tools
@@ -114,8 +119,21 @@ $(STAMP):
 $(BUILD)/obj/%.o: src/%.c $(STAMP)
 	$(CC) $(CFLAGS_ALL) $(DEPF) -c $< -o $@
 
-$(BUILD)/obj/test_%.o: tests/test_%.c $(STAMP)
-	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc $(DEPF) -c $< -o $@
+# A test's object is obj/tests/NAME.o, whatever its folder (one pattern rule
+# per folder; a dependency file never names a path a test has left).
+TEST_CC = $(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc -Itests -Itools $(DEPF) -c $< -o $@
+$(BUILD)/obj/tests/%.o: tests/unit/%.c $(STAMP) | $(BUILD)/obj/tests
+	$(TEST_CC)
+$(BUILD)/obj/tests/%.o: tests/oracle/%.c $(STAMP) | $(BUILD)/obj/tests
+	$(TEST_CC)
+$(BUILD)/obj/tests/%.o: tests/cli/%.c $(STAMP) | $(BUILD)/obj/tests
+	$(TEST_CC)
+$(BUILD)/obj/tests/%.o: tests/tools/%.c $(STAMP) | $(BUILD)/obj/tests
+	$(TEST_CC)
+$(BUILD)/obj/tests/%.o: tests/house/%.c $(STAMP) | $(BUILD)/obj/tests
+	$(TEST_CC)
+$(BUILD)/obj/tests:
+	mkdir -p $@
 
 # A tool's object is obj/tools/NAME.o, whatever its folder (one pattern rule
 # per folder; a dependency file never names a path a tool has left).
@@ -144,13 +162,13 @@ $(BUILD)/libmcpm.a: $(LIB_OBJ)
 $(BUILD)/mcpm: $(BUILD)/obj/main.o $(BUILD)/obj/cli.o $(BUILD)/libmcpm.a
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
 
-$(BUILD)/test_%: $(BUILD)/obj/test_%.o $(BUILD)/libmcpm.a
+$(BUILD)/test_%: $(BUILD)/obj/tests/test_%.o $(BUILD)/libmcpm.a
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
 
 $(BUILD)/%: $(BUILD)/obj/tools/%.o $(BUILD)/obj/tools/tool.o $(BUILD)/libmcpm.a
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
 
-# The fuzz targets' plain-main forms (tests/test_bad.c runs them over
+# The fuzz targets' plain-main forms (tests/cli/test_bad.c runs them over
 # scenes/ and tests/bad/); `make fuzz` builds the libFuzzer/AFL++ forms.
 $(BUILD)/obj/fuzz_%.o: tests/fuzz_%.c $(STAMP)
 	$(CC) $(CFLAGS_ALL) $(TEST_DEFS) -Isrc $(DEPF) -c $< -o $@

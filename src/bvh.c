@@ -135,7 +135,7 @@ MCPM_INLINE real bvh_max3(real a, real b, real c)
  * there.  Every hit is asked, whatever the sign of its float t: on a big
  * triangle a genuine hit's float t can come out <= 0 (rays 1e-3 above a
  * floor of half-size 1e5 missed it 14 % of the time when only hits with
- * 0 < t <= tlim were asked; tests/test_stability.c, test_floor_hits). */
+ * 0 < t <= tlim were asked; tests/oracle/test_stability.c, test_floor_hits). */
 static int bvh_tri_untrusted(const real *c, real sz, real max_e, real det, real t)
 {
     real mz = r_fabs(sz) * bvh_max3(r_fabs(c[2]), r_fabs(c[5]), r_fabs(c[8]));

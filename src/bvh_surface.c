@@ -8,7 +8,7 @@
  * the ray, reprojected from the centre.  Its bound is that rounding plus a
  * few ulps of double of the geometry: 1e-7 units near the origin on a
  * floor of half-size 1e7 or a ground sphere of radius 1e6, where a float
- * evaluation's gamma(5) (|c| + r) is a unit (tests/test_stability.c).
+ * evaluation's gamma(5) (|c| + r) is a unit (tests/oracle/test_stability.c).
  */
 #include "bvh_impl.h"
 

@@ -19,9 +19,9 @@
  * Why the beam's width: a flat mirror's image of a surface lies as far
  * away as the unfolded chain, but a lens or a curved mirror focuses or
  * spreads the beam, and the footprint with it; the length of the chain
- * made R_0 3x too big behind a ball lens (tests/test_radius.c).  Why the
+ * made R_0 3x too big behind a ball lens (tests/oracle/test_radius.c).  Why the
  * cap: a chain trapped by total internal reflection spreads its beam far
- * beyond anything the scene shows (tests/test_bias.c), and a beam grazing
+ * beyond anything the scene shows (tests/oracle/test_bias.c), and a beam grazing
  * a surface has no finite width.  Why the clamp: a grazing or far
  * hitpoint must not start with a disk wider than the room.
  *

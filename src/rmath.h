@@ -14,7 +14,7 @@
  * the same in double with shorter series and round once.  All are inline
  * here but the double tangent (rmath.c), so that sin and cos of one angle
  * side by side share one reduction.  Accuracy, measured by
- * tests/test_rmath.c against libm and asserted there: double sin/cos within 1 ulp, tan within
+ * tests/unit/test_rmath.c against libm and asserted there: double sin/cos within 1 ulp, tan within
  * 2.5 ulp (0.77, 0.78 and 2.01 measured); float sin/cos/tan within 0.5 ulp
  * plus the one double rounding (correctly rounded in >99.9 % of cases).
  * The reduction is exact for |x| < 2^19 pi (k fits in 20 bits); beyond it
@@ -151,7 +151,7 @@ MCPM_RM_INLINE double rm_cos(double x)
  * (docs/porting.md, "rmath").  A float argument reduced in double keeps about 2^-60
  * relative accuracy, and degree 13 and 14 leave a truncation below 2^-45,
  * far under float's 2^-24: the one rounding to float is then correct but
- * in about one case in 2^20 (tests/test_rmath.c counts them). */
+ * in about one case in 2^20 (tests/unit/test_rmath.c counts them). */
 MCPM_RM_INLINE double rm_reducef(float x, int *q)
 {
     double d = (double)x, kf = d * RM_INV_PIO2;

@@ -7,7 +7,7 @@
  * geometric normal by a floating-point error bound of the computed hit
  * point (which the caller gets from bvh_surface or light_sample_point),
  * never by a scene-scale epsilon, so a scene translated or scaled (1e-6 ..
- * 1e9, tests/test_bias.c; floors of half-size 1e12, tests/test_stability.c)
+ * 1e9, tests/oracle/test_bias.c; floors of half-size 1e12, tests/oracle/test_stability.c)
  * renders the same image [Pharr et al. 2016, §3.9; Wächter &
  * Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray
  * Tracing Gems 2019, ch. 6].
@@ -130,7 +130,7 @@ MCPM_INLINE vec3 v3_from_local(vec3 n, vec3 l)
  * intersection test's own error in t, which on long slivers or far
  * vertices exceeds any offset of this size, is handled there
  * (bvh_tri_untrusted decides such a hit again in double), so no self-hit
- * in 10^6 diffuse rays remains (tests/test_bias.c).  Where an ulp of |p|
+ * in 10^6 diffuse rays remains (tests/oracle/test_bias.c).  Where an ulp of |p|
  * is not small against the distance to the next vertex (a scene far from
  * the origin), the PT pass counts the segment (path_imprecise). */
 /* The error bound of a point b0 p0 + b1 p1 + b2 p2 (b_i in [0,1]) computed

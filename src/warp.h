@@ -20,7 +20,7 @@
  * sqrt(u0), b1 = u1 sqrt(u0) [Turk 1990; Shirley 1992]; the CDF is
  * searched by bisection for the smallest i with cdf[i+1] > u.
  *
- * tests/test_warp.c checks each warp against its pdf with a Pearson
+ * tests/oracle/test_warp.c checks each warp against its pdf with a Pearson
  * chi-square test.  Owns nothing; every function is pure and thread-safe.
  */
 #ifndef MCPM_WARP_H

@@ -41,7 +41,7 @@
  * Unless MCPM_LIBFUZZER is defined, each target's main() calls fuzz_main(),
  * which runs every file named on the command line through the target and
  * prints one line per input, so a plain build replays crashes, AFL++ drives
- * it with `@@`, and `make test` (tests/test_bad.c) runs it over scenes/ and
+ * it with `@@`, and `make test` (tests/cli/test_bad.c) runs it over scenes/ and
  * tests/bad/:
  *
  *     TARGET FILE...       each FILE is one input; a FILE without a

@@ -1,6 +1,6 @@
 /* test.h -- mcpm's whole test framework (after Redis' testhelp.h).
  *
- * Each tests/test_NAME.c is one binary.  TEST_ASSERT / TEST_NEAR count a
+ * Each tests/KIND/test_NAME.c is one binary.  TEST_ASSERT / TEST_NEAR count a
  * check, print the failing ones with file:line, and TEST_REPORT() prints
  * "# NAME: P passed, F failed" and returns the exit status.  tests/run.sh
  * sums the binaries' counts into the one closing line "N passed, N failed".

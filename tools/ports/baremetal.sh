@@ -89,7 +89,7 @@ arm-none-eabi-gcc $BM_CPU -c tools/ports/baremetal/start.S -o $b/start.o &&
 ld="$BM_CPU --specs=rdimon.specs -Wl,-Ttext-segment=0x40000000 -Wl,-e,board_reset -Wl,--wrap=main -Wl,--wrap=_sbrk"
 ld="$ld $root/$b/start.o $root/$b/board.o"
 bins="$b/mcpm"
-for n in sys rmath; do [ -f tests/test_$n.c ] && bins="$bins $b/test_$n"; done
+for n in sys rmath; do ls tests/*/test_$n.c >/dev/null 2>&1 && bins="$bins $b/test_$n"; done
 # The Makefile does not know the board objects: relink every time.
 # shellcheck disable=SC2086 # $bins is a list
 rm -f $bins

@@ -135,10 +135,10 @@ fi
 # Keep only the tests that exist in this tree.
 sel=""
 for n in $tests; do
-    if [ -f "tests/test_$n.c" ]; then
+    if ls tests/*/test_$n.c >/dev/null 2>&1; then
         sel="$sel $n"
     else
-        echo "cross.sh: no tests/test_$n.c, skipped"
+        echo "cross.sh: no tests/*/test_$n.c, skipped"
     fi
 done
 

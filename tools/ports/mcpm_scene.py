@@ -7,7 +7,7 @@ reads each scene as mcpm does and prints one line per scene: `SCENE: ok
 mcpm would give, `SCENE: error: FILE:LINE: MESSAGE`; warnings go to
 stderr.  Exit 0 if every scene was read, 2 if one was refused.
 tools/ports/blender_import.py builds Blender scenes from what read_scene()
-returns; tests/test_blender_import.c feeds this reader tests/bad/.
+returns; tests/tools/test_blender_import.c feeds this reader tests/bad/.
 
 The rules and the messages are those of the C reader, which stays the
 reference (src/lex.c, src/parse.c, src/obj.c, src/scene.c, src/io.c;

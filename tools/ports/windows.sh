@@ -82,7 +82,7 @@ port_native windows.sh $renders
 
 echo "=== windows: make PLATFORM=iso THREADS=1 BUILD=$b CC=$cc LDFLAGS=-static"
 bins="$b/mcpm"
-for n in sys rmath; do [ -f tests/test_$n.c ] && bins="$bins $b/test_$n"; done
+for n in sys rmath; do ls tests/*/test_$n.c >/dev/null 2>&1 && bins="$bins $b/test_$n"; done
 # shellcheck disable=SC2086 # $bins is a list
 if ! make -j"$jobs" PLATFORM=iso THREADS=1 BUILD=$b CC=$cc LDFLAGS=-static $bins >$b.log 2>&1; then
     grep -E 'error:|warning:' $b.log | head -n 20

@@ -147,7 +147,7 @@ static double rect_sum(const struct img *v, int x0, int y0, int x1, int y1, long
  * on its own halves: PT's noise is skewed (rare bright caustic samples),
  * so a tile whose halves happen to hold few of them shows both a low
  * variance and a low mean, and a choice on its own variance would keep
- * exactly the tiles that came out dark (tests/test_refcombine.c measures
+ * exactly the tiles that came out dark (tests/tools/test_refcombine.c measures
  * 0.7 of a tile's noise).  The neighbours' noise is independent of the
  * tile's, and their noise level is the tile's expected one wherever it
  * changes slowly across the image; a caustic smaller than a tile's

@@ -116,7 +116,7 @@ caustics under the glass spheres). The choice of a tile is judged on the
 8 tiles around it, not on the tile itself: PT's noise is skewed (rare
 bright caustic samples), so a tile whose own halves happen to hold few of
 them looks both quiet and dark, and choosing on its own noise would keep
-the dark tiles (tests/test_refcombine.c: 0.7 of a tile's noise too low).
+the dark tiles (tests/tools/test_refcombine.c: 0.7 of a tile's noise too low).
 
 The hybrid's photon part is consistent, not unbiased (its kernel bias,
 docs/edge-bias.md), so the reference shares the hybrid's bias in the tiles

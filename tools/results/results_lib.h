@@ -4,10 +4,10 @@
  * equal-time verdict, the false-colour map of the error images, and a
  * small SVG writer for log-log line plots.
  *
- * Why a header of static functions: the Makefile builds each tools/NAME.c
- * as a program and each tests/test_NAME.c as a test linked with libmcpm.a
+ * Why a header of static functions: the Makefile builds each tools/DIR/NAME.c
+ * as a program and each tests/KIND/test_NAME.c as a test linked with libmcpm.a
  * only, and these functions are not the renderer's business (src/ is the
- * library).  tools/results/plot.c and tests/test_results.c both include this file,
+ * library).  tools/results/plot.c and tests/tools/test_results.c both include this file,
  * so the test checks exactly the code the tool runs.
  *
  * Nothing here allocates or touches files except svg_plot, which writes

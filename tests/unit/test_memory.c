@@ -12,7 +12,7 @@
  *   - the budget formula, computed here from the image size, the thread
  *     count, sizeof of the records, bvh_memory_bytes and the photons each
  *     pass stored, matches st.memory_peak_bytes within BUDGET_TOL.
- * tests/test_render.c checks the non-growth for the hybrid on Cornell at
+ * tests/oracle/test_render.c checks the non-growth for the hybrid on Cornell at
  * 16x16; this test adds the other algorithms, a point light and the
  * budget.  MCPM_TEST_QUICK=1 (sanitizers): 64x64. */
 #include <stdio.h>

@@ -222,7 +222,7 @@ static size_t path_token(const char *text, const char *p, char *out, size_t n)
     return k;
 }
 
-/* Placeholders a reader is meant to fill in: tests/test_NAME.c, src/F, a
+/* Placeholders a reader is meant to fill in: tests/KIND/test_NAME.c, src/F, a
  * glob. */
 static int placeholder(const char *path, const char *after)
 {

@@ -316,7 +316,7 @@ static void test_glass_point(void)
      * store the same photons: identical images by construction.  That checks that the two
      * filters agree, not that either is right; the photon estimate itself
      * meets a closed form (a point light at the centre of a glass sphere)
-     * in tests/test_estimators.c. */
+     * in tests/oracle/test_estimators.c. */
     TEST_ASSERT(identical(&sp, &hy), "sppm and hybrid store the same photons: identical images");
     o = opts(RENDER_PT, 1);
     render_init(&r, &s, &o, &e);

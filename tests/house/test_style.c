@@ -1,6 +1,7 @@
 /* test_style.c -- the house rules that a reader relies on, checked on the
  * source itself (docs/design.md): every file of src/ and tools/ under 600
- * lines, every function under 60, and src/'s include graph layered as the module
+ * lines, every function under 60, every test in a folder of its kind,
+ * and src/'s include graph layered as the module
  * table of docs/design.md says -- a module includes only modules of its
  * own layer or below, and there is no include cycle.  A module missing
  * from the table below fails too, so a new module is placed on purpose.
@@ -173,6 +174,32 @@ static int list_sources(struct file *fs)
     return n;
 }
 
+/* tests/ is sorted by kind (docs/design.md, "Tests"); the Makefile builds
+ * tests/KIND/test_*.c, so a test_*.c left at the top, as a merge from
+ * before the sorting would leave it, would silently never run. */
+static void check_tests_sorted(void)
+{
+    FILE *p = popen("ls tests/test_*.c tests/*/test_*.c 2>/dev/null", "r");
+    static const char *const kinds[] = {"unit", "oracle", "cli", "tools", "house"};
+    char path[256];
+    int n = 0;
+    TEST_ASSERT(p != NULL, "ls tests");
+    while (p && fscanf(p, "%255s", path) == 1) {
+        char kind[64];
+        size_t i;
+        int known = 0;
+        n++;
+        if (sscanf(path, "tests/%63[^/]/", kind) == 1 && strchr(path + 6, '/'))
+            for (i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
+                known |= strcmp(kind, kinds[i]) == 0;
+        TEST_ASSERT(known, "%s: a test belongs in one of tests/unit, oracle, cli, tools, house "
+                           "(docs/design.md, \"Tests\")", path);
+    }
+    if (p)
+        pclose(p);
+    TEST_ASSERT(n >= 40, "%d tests found in tests/*/ (run from the repository root)", n);
+}
+
 int main(void)
 {
     static struct file fs[MAX_FILES];
@@ -181,7 +208,7 @@ int main(void)
     TEST_ASSERT(n > 40, "%d source files found (run from the repository root)", n);
     for (i = 0; i < n; i++) {
         TEST_ASSERT(fs[i].module >= 0, "src/%s: a module missing from docs/design.md's table "
-                                       "(and from tests/test_style.c)",
+                                       "(and from tests/house/test_style.c)",
                     fs[i].name);
         scan(&fs[i]);
     }
@@ -197,5 +224,6 @@ int main(void)
         cyc += cycle_from(fs, n, i, mark);
     TEST_ASSERT(cyc == 0, "no include cycle");
     scan_tools();
+    check_tests_sorted();
     return TEST_REPORT("style");
 }

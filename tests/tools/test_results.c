@@ -3,7 +3,7 @@
  * standard error, the time-to-target interpolation, medians, the
  * standard error of a sum over tiles, the equal-time verdict, the error
  * maps' colour scale and the SVG writer (well-formed XML, escaped text, skipped points). */
-#include "../tools/results/results_lib.h"
+#include "results/results_lib.h"
 #include "test.h"
 
 static void test_fit(void)

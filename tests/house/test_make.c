@@ -118,7 +118,7 @@ int main(void)
     TEST_ASSERT(make_q(b, "REAL=" OTHER_REAL, "libmcpm.a") == 1,
                 "make -q REAL=%s in %s: exit %d, want 1 (out of date: a switch must rebuild)",
                 OTHER_REAL, b, make_q(b, "REAL=" OTHER_REAL, "libmcpm.a"));
-    TEST_ASSERT(make_q(b, "REAL=" OTHER_REAL " OPT=-O1", "obj/test_make.o") == 1,
+    TEST_ASSERT(make_q(b, "REAL=" OTHER_REAL " OPT=-O1", "obj/tests/test_make.o") == 1,
                 "make -q OPT=-O1 in %s: a test's object must be rebuilt too", b);
     test_comment_targets(b);
     return TEST_REPORT("make");

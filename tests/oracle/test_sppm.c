@@ -131,7 +131,7 @@ static void test_convergence(void)
                 r2_first);
     /* N_e is set by this test (pm.emitted), so it is not checked here: the
      * photon pass's count meets the solid angle of a floor in
-     * tests/test_estimators.c (test_emitted_count). */
+     * tests/oracle/test_estimators.c (test_emitted_count). */
     sched_destroy(pool);
     free(pm.ph);
     sppm_free(&st);

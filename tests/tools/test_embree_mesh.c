@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "../tools/bench/embree/mesh.c"
+#include "bench/embree/mesh.c"
 #include "test.h"
 
 static int cmp_u64(const void *a, const void *b)
