@@ -56,8 +56,8 @@ void analyse_scene(const struct scene *s, enum analyse_photons want, struct anal
  * the scene there.  Another primitive that close ties with the emitter,
  * and rounding decides for each ray which one a camera or BSDF ray sees,
  * while next-event estimation and photon emission always use the light:
- * the algorithms disagree (a light quad in the ceiling's plane made PT's
- * caustic part 47 % below the photons').  Wider gaps every ray resolves. */
+ * the algorithms disagree (docs/verification.md, the coincident-emitter row
+ * of "Biases found by review").  Wider gaps every ray resolves. */
 static int emitter_coincident(const struct scene *s, const struct bvh *b, int tri)
 {
     const int *v = s->tris[tri].v;

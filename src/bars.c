@@ -192,8 +192,8 @@ static void pixel_bars(const struct bars_job *j, size_t i, double vord[3], doubl
  * spike[3].  A plain window let the light's rim (v_iid large, kappa ~
  * 0.3: its variance is where in the pixel the rim falls, which the
  * sequence stratifies) set kappa for the dim ceiling beside it, whose
- * error bars came out up to 19x too small in variance (review, measured
- * per region: docs/error-bars.md).  Comparing the steady parts, not
+ * error bars came out far too small (docs/error-bars.md, "4. The error
+ * bar").  Comparing the steady parts, not
  * v_iid, keeps a pixel that saw a rare path in the window of its
  * neighbours that did not. */
 static double window_kappa(const double *work, int w, int h, int x, int y, double spike[3])

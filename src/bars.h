@@ -14,8 +14,8 @@
  * positions, and nothing else.  Iteration i draws from copy
  * i % PT_REPLICATES of the scrambled (0,2)-sequence whether or not an
  * error bar is wanted.  One copy would stratify a little better across
- * the iterations (two cost +5 % variance on the Cornell box at 64x64 and
- * 256x256, +12 % at 16x16: docs/error-bars.md), but its iterations would
+ * the iterations (what two cost: docs/error-bars.md, "2. Two independent
+ * replicates, v_rep"), but its iterations would
  * be negatively correlated and no error bar could be computed from them.
  * It is on by default, not only with --variance, so that the image does
  * not depend on asking for its error bar: the same command with and

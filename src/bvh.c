@@ -24,9 +24,9 @@
  * needs no swap), and Woop's axis permutation and shear. */
 struct bvh_ray {
     real o[3], d[3], inv[3], ginv[3]; /* ginv = inv x BVH_FAR_SCALE, for exits */
-    /* o, inv, ginv repeated once per child box: the 4-wide box test then
-     * loads them as vectors instead of broadcasting nine scalars per node
-     * visit (5 % fewer instructions per ray) */
+    /* o, inv, ginv repeated once per child box: the 4-wide box test loads
+     * them as vectors, not nine broadcast scalars per node visit
+     * (docs/performance-log.md, "Ray traversal: prefetch (2026-12-20)") */
     real o4[3][4], inv4[3][4], ginv4[3][4];
     int near[3], far[3]; /* plane rows of the entry / exit slab per axis */
     int kx, ky, kz;
@@ -127,15 +127,14 @@ MCPM_INLINE real bvh_max3(real a, real b, real c)
  * scale), the edge functions' largest magnitude max_e and the determinant
  * det, not be trusted?  Its rounding error is bounded by dt [Pharr et al.
  * 2016, §3.9.6], which grows with the vertices' distances from the origin
- * of the ray: on a long sliver like eps L^2 / W (8.8 % of the rays leaving
- * a 1000:1 sliver re-hit it), on a floor of half-size 1e7 seen from 1 unit
- * above to whole units.  Such a hit is decided again in double
- * (bvh_tri_refine).  Only hits nearer than 2^-10 of the farthest
+ * of the ray: on a long sliver like eps L^2 / W, on a floor of half-size
+ * 1e7 seen from 1 unit above to whole units (docs/verification.md, the
+ * sliver row of "Biases found by review").  Such a hit is decided again in
+ * double (bvh_tri_refine).  Only hits nearer than 2^-10 of the farthest
  * vertex's distance are looked at: t is wrong by more than itself only
  * there.  Every hit is asked, whatever the sign of its float t: on a big
- * triangle a genuine hit's float t can come out <= 0 (rays 1e-3 above a
- * floor of half-size 1e5 missed it 14 % of the time when only hits with
- * 0 < t <= tlim were asked; tests/oracle/test_stability.c, test_floor_hits). */
+ * triangle a genuine hit's float t can come out <= 0
+ * (tests/oracle/test_stability.c, test_floor_hits). */
 static int bvh_tri_untrusted(const real *c, real sz, real max_e, real det, real t)
 {
     real mz = r_fabs(sz) * bvh_max3(r_fabs(c[2]), r_fabs(c[5]), r_fabs(c[8]));
@@ -395,11 +394,9 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
  * fewer than four, the start of the next block, the children of its first
  * child.  Issued before the boxes are tested, so the misses of the
  * siblings overlap with each other and with this step's work instead of
- * each stalling the traversal when it is popped.  Eight fixed addresses
- * from one load, no per-child select: 7% fewer instructions than
- * prefetching each child ref.  With it, 1.1-1.4x on the 1M-triangle scene,
- * whose 12 MiB of nodes miss the caches, and 1.1-1.3x on a 40k one
- * (docs/performance.md).  A macro, not a function:
+ * each stalling the traversal when it is popped; eight fixed addresses
+ * from one load, no per-child select (the figures: docs/performance-log.md,
+ * "Ray traversal: prefetch (2026-12-20)").  A macro, not a function:
  * gcc 12 finds a void function that only prefetches "pure" and may delete
  * its calls. */
 #define BVH_PREFETCH_KIDS(b, nd)                                             \

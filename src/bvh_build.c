@@ -36,8 +36,8 @@
  * A visit is a dependent load: cheap while the tree fits the caches, a
  * memory round trip once it does not, whereas a leaf's primitives are
  * contiguous.  So trees over more than BVH_BIG primitives get a dearer
- * visit and bigger leaves: +12..30% on a 1M-triangle scene, -5..10% if
- * used on a 40k one (docs/performance.md). */
+ * visit and bigger leaves (docs/performance-log.md, "Ray traversal: the
+ * BVH, step by step (2026-12-20)"). */
 #define BVH_BIG (1 << 18)
 #define BVH_COST_TRAV_SMALL R(1.0)
 #define BVH_COST_TRAV_BIG R(4.0)

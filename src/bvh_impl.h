@@ -7,8 +7,8 @@
  *
  * Data layout (flat arrays, one malloc each, no per-node allocation):
  *   nodes[]  4-wide nodes, 128 bytes (two cache lines) in the float build,
- *            128-byte aligned (one aligned pair of lines; 0-7% faster
- *            on a 1M-triangle scene than 64-byte alignment), plus
+ *            128-byte aligned (one aligned pair of lines, not two halves
+ *            of two: docs/performance-log.md, "Ray traversal: prefetch"), plus
  *            BVH_NODE_SLACK unused nodes at the end: the four child boxes
  *            stored by plane and child, b[plane][child] (planes lo x y z,
  *            hi x y z), so one visit tests four boxes in a loop the

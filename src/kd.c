@@ -96,9 +96,9 @@ MCPM_INLINE int kd_scan(const struct kd *t, int lo, int hi, vec3 p, real r2, kd_
 /* The one traversal behind kd_query, kd_query_slots, kd_count and
  * kd_query_stats; fn may be NULL (count only).  Inlined into each caller,
  * so the NULL and `slots` tests fold.  The current cell lives in locals and
- * the far child's bound is summed from them before it is stored: summing a
- * just-stored stack entry stalled on store-to-load forwarding and took half
- * of the query time [docs/performance.md, "The gather and stage scaling"]. */
+ * the far child's bound is summed from them before it is stored, so no
+ * load waits on a just-stored stack entry (store-to-load forwarding;
+ * docs/performance-log.md, "The gather and stage scaling (2026-12-20)"). */
 MCPM_INLINE int kd_walk(const struct kd *t, vec3 p, real r2, kd_visit_fn fn, void *ctx,
                         struct kd_stats *work, int slots)
 {

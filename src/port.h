@@ -76,7 +76,8 @@ typedef float real;
 /* MCPM_PREFETCH(p): a hint to start loading the cache line at p, which
  * must point into (or one past) an object.  It changes no result, only
  * when memory arrives: the BVH traversal asks for the nodes it will visit
- * next while it still works on the current one (docs/performance.md).
+ * next while it still works on the current one (docs/performance.md,
+ * "What the BVH does, and why").
  * gcc and clang have the builtin; elsewhere it is nothing. */
 #if defined(__GNUC__) || defined(__clang__)
 #define MCPM_PREFETCH(p) __builtin_prefetch(p)

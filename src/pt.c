@@ -331,8 +331,8 @@ static void tile_job(void *ctx, int job, int worker)
     struct pt_counters c;
     int x, y;
     /* Count on the stack and add once per tile: the workers' counters are
-     * neighbours in one array, and incrementing them per ray made the two
-     * cores fight over their cache line (docs/performance.md). */
+     * neighbours in one array and share a cache line (docs/performance-log.md,
+     * "make bench: measured 2026-12-20 evening, on a quiet machine"). */
     memset(&c, 0, sizeof c);
     for (y = t.y0; y < t.y1; y++)
         for (x = t.x0; x < t.x1; x++)

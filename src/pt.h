@@ -46,10 +46,9 @@
  * but its iterations would be negatively correlated and no error bar
  * could be computed from the image's own samples; independent copies
  * (the replicates of randomised quasi-Monte Carlo [L'Ecuyer & Lemieux
- * 2002]) give bars_variance (bars.h) an unbiased estimate.  Measured on the
- * Cornell box (PT, 32 samples a pixel): two copies instead of one cost
- * +5 % variance at 64x64 and 256x256, +12 % at 16x16; four would cost
- * +48 % at 16x16 (docs/error-bars.md). */
+ * 2002]) give bars_variance (bars.h) an unbiased estimate.  Two copies
+ * cost a few per cent of variance, four much more (docs/error-bars.md,
+ * "2. Two independent replicates, v_rep"). */
 #define PT_REPLICATES 2
 
 /* The eye vertex the photon gather needs (one per pixel per iteration). */

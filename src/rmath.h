@@ -1,8 +1,8 @@
 /* rmath.h -- mcpm's own sine, cosine and tangent, the same bits everywhere.
  *
  * What it does: libm's sin/cos/tan are not correctly rounded, and libms
- * differ in the last bit (glibc against mingw-w64, measured in
- * docs/porting.md), and one flipped bit in a sampled direction changes a
+ * differ in the last bit (docs/porting.md, "Float reproducibility: what
+ * changes the bits"), and one flipped bit in a sampled direction changes a
  * path.  These are written with + - * / on IEEE doubles only, which every
  * C99 platform with FLT_EVAL_METHOD 0 rounds identically, so an image no
  * longer depends on the libm.  port.h maps r_sin, r_cos, r_tan here.
@@ -13,10 +13,11 @@
  * quadrant k mod 4 picks the sign and function.  The float versions do
  * the same in double with shorter series and round once.  All are inline
  * here but the double tangent (rmath.c), so that sin and cos of one angle
- * side by side share one reduction.  Accuracy, measured by
- * tests/unit/test_rmath.c against libm and asserted there: double sin/cos within 1 ulp, tan within
- * 2.5 ulp (0.77, 0.78 and 2.01 measured); float sin/cos/tan within 0.5 ulp
- * plus the one double rounding (correctly rounded in >99.9 % of cases).
+ * side by side share one reduction.  Accuracy, asserted by
+ * tests/unit/test_rmath.c against libm: double sin/cos within 1 ulp, tan
+ * within 2.5 ulp, float sin/cos/tan within 0.5 ulp plus the one double
+ * rounding (the measured errors: docs/porting.md, "rmath: sine, cosine and
+ * tangent without libm").
  * The reduction is exact for |x| < 2^19 pi (k fits in 20 bits); beyond it
  * the result is still the same on every platform but loses accuracy as |x|
  * grows -- mcpm's arguments are angles below 2 pi.  NaN and infinities give
@@ -146,9 +147,9 @@ MCPM_RM_INLINE double rm_cos(double x)
 
 /* The float versions, inline so that r_sin(phi) and r_cos(phi) side by
  * side share one reduction and both series (the compiler merges the
- * identical arithmetic): called through the double versions, sin and cos
- * made a PT render 7 % slower than glibc's sincosf, these 2 %
- * (docs/porting.md, "rmath").  A float argument reduced in double keeps about 2^-60
+ * identical arithmetic), as glibc fuses sinf and cosf into sincosf (the
+ * cost against it: docs/porting.md, "rmath: sine, cosine and tangent
+ * without libm").  A float argument reduced in double keeps about 2^-60
  * relative accuracy, and degree 13 and 14 leave a truncation below 2^-45,
  * far under float's 2^-24: the one rounding to float is then correct but
  * in about one case in 2^20 (tests/unit/test_rmath.c counts them). */

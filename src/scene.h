@@ -28,15 +28,14 @@
  * beyond it they overflow and triangles silently vanish. */
 #define SCENE_COORD_MAX 1e12
 /* ... and the whole scene's bounding box at least 1e-9 wide: below about
- * 1e-12 those products underflow (measured: a scene scaled to 1e-14
- * renders 30 % dark). */
+ * 1e-12 those products underflow and light is lost (docs/scene-format.md,
+ * "Geometry limits"). */
 #define SCENE_EXTENT_MIN 1e-9
 /* Smallest sphere radius relative to max|centre_i|: 2^10 ulps of the
  * centre (float: r >= 2^-13 |c|, e.g. radius 0.12 at distance 1000;
- * double: r >= 2^-42 |c|).  Measured on a white furnace (albedo 0.5, exact
- * answer 2) centred at (1,1,1), float, same seed: error +0.36 % at 2^10
- * ulps (r = 1e-4), +1.2 % at 2^8, +3.9 % at 2^6, +19 % at 2^3 (r = 1e-6):
- * the hit points and ray origins are quantised to an ulp of the centre. */
+ * double: r >= 2^-42 |c|): the hit points and ray origins are quantised to
+ * an ulp of the centre, and a furnace's error grows as the radius shrinks
+ * towards it (docs/scene-format.md, "Geometry limits"). */
 #define SCENE_SPHERE_MIN_REL ((real)1024 * REAL_EPSILON)
 
 /* Material kinds.  In Heckbert's path notation a vertex on MAT_DIFFUSE is

@@ -81,8 +81,8 @@ static void visit(void *ctx, int i, real d2)
  * one kd_query_box over the block's hitpoints (their box, the largest R^2)
  * lists the candidates, at most SPPM_CANDIDATES, and each pixel tests only
  * those, so the block's queries share one descent of the tree instead of
- * making one each (1.6x faster on Cornell: docs/performance.md, "The
- * gather and stage scaling").  Every photon within a pixel's R is a
+ * making one each (docs/performance.md, "The gather and stage scaling").
+ * Every photon within a pixel's R is a
  * candidate (kd.h), so each pixel finds the same photons as its own
  * query; they are summed in the candidates' order, which depends on the
  * block's hitpoints only, never on the thread.  A block with more

@@ -4,10 +4,11 @@
  * differ only in --seed.  q = (the empirical variance, summed) / (the
  * mean estimated variance, summed), 1 when the error bars are right,
  * above 1 when they are too small; each case checks it
- * - on the whole image: within 20 % for pt (the issue's bound; eight
- *   independent 32-seed batches gave 1.015-1.100), [0.8, 1.3] for the
- *   hybrid (the issue asked for a factor of 2; 0.999-1.185 measured,
- *   sd 0.06), [0.85, 1.25] on the caustic close-up;
+ * - on the whole image: within 20 % for pt (error bars good to a fifth
+ *   in variance; eight independent 32-seed batches gave 1.015-1.100),
+ *   [0.8, 1.3] for the hybrid (well inside the factor of 2 that would
+ *   mislead a comparison; 0.999-1.185 measured, sd 0.06), [0.85, 1.25] on
+ *   the caustic close-up;
  * - on each 8x8 block of the whole box (its noisiest pixels dominate a
  *   block, so the bounds are wider);
  * - next to the noisiest 3 % of the pixels (the light's rim), where a

@@ -143,7 +143,8 @@ static inline double rl_sum_se(const double *c, int n, double *se)
  *            the baselines' alike.
  * Below twice the floor the reference does not resolve the hybrid's error
  * (and the floor is itself an estimate): clean, best and worst are then
- * NaN.  The verdict on the target (ratio <= 0.5, as the issue states it):
+ * NaN.  The verdict on the target (ratio <= 0.5: docs/results.md, "Equal
+ * time: the target this project holds itself to"):
  *   RL_MET            met, and met in the worst case too;
  *   RL_MET_MEASURED   met as measured, not beyond the reference's reach;
  *   RL_MISSED_REF     missed as measured, but the best case meets it (or
