@@ -151,7 +151,9 @@ $(BUILD)/obj/tools/tool.o: tools/tool.c $(STAMP) | $(BUILD)/obj/tools
 # A tool in more than one file keeps its other parts in a folder of its name.
 $(BUILD)/obj/tools/raybench_%.o: tools/bench/raybench/%.c $(STAMP) | $(BUILD)/obj/tools
 	$(TOOL_CC)
-$(BUILD)/raybench: $(BUILD)/obj/tools/raybench_rays.o
+$(BUILD)/raybench: $(BUILD)/obj/tools/raybench.o $(BUILD)/obj/tools/raybench_rays.o \
+		$(BUILD)/obj/tools/tool.o $(BUILD)/libmcpm.a
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
 $(BUILD)/obj/tools:
 	mkdir -p $@
 
