@@ -24,10 +24,20 @@ static const char usage_text[] =
     "                        sppm: stochastic progressive photon mapping (Hachisuka 2009)\n"
     "  --iterations N        number of iterations (default 32 unless --time is given)\n"
     "  --time SECONDS        stop starting iterations after this wall time\n"
+    "  --target-error E      stop after the first iteration whose estimated relative RMSE\n"
+    "                        (the --variance error bars: docs/error-bars.md) is at most E,\n"
+    "                        e.g. 0.01; --time and --iterations stay caps (none by default)\n"
+    "  --target-region X0,Y0,X1,Y1  estimate the error over pixels X0<=x<X1, Y0<=y<Y1 only\n"
+    "  --balance fixed|auto  photons per pass: the fixed --photons-* (default), or auto,\n"
+    "                        chosen from each part's variance and rays (docs/results.md)\n"
     "  --spp K               eye samples per pixel per iteration (default 2)\n"
     "  --threads N           worker threads (default: all cores; 1 = single thread)\n"
     "  --seed N              random seed (default 1); image = f(scene, seed, iterations)\n"
     "  --size WxH            override the scene's image size\n"
+    "  --camera EYE,LOOK,UP,FOV  override the scene's camera (or the default one that frames\n"
+    "                        a scene without a camera): 10 numbers, as a camera line\n"
+    "  --materials           print the materials as read (where each came from, what it\n"
+    "                        became, every statement ignored) on stdout; render nothing\n"
     "  --stats FILE          write key=value statistics (timings, rays, photons, Table 1/2)\n"
     "  --variance FILE       also write the estimated variance of each pixel (an error bar;\n"
     "                        .pfm keeps it exact; docs/error-bars.md)\n"
@@ -67,6 +77,8 @@ static int bad_usage(const char *fmt, const char *arg)
 #define OPT_IMG_WANTS "a file ending in .png, .ppm or .pfm, or FORMAT:FILE as pfm:- (stdout)"
 #define OPT_AOV_WANTS "FILE=EXPR, FILE ending in .png, .ppm or .pfm, or FORMAT:FILE as pfm:-"
 
+#define OPT_CAMERA_WANTS "EYE,LOOK,UP,FOV: 10 numbers, as 0,1,5,0,1,0,0,1,0,40"
+
 static const char *opt_wants(const char *opt)
 {
     static const char *const t[][2] = {{"-o", OPT_IMG_WANTS},
@@ -75,7 +87,10 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
-                                       {"--aov", OPT_AOV_WANTS}};
+                                       {"--balance", "fixed or auto"},
+                                       {"--target-region", "X0,Y0,X1,Y1, integers"},
+                                       {"--aov", OPT_AOV_WANTS},
+                                       {"--camera", OPT_CAMERA_WANTS}};
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
         if (strcmp(opt, t[i][0]) == 0)
@@ -124,7 +139,7 @@ static int parse_aov(struct cli *c, char *arg)
  * integers are read exactly, so a 64-bit --seed is never rounded. */
 enum num_dest {
     N_ITERATIONS, N_SPP, N_THREADS, N_SEED, N_TIME, N_DEPOSIT, N_EMIT, N_ALPHA, N_RADIUS,
-    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW
+    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW, N_TARGET
 };
 
 struct num_opt {
@@ -149,6 +164,7 @@ static const struct num_opt num_opts[] = {
     {"--max-depth", 1, 1, 1000000, 0, 0, 0, 0, N_MAX_DEPTH},
     {"--rr-depth", 1, 0, 1000000, 0, 0, 0, 0, N_RR_DEPTH},
     {"--preview", 0, 0, 0, 0.01, 1e9, 0, 0, N_PREVIEW},
+    {"--target-error", 0, 0, 0, 0, 1e9, 1, 0, N_TARGET},
 };
 
 /* A real bound as a reader writes it: 1000000000, 0.01, 1e-6. */
@@ -226,6 +242,7 @@ static int parse_number_opt(struct cli *c, const char *opt, const char *val)
     case N_MAX_DEPTH: c->ro.max_depth = (int)iv; break;
     case N_RR_DEPTH: c->ro.rr_depth = (int)iv; break;
     case N_PREVIEW: c->preview = v; break;
+    case N_TARGET: c->ro.target_error = v; break;
     }
     return 0;
 }
@@ -253,6 +270,67 @@ static int parse_size(struct cli *c, const char *v)
         return bad_value("--size", v, "out of range", allowed);
     c->size_w = (int)mw;
     c->size_h = (int)mh;
+    return 0;
+}
+
+/* --camera ex,ey,ez,lx,ly,lz,ux,uy,uz,fov: the numbers of a camera line,
+ * checked as the scene reader checks one. */
+static int parse_camera(struct cli *c, const char *v)
+{
+    double x[10];
+    struct err e;
+    const char *p = v;
+    char num[64];
+    int n = 0;
+    size_t k;
+    while (n < 10) {
+        k = strcspn(p, ",");
+        if (k >= sizeof num)
+            return bad_value("--camera", v, "not a decimal number", OPT_CAMERA_WANTS);
+        memcpy(num, p, k);
+        num[k] = '\0';
+        if (lex_number(num, &x[n++]) != 0)
+            return bad_value("--camera", v, "not 10 decimal numbers", OPT_CAMERA_WANTS);
+        if (!p[k])
+            break;
+        p += k + 1;
+    }
+    if (n != 10 || p[k])
+        return bad_value("--camera", v, "not 10 numbers", OPT_CAMERA_WANTS);
+    c->camera.eye = v3((real)x[0], (real)x[1], (real)x[2]);
+    c->camera.look = v3((real)x[3], (real)x[4], (real)x[5]);
+    c->camera.up = v3((real)x[6], (real)x[7], (real)x[8]);
+    c->camera.fov_deg = (real)x[9];
+    err_clear(&e);
+    if (scene_camera_check(&c->camera, &e))
+        return bad_value("--camera", v, e.msg, OPT_CAMERA_WANTS);
+    c->have_camera = 1;
+    return 0;
+}
+
+/* --target-region X0,Y0,X1,Y1: four integers of the number grammar; the
+ * image's size checks them (target_init). */
+static int parse_region(struct cli *c, const char *v)
+{
+    char buf[128], *p = buf, *q;
+    uint64_t m;
+    int i, neg;
+    if (strlen(v) >= sizeof buf)
+        return bad_value("--target-region", v, "too long", opt_wants("--target-region"));
+    strcpy(buf, v);
+    for (i = 0; i < 4; i++, p = q + 1) {
+        q = p + strcspn(p, ",");
+        if ((*q == ',') != (i < 3))
+            return bad_value("--target-region", v, "not X0,Y0,X1,Y1", opt_wants("--target-region"));
+        *q = '\0';
+        if (lex_integer(p, &neg, &m) || (neg && m) || m > SCENE_MAX_RES)
+            return bad_value("--target-region", v, "not four integers in [0, image size]",
+                             opt_wants("--target-region"));
+        c->ro.target_region[i] = (int)m;
+    }
+    if (c->ro.target_region[2] == 0 && c->ro.target_region[3] == 0)
+        return bad_value("--target-region", v, "empty", opt_wants("--target-region"));
+    c->region = 1;
     return 0;
 }
 
@@ -306,10 +384,18 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         if (strcmp(v, "on") && strcmp(v, "off"))
             return bad_value(a, v, "neither on nor off", opt_wants(a));
         c->ro.photon_aim = strcmp(v, "on") == 0;
+    } else if (strcmp(a, "--balance") == 0) {
+        if (strcmp(v, "fixed") && strcmp(v, "auto"))
+            return bad_value(a, v, "neither fixed nor auto", opt_wants(a));
+        c->ro.balance = strcmp(v, "auto") == 0;
+    } else if (strcmp(a, "--target-region") == 0) {
+        return parse_region(c, v);
     } else if (strcmp(a, "--aov") == 0) {
         return parse_aov(c, v);
     } else if (strcmp(a, "--size") == 0) {
         return parse_size(c, v);
+    } else if (strcmp(a, "--camera") == 0) {
+        return parse_camera(c, v);
     } else {
         return bad_usage("unknown option '%s'", a);
     }
@@ -337,6 +423,9 @@ int cli_parse(struct cli *c, int argc, char **argv)
         } else if (strcmp(a, "--quiet") == 0) {
             c->quiet = 1;
             continue;
+        } else if (strcmp(a, "--materials") == 0) {
+            c->materials = 1;
+            continue;
         } else if (a[0] != '-' || strcmp(a, "-") == 0) {
             if (c->scene)
                 return bad_usage("more than one scene given: '%s'", a);
@@ -361,7 +450,9 @@ int cli_parse(struct cli *c, int argc, char **argv)
             return 2;
     if (!c->scene)
         return bad_usage("%s", "no scene file given");
-    if (!c->iterations && c->time_limit <= 0)
+    if (c->region && !(c->ro.target_error > 0))
+        return bad_usage("%s", "--target-region needs --target-error");
+    if (!c->iterations && c->time_limit <= 0 && !(c->ro.target_error > 0))
         c->iterations = 32;
     return -1;
 }

@@ -45,20 +45,22 @@ struct id_row {
     uint64_t h[ID_N];
 };
 
-/* Generated at commit 5f4585d (gcc 12, x86-64, REAL=float). */
+/* Generated at commit 5f4585d (gcc 12, x86-64, REAL=float); the stats
+ * column again at main 850b221, whose --stats has the materials.* keys
+ * (the image, variance and AOV columns are 5f4585d's). */
 static const struct id_row id_table[] = {
-    {"cornell", "pt", {0xc9add8047a2eb499u, 0x4f2a0688aaf7b1b4u, 0xa4b35c0db88ccaf7u, 0xb1aa1f20a6326b07u, 0xfe0f932ab3db6d81u}},
-    {"cornell", "sppm", {0x255c458d7d4e0e69u, 0x9eedb9bdda02d156u, 0xca634e8074c6dea3u, 0x7bbfe2fabcb55171u, 0xb5eeaf915785e7fau}},
-    {"cornell", "hybrid", {0x0adeaf3eb0aae16au, 0xca938dca29cfe5c3u, 0x73413af1b85ab1eeu, 0xb1aa1f20a6326b07u, 0x4f4a1553b18b304eu}},
-    {"glass_point", "pt", {0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x77574d2f5ae848c5u}},
-    {"glass_point", "sppm", {0xf9c6f02b5d7713f3u, 0x1e7fb608dc44e8a3u, 0xf9c6f02b5d7713f3u, 0x65175fd30bdbc889u, 0x3e4e5ac5b549421du}},
-    {"glass_point", "hybrid", {0x1bbb91bd374a8d95u, 0x5bd96260649166afu, 0x1bbb91bd374a8d95u, 0x65175fd30bdbc889u, 0x64843cad4c92aba0u}},
-    {"ring", "pt", {0x87781700c080a922u, 0xccfa955a99ef5338u, 0xed4d7ca7a244909cu, 0x084543edadd391b3u, 0x30aafbd8383b5ff6u}},
-    {"ring", "sppm", {0x3f4d8a3a84cae65bu, 0xc4f3733f602463b5u, 0x3f4d8a3a84cae65bu, 0x65175fd30bdbc889u, 0xc2b62db0aa55f658u}},
-    {"ring", "hybrid", {0x138b6b840f817ac1u, 0x641a98c7a617cf60u, 0x7b136b43f9948c66u, 0x084543edadd391b3u, 0x37b028a656db7370u}},
-    {"shapes", "pt", {0x73a6b1d158b45a90u, 0x6e93bcfec686cea9u, 0xeb06ced8bc31cf24u, 0xe48294b43a7f8ec4u, 0x741b67734677c596u}},
-    {"shapes", "sppm", {0xd6558e86fd43d38bu, 0x3e6278189d1475a7u, 0xbf4d300270afbaabu, 0xa84bf3a6c30b4e8du, 0xdc516dd26786c657u}},
-    {"shapes", "hybrid", {0xa2baefa78f82fb18u, 0xd67d8548b2389307u, 0x37eb606b61c94c11u, 0xe48294b43a7f8ec4u, 0xafabade64404512eu}},
+    {"cornell", "pt", {0xc9add8047a2eb499u, 0x4f2a0688aaf7b1b4u, 0xa4b35c0db88ccaf7u, 0xb1aa1f20a6326b07u, 0x452e80f501742e69u}},
+    {"cornell", "sppm", {0x255c458d7d4e0e69u, 0x9eedb9bdda02d156u, 0xca634e8074c6dea3u, 0x7bbfe2fabcb55171u, 0x667b2a5e6e7fb2cau}},
+    {"cornell", "hybrid", {0x0adeaf3eb0aae16au, 0xca938dca29cfe5c3u, 0x73413af1b85ab1eeu, 0xb1aa1f20a6326b07u, 0x37800dc2e093fa2eu}},
+    {"glass_point", "pt", {0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x0bbf30e21b513634u}},
+    {"glass_point", "sppm", {0xf9c6f02b5d7713f3u, 0x1e7fb608dc44e8a3u, 0xf9c6f02b5d7713f3u, 0x65175fd30bdbc889u, 0xe14a414bb6ae57ceu}},
+    {"glass_point", "hybrid", {0x1bbb91bd374a8d95u, 0x5bd96260649166afu, 0x1bbb91bd374a8d95u, 0x65175fd30bdbc889u, 0xa434d029224fe79fu}},
+    {"ring", "pt", {0x87781700c080a922u, 0xccfa955a99ef5338u, 0xed4d7ca7a244909cu, 0x084543edadd391b3u, 0x6085999a930f9a0au}},
+    {"ring", "sppm", {0x3f4d8a3a84cae65bu, 0xc4f3733f602463b5u, 0x3f4d8a3a84cae65bu, 0x65175fd30bdbc889u, 0x25f24762eb77cb5cu}},
+    {"ring", "hybrid", {0x138b6b840f817ac1u, 0x641a98c7a617cf60u, 0x7b136b43f9948c66u, 0x084543edadd391b3u, 0x66de4390f03b3720u}},
+    {"shapes", "pt", {0x73a6b1d158b45a90u, 0x6e93bcfec686cea9u, 0xeb06ced8bc31cf24u, 0xe48294b43a7f8ec4u, 0xf072922e15d53416u}},
+    {"shapes", "sppm", {0xd6558e86fd43d38bu, 0x3e6278189d1475a7u, 0xbf4d300270afbaabu, 0xa84bf3a6c30b4e8du, 0xb10178e9f407161bu}},
+    {"shapes", "hybrid", {0xa2baefa78f82fb18u, 0xd67d8548b2389307u, 0x37eb606b61c94c11u, 0xe48294b43a7f8ec4u, 0xfc38d8911c2e000au}},
 };
 
 /* 64-bit FNV-1a of n bytes, continuing from h. */

@@ -161,7 +161,7 @@ static const struct {
     {MAT "sphere 0 0 0 -1e-300\n", "t.scene:3: sphere radius must be > 0 (got -1e-300)"},
 #ifdef MCPM_REAL_DOUBLE
     /* representable in double: the range holds, the scene goes on */
-    {MAT "sphere 0 0 0 1e-300\n", "t.scene: no camera"},
+    {MAT "sphere 0 0 0 1e-300\n", "t.scene: scene is only 2e-300 units wide (at least 1e-09: products of three coordinates would underflow): scale the scene up"},
     {"camera 0 0 0  0 0 1  0 1 0  179.999999999\n", "t.scene: scene has no geometry"},
 #else
     /* in range as written, out of it once rounded to float: said so */
@@ -186,8 +186,7 @@ static const struct {
     {"xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\xc3\xa9\n", "t.scene:1: unknown directive 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...'"},
     {TRI3 MAT "f 1 2 -9999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999\n", "t.scene:6: face index -999999999999999999999999999999999999999999999999999999999999999... out of range (have 3 vertices)"},
     {"v 1 2 9999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999\n", "t.scene:1: number out of range '9999999999999999999999999999999999999999999999999999999999999999...' (magnitude must be <= 1e15)"},
-    {"", "t.scene: no camera"},
-    {"# nothing\n" MAT TRI3 "f 1 2 3\n", "t.scene: no camera"},
+    {"", "t.scene: scene has no geometry"},
     {CAM, "t.scene: scene has no geometry"},
     {CAM MAT "v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n", "t.scene: scene has no geometry"},
     {CAM "pointlight 0 1 0 1 1 1\n", "t.scene: scene has no geometry"},
@@ -860,10 +859,11 @@ static void test_mtl_warnings(void)
                                    "using the default material (diffuse grey 0.8)") == 0,
                 "undefined material warning: %s:%d x%d \"%s\"", w ? w->file : "-", w ? w->line : 0,
                 n, w ? w->msg : "-");
-    /* ... and `f 2 1 3` repeats `f 1 3 2` (a rotation): a tenth kind */
+    /* ... and `f 1 3 2` covers `f 1 2 3` (reversed), `f 2 1 3` both (a
+     * rotation of the one): a tenth kind, at the first of them */
     w = warning(&s, "repeated face", &n);
-    TEST_ASSERT(w && n == 1 && strncmp(w->msg, "1 face repeats", 14) == 0, "repeated face: %s",
-                w ? w->msg : "-");
+    TEST_ASSERT(w && n == 1 && w->line == 8 && strncmp(w->msg, "2 faces repeat", 14) == 0,
+                "repeated face: %d: %s", w ? w->line : 0, w ? w->msg : "-");
     TEST_ASSERT(s.warnings.n == 10 && s.warnings.dropped == 0, "%d warnings, %d dropped",
                 s.warnings.n, s.warnings.dropped);
     /* the skipped colour keeps the value before it; the missing materials

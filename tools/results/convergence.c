@@ -3,7 +3,8 @@
  *
  *   convergence [--size WxH] [--seconds S] [--runs R] [--threads N]
  *               [--ref FILE.pfm | --ref-iterations N] [--algos a,b,c]
- *               [--photon-scale K] [--photon-aim on|off] [--spp K] [--checkpoints N]
+ *               [--photon-scale K] [--photon-aim on|off] [--balance auto] [--clock cpu]
+ *               [--spp K] [--checkpoints N]
  *               [--seed-base B] [--csv FILE] [--save PREFIX] SCENE
  *
  * The photon budget per pass is the paper's (50,000 stored / 400,000
@@ -28,7 +29,14 @@
  * tables; --save PREFIX writes the first run's final image of each
  * algorithm to PREFIX-ALGO.pfm, the equal-time images of docs/results.md.
  * --spp sets the eye samples per iteration (the balance sweep of
- * tools/results/results.sh), --seed-base the first seed (default 1000).
+ * tools/results/results.sh), --balance auto lets the render choose the photon
+ * budget (balance.h), --seed-base the first seed (default 1000), --clock
+ * cpu places the checkpoints in the process's CPU seconds instead of wall
+ * seconds (a machine shared with other jobs gives each run a different
+ * share of its cores; the CSV's seconds column is then CPU seconds too).
+ * A --ref of k times the size in each direction is box-filtered down (the
+ * pixel filter is a box, camera.h: the expected pixel is the mean of the
+ * k x k it covers), so smaller runs measure against the 256x256 references.
  *
  * Note that the reference has noise of its own: RMSE values far below the
  * reference's own noise level are not meaningful. */
@@ -112,6 +120,34 @@ static double cpu_seconds(void)
 static double photon_scale = 0;
 static int spp_opt = 0; /* 0: render_opts_default's */
 static int photon_aim = 1; /* --photon-aim on|off: the hybrid's aimed photons (aim.h) */
+static int balance_opt = 0; /* --balance auto */
+static int cpu_clock = 0;   /* --clock cpu: checkpoints in this process's CPU seconds */
+
+/* ref box-filtered to w x h when it is an integer multiple of it; 0, or
+ * -1 when it is not. */
+static int fit_reference(struct img *ref, int w, int h)
+{
+    struct img out;
+    struct err e;
+    int f = ref->w / w, x, y, c, i, j;
+    if (ref->w == w && ref->h == h)
+        return 0;
+    if (f < 1 || ref->w != f * w || ref->h != f * h || img_alloc(&out, w, h, &e))
+        return -1;
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++)
+            for (c = 0; c < 3; c++) {
+                double sum = 0;
+                for (j = 0; j < f; j++)
+                    for (i = 0; i < f; i++)
+                        sum += (double)ref->rgb[3 * ((size_t)(y * f + j) * (size_t)ref->w +
+                                                     (size_t)(x * f + i)) + (size_t)c];
+                out.rgb[3 * ((size_t)y * (size_t)w + (size_t)x) + (size_t)c] = (float)(sum / (f * f));
+            }
+    img_free(ref);
+    *ref = out;
+    return 0;
+}
 
 static int timed_run(const struct scene *s, enum render_algo a, int threads, uint64_t seed,
                      const double *ck, int nck, const struct img *ref, const char *save,
@@ -129,6 +165,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
     if (spp_opt > 0)
         o.spp = spp_opt;
     o.photon_aim = photon_aim;
+    o.balance = balance_opt;
     o.photons_deposit = (long)(o.photons_deposit * photon_scale + 0.5);
     o.photons_emit = (long)(o.photons_emit * photon_scale + 0.5);
     if (o.photons_deposit < 1)
@@ -146,7 +183,7 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
         double t;
         if (render_iterate(&r, &e))
             break;
-        t = sched_seconds() - t0;
+        t = cpu_clock ? cpu_seconds() - c0 : sched_seconds() - t0;
         while (k < nck && t >= ck[k]) {
             out->err[k] = rmse(&r.image, ref);
             out->t[k] = t;
@@ -218,8 +255,9 @@ static int usage(void)
 {
     fprintf(stderr, "usage: convergence [--size WxH] [--seconds S] [--runs R] "
                     "[--threads N] [--ref F.pfm | --ref-iterations N] [--algos LIST]\n"
-                    "       [--photon-scale K] [--photon-aim on|off] [--spp K] "
-                    "[--checkpoints N] [--seed-base B] [--csv F] [--save PREFIX] SCENE\n");
+                    "       [--photon-scale K] [--photon-aim on|off] [--balance auto] [--clock cpu] "
+                    "[--spp K]\n       [--checkpoints N] [--seed-base B] [--csv F] [--save PREFIX] "
+                    "SCENE\n");
     return 2;
 }
 
@@ -258,6 +296,10 @@ static int parse_args(int argc, char **argv, struct conv_args *a)
             a->save = v;
         else if (strcmp(o, "--photon-aim") == 0 && v)
             photon_aim = strcmp(v, "off") != 0;
+        else if (strcmp(o, "--balance") == 0 && v)
+            balance_opt = strcmp(v, "auto") == 0;
+        else if (strcmp(o, "--clock") == 0 && v)
+            cpu_clock = strcmp(v, "cpu") == 0;
         else if (o[0] != '-')
             a->scene = o, used = 0;
         else
@@ -268,7 +310,8 @@ static int parse_args(int argc, char **argv, struct conv_args *a)
 }
 
 /* Read the reference at a->refpath (default build/ref-SCENE-WxH-N.pfm into
- * buf), or render and write it when it is missing; 0 or 1. */
+ * buf), or render and write it when it is missing, and fit it to the size;
+ * 0, 1 (cannot make it) or 2 (a size it cannot be fitted to). */
 static int load_reference(struct conv_args *a, const struct scene *s, struct img *ref,
                           char *buf, size_t cap)
 {
@@ -283,6 +326,11 @@ static int load_reference(struct conv_args *a, const struct scene *s, struct img
         (make_reference(s, a->threads, a->ref_iters, ref) || img_write_file(ref, a->refpath, &e))) {
         fprintf(stderr, "convergence: cannot make the reference %s\n", a->refpath);
         return 1;
+    }
+    if (fit_reference(ref, a->w, a->h)) {
+        fprintf(stderr, "convergence: %s is %dx%d, not a multiple of %dx%d\n", a->refpath, ref->w,
+                ref->h, a->w, a->h);
+        return 2;
     }
     return 0;
 }
@@ -386,8 +434,8 @@ int main(int argc, char **argv)
      * 512x512: by default keep photons per pixel constant at other sizes. */
     if (photon_scale <= 0)
         photon_scale = (double)a.w * (double)a.h / (512.0 * 512.0);
-    if (load_reference(&a, &s, &ref, refbuf, sizeof refbuf))
-        return 1;
+    if ((i = load_reference(&a, &s, &ref, refbuf, sizeof refbuf)) != 0)
+        return i;
     for (i = 0; i < a.nck; i++) /* geometric checkpoints ending at `seconds` */
         ck[i] = a.seconds * pow(2.0, (double)(i - a.nck + 1));
     printf("# scene %s, %dx%d, %d thread(s), %d run(s) per algorithm, photon scale %g, "
