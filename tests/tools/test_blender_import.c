@@ -355,7 +355,7 @@ static void test_split(void)
         put(name, text);
         snprintf(path, sizeof path, "%.700s/split.txt", dir);
         snprintf(cmd, sizeof cmd,
-                 "%s%s -c 'import sys; sys.path.insert(0, \"tools\"); import blender_import as b; "
+                 "%s%s -c 'import sys; sys.path.insert(0, \"tools/ports\"); import blender_import as b; "
                  "import mcpm_scene as m; sc = m.read_scene(sys.argv[1]); t = b.split_lights(sc, "
                  "0.01)[\"lamp\"]; R = 0.01 * b.scene_size(sc); "
                  "c = lambda t: [t[2][(i + 1) %% 3] * t[1][(i + 2) %% 3] - t[2][(i + 2) %% 3] * "
