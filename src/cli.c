@@ -48,6 +48,8 @@ static const char usage_text[] =
     "  --photons-deposit N   photon pass stops at N stored photons (default 50000)\n"
     "  --photons-emit M      ... or at M emitted photons, whichever first (default 400000)\n"
     "  --photon-aim on|off   (hybrid) aim photons at the specular objects (default on)\n"
+    "  --shading-normals on|off  smooth shading from the meshes' OBJ vn (default on);\n"
+    "                        off: every triangle flat, as if the files had no vn\n"
     "  --alpha A             SPPM radius reduction, Eq. 1/2, in (0,1) (default 0.7)\n"
     "  --radius K            initial gather radius in pixel footprints (default 2)\n"
     "  --max-depth N         safety cap on path vertices (default 1024; Russian roulette\n"
@@ -87,6 +89,7 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
+                                       {"--shading-normals", "on or off"},
                                        {"--balance", "fixed or auto"},
                                        {"--target-region", "X0,Y0,X1,Y1, integers"},
                                        {"--aov", OPT_AOV_WANTS},
@@ -390,6 +393,10 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         c->ro.balance = strcmp(v, "auto") == 0;
     } else if (strcmp(a, "--target-region") == 0) {
         return parse_region(c, v);
+    } else if (strcmp(a, "--shading-normals") == 0) {
+        if (strcmp(v, "on") && strcmp(v, "off"))
+            return bad_value(a, v, "neither on nor off", opt_wants(a));
+        c->flat = strcmp(v, "off") == 0;
     } else if (strcmp(a, "--aov") == 0) {
         return parse_aov(c, v);
     } else if (strcmp(a, "--size") == 0) {

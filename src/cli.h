@@ -18,6 +18,7 @@ struct cli {
     const char *aov_path[PT_MAX_AOV]; /* into argv: see parse_aov */
     int iterations, quiet, size_w, size_h;
     int region;                       /* --target-region was given */
+    int flat; /* --shading-normals off: scene_drop_normals after loading */
     double time_limit, preview;
     struct scene_camera camera; /* --camera, when have_camera */
     int have_camera;

@@ -252,6 +252,8 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
  * on. */
 static int amend_scene(const struct cli *c, struct scene *s, struct err *e)
 {
+    if (c->flat)
+        scene_drop_normals(s);
     if (c->size_w) {
         s->width = c->size_w;
         s->height = c->size_h;
