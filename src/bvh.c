@@ -24,9 +24,9 @@
  * needs no swap), and Woop's axis permutation and shear. */
 struct bvh_ray {
     real o[3], d[3], inv[3], ginv[3]; /* ginv = inv x BVH_FAR_SCALE, for exits */
-    /* o, inv, ginv repeated once per child box: the 4-wide box test then
-     * loads them as vectors instead of broadcasting nine scalars per node
-     * visit (5 % fewer instructions per ray) */
+    /* o, inv, ginv repeated once per child box: the 4-wide box test loads
+     * them as vectors, not nine broadcast scalars per node visit
+     * (docs/performance-log.md, "Ray traversal: prefetch (2026-12-20)") */
     real o4[3][4], inv4[3][4], ginv4[3][4];
     int near[3], far[3]; /* plane rows of the entry / exit slab per axis */
     int kx, ky, kz;
@@ -127,15 +127,14 @@ MCPM_INLINE real bvh_max3(real a, real b, real c)
  * scale), the edge functions' largest magnitude max_e and the determinant
  * det, not be trusted?  Its rounding error is bounded by dt [Pharr et al.
  * 2016, §3.9.6], which grows with the vertices' distances from the origin
- * of the ray: on a long sliver like eps L^2 / W (8.8 % of the rays leaving
- * a 1000:1 sliver re-hit it), on a floor of half-size 1e7 seen from 1 unit
- * above to whole units.  Such a hit is decided again in double
- * (bvh_tri_refine).  Only hits nearer than 2^-10 of the farthest
+ * of the ray: on a long sliver like eps L^2 / W, on a floor of half-size
+ * 1e7 seen from 1 unit above to whole units (docs/verification.md, the
+ * sliver row of "Biases found by review").  Such a hit is decided again in
+ * double (bvh_tri_refine).  Only hits nearer than 2^-10 of the farthest
  * vertex's distance are looked at: t is wrong by more than itself only
  * there.  Every hit is asked, whatever the sign of its float t: on a big
- * triangle a genuine hit's float t can come out <= 0 (rays 1e-3 above a
- * floor of half-size 1e5 missed it 14 % of the time when only hits with
- * 0 < t <= tlim were asked; tests/test_stability.c, test_floor_hits). */
+ * triangle a genuine hit's float t can come out <= 0
+ * (tests/oracle/test_stability.c, test_floor_hits). */
 static int bvh_tri_untrusted(const real *c, real sz, real max_e, real det, real t)
 {
     real mz = r_fabs(sz) * bvh_max3(r_fabs(c[2]), r_fabs(c[5]), r_fabs(c[8]));
@@ -377,10 +376,10 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
 /* Push the child whose slot and entry distance the key carries: the write
  * is unconditional, the stack grows only if the child was hit (key below
  * `miss`, a local of bvh_step4). */
-#define BVH_PUSH(st, sp, nd, key)                                            \
+#define BVH_PUSH(stack, sp, nd, key)                                            \
     do {                                                                     \
-        st[sp].ref = (nd)->ref[(key) & 3];                                   \
-        st[sp].t = bvh_real_of((key) & ~(bvh_key)3);                         \
+        stack[sp].ref = (nd)->ref[(key) & 3];                                   \
+        stack[sp].t = bvh_real_of((key) & ~(bvh_key)3);                         \
         sp += (key) < miss;                                                  \
     } while (0)
 
@@ -395,11 +394,9 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
  * fewer than four, the start of the next block, the children of its first
  * child.  Issued before the boxes are tested, so the misses of the
  * siblings overlap with each other and with this step's work instead of
- * each stalling the traversal when it is popped.  Eight fixed addresses
- * from one load, no per-child select: 7% fewer instructions than
- * prefetching each child ref.  With it, 1.1-1.4x on the 1M-triangle scene,
- * whose 12 MiB of nodes miss the caches, and 1.1-1.3x on a 40k one
- * (docs/performance.md).  A macro, not a function:
+ * each stalling the traversal when it is popped; eight fixed addresses
+ * from one load, no per-child select (the figures: docs/performance-log.md,
+ * "Ray traversal: prefetch (2026-12-20)").  A macro, not a function:
  * gcc 12 finds a void function that only prefetches "pure" and may delete
  * its calls. */
 #define BVH_PREFETCH_KIDS(b, nd)                                             \
@@ -416,7 +413,7 @@ MCPM_INLINE real bvh_real_of(bvh_key k)
     } while (0)
 
 MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const struct bvh_ray *r, real tlim,
-                          struct bvh_stack *st, int *spp, int *ref)
+                          struct bvh_stack *stack, int *spp, int *ref)
 {
     const bvh_key miss = bvh_key_of(BVH_MISS), low = 3;
     real t[4];
@@ -433,9 +430,9 @@ MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const
     BVH_KSWAP(k0, k2);
     BVH_KSWAP(k1, k3);
     BVH_KSWAP(k1, k2);
-    BVH_PUSH(st, sp, nd, k3);
-    BVH_PUSH(st, sp, nd, k2);
-    BVH_PUSH(st, sp, nd, k1);
+    BVH_PUSH(stack, sp, nd, k3);
+    BVH_PUSH(stack, sp, nd, k2);
+    BVH_PUSH(stack, sp, nd, k1);
     *spp = sp;
     *ref = nd->ref[k0 & 3];
     return k0 < miss;
@@ -450,7 +447,7 @@ MCPM_INLINE int bvh_step4(const struct bvh *b, const struct bvh_node4 *nd, const
 static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax, int any, int brute,
                         struct bvh_best *h)
 {
-    struct bvh_stack st[BVH_STACK];
+    struct bvh_stack stack[BVH_STACK];
     int sp = 0, ref = brute ? -1 : 0, first = 0, count = b->nprims;
     for (;;) {
         if (ref < 0) {
@@ -460,15 +457,15 @@ static int bvh_traverse(const struct bvh *b, const struct bvh_ray *r, real tmax,
             }
             if (bvh_leaf(b, first, count, r, tmax, any, h))
                 return 1;
-        } else if (bvh_step4(b, &b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, st, &sp, &ref)) {
+        } else if (bvh_step4(b, &b->nodes[ref], r, (any ? tmax : h->t) * BVH_FAR_SCALE, stack, &sp, &ref)) {
             continue;
         }
         do {
             if (!sp)
                 return 0;
             sp--;
-        } while (!any && st[sp].t > h->t * BVH_FAR_SCALE);
-        ref = st[sp].ref;
+        } while (!any && stack[sp].t > h->t * BVH_FAR_SCALE);
+        ref = stack[sp].ref;
     }
 }
 
@@ -546,7 +543,7 @@ static int bvh_seg_box(const double *o, const double *d, double tmax, const real
  * compiler inlines into the hot path. */
 int bvh_prims_crossed(const struct bvh *b, const struct ray *r, real tmax)
 {
-    int st[BVH_STACK], sp = 0, n = 0, k;
+    int stack[BVH_STACK], sp = 0, n = 0, k;
     double o[3], d[3], tm = (double)tmax * (1 + 9.5367431640625e-07);
     if (!b->nprims || !(tmax > 0) || !v3_isfinite(r->o) || !v3_isfinite(r->d) || v3_is_zero(r->d))
         return 0;
@@ -554,9 +551,9 @@ int bvh_prims_crossed(const struct bvh *b, const struct ray *r, real tmax)
         o[k] = (double)v3_get(r->o, k);
         d[k] = (double)v3_get(r->d, k);
     }
-    st[sp++] = 0;
+    stack[sp++] = 0;
     while (sp) {
-        const struct bvh_node4 *nd = &b->nodes[st[--sp]];
+        const struct bvh_node4 *nd = &b->nodes[stack[--sp]];
         for (k = 0; k < 4; k++) {
             real lo[3], hi[3];
             int a;
@@ -569,7 +566,7 @@ int bvh_prims_crossed(const struct bvh *b, const struct ray *r, real tmax)
             if (nd->ref[k] < 0)
                 n += bvh_leaf_count(nd->ref[k]);
             else
-                st[sp++] = nd->ref[k];
+                stack[sp++] = nd->ref[k];
         }
     }
     return n;

@@ -168,7 +168,7 @@ static int write_outputs(const struct cli *c, const struct render *r, double sta
  * and an ETA) the time to E, whichever is furthest. */
 static double progress_share(const struct cli *c, const struct render *r, double elapsed)
 {
-    double frac = c->iterations ? (double)r->st.iterations / c->iterations : 0;
+    double frac = c->iterations ? (double)r->counters.iterations / c->iterations : 0;
     double eta = target_eta(&r->target);
     if (c->time_limit > 0 && elapsed / c->time_limit > frac)
         frac = elapsed / c->time_limit;
@@ -184,7 +184,7 @@ static void progress(const struct cli *c, const struct render *r, double elapsed
     fprintf(stderr, "\r[");
     for (i = 0; i < bar; i++)
         fputc(i < fill ? '#' : ' ', stderr);
-    fprintf(stderr, "] %3d%%  iteration %d  %.1fs", (int)(frac * 100), r->st.iterations, elapsed);
+    fprintf(stderr, "] %3d%%  iteration %d  %.1fs", (int)(frac * 100), r->counters.iterations, elapsed);
     if (c->ro.target_error > 0 && eta >= 0)
         fprintf(stderr, "  error %.3g -> %g  ETA %.1fs ", r->target.estimate, c->ro.target_error, eta);
     else if (c->ro.target_error > 0)
@@ -227,7 +227,7 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
         note_withheld(r, &said);
         if (r->target.stopped_by == TARGET_BY_TARGET || sys_interrupted())
             break;
-        if (c->iterations && r->st.iterations >= c->iterations) {
+        if (c->iterations && r->counters.iterations >= c->iterations) {
             target_finish(&r->target, TARGET_BY_ITERATIONS);
             break;
         }
@@ -332,7 +332,7 @@ int main(int argc, char **argv)
     if (r.an.warning[0])
         fprintf(stderr, "mcpm: warning: %s\n", r.an.warning);
     rc = render_loop(&c, &r, t0);
-    if (pt_imprecise_warning(&r.st.pt, e.msg, sizeof e.msg))
+    if (pt_imprecise_warning(&r.counters.pt, e.msg, sizeof e.msg))
         fprintf(stderr, "mcpm: warning: %s\n", e.msg);
     if (rc == 0 && write_outputs(&c, &r, sched_seconds() - t0))
         rc = 1;

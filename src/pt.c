@@ -228,10 +228,10 @@ static vec3 emission_found(const struct pt_pass *pp, const struct path *pa,
  * (radius.h: R_0's own samples found none). */
 static void add_distance(const struct pt_pass *pp, size_t pix, real d)
 {
-    if (pp->hit_dist[2 * pix + 1] > 0)
+    if (pp->r0_dist[2 * pix + 1] > 0)
         return;
-    pp->hit_dist[2 * pix] = (double)radius_sample(pp->radius, d);
-    pp->hit_dist[2 * pix + 1] = 1;
+    pp->r0_dist[2 * pix] = (double)radius_sample(pp->radius, d);
+    pp->r0_dist[2 * pix + 1] = 1;
 }
 
 /* Trace one eye path through image position (px, py) [paper §3.2];
@@ -240,25 +240,25 @@ static void add_distance(const struct pt_pass *pp, size_t pix, real d)
 static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, int record_hit,
                        struct rng *r, struct pt_counters *cnt)
 {
-    struct pt_states st;
+    struct pt_states states;
     struct path pa;
     struct path_vertex v;
     struct diff df;
-    int seen_diffuse = 0, need_hit = pp->hit && record_hit, track = pp->hit_dist != NULL;
+    int seen_diffuse = 0, need_hit = pp->hit && record_hit, track = pp->r0_dist != NULL;
 
     path_start(&pa, camera_ray(pp->cam, px, py), BSDF_RADIANCE, pp->rr_depth);
     if (track)
         diff_camera(&df, pp->cam, px, py);
-    states_start(pp, &st);
+    states_start(pp, &states);
     cnt->rays_primary++;
     while (pa.depth < pp->max_depth && path_next(pp->scene, pp->bvh, &pa, &v)) {
         if (track && !seen_diffuse)
             diff_transfer(&df, pa.ray.d, &v);
         cnt->imprecise += (uint64_t)path_imprecise(pa.reach, v.t);
         /* 1. emission reached by the last ray: completes prefix + L */
-        contribute(pp, &st, emission_found(pp, &pa, &v), pix, cnt);
+        contribute(pp, &states, emission_found(pp, &pa, &v), pix, cnt);
         /* 2. the vertex's own letter */
-        states_step(pp, &st, v.letter);
+        states_step(pp, &states, v.letter);
         if (v.letter == PATH_D && !seen_diffuse) {
             seen_diffuse = 1;
             if (need_hit)
@@ -267,11 +267,11 @@ static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, i
                 add_distance(pp, pix, diff_distance(&df, pa.ray.d));
             need_hit = 0;
         }
-        if (!need_hit && !states_any_live(pp, &st))
+        if (!need_hit && !states_any_live(pp, &states))
             break; /* nothing can be kept any more: stopping changes no kept value */
         /* 3. next-event estimation at a diffuse vertex: prefix + D + L */
         if (v.letter == PATH_D && pp->lights->n > 0)
-            contribute(pp, &st, v3_mul(pa.beta, nee(pp, &v, r, cnt)), pix, cnt);
+            contribute(pp, &states, v3_mul(pa.beta, nee(pp, &v, r, cnt)), pix, cnt);
         /* 4. BSDF sampling, Russian roulette, the next ray */
         if (!path_scatter(&pa, &v, r))
             break;
@@ -320,8 +320,8 @@ static void radius_samples(const struct pt_pass *pp, int x, int y, size_t pix,
         real v = ((real)(k / g) + rng_uniform(&r)) / (real)g;
         n += radius_chain(pp, (real)x + u, (real)y + v, &r, cnt, &d[n]);
     }
-    pp->hit_dist[2 * pix] = n > 0 ? (double)radius_typical(d, n) : 0;
-    pp->hit_dist[2 * pix + 1] = n > 0 ? 1 : 0;
+    pp->r0_dist[2 * pix] = n > 0 ? (double)radius_typical(d, n) : 0;
+    pp->r0_dist[2 * pix + 1] = n > 0 ? 1 : 0;
 }
 
 /* Which of the pixel's spp samples records this iteration's hitpoint: a
@@ -350,7 +350,7 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         pp->hit[pix].valid = 0;
         khit = hitpoint_sample(pp, iteration, pix);
     }
-    if (pp->hit_dist && iteration == 0)
+    if (pp->r0_dist && iteration == 0)
         radius_samples(pp, x, y, pix, c);
     if (pp->bars.add)
         for (k = 0; k < 3; k++)
@@ -384,8 +384,8 @@ static void tile_job(void *ctx, int job, int worker)
     struct pt_counters c;
     int x, y;
     /* Count on the stack and add once per tile: the workers' counters are
-     * neighbours in one array, and incrementing them per ray made the two
-     * cores fight over their cache line (docs/performance.md). */
+     * neighbours in one array and share a cache line (docs/performance-log.md,
+     * "make bench: measured 2026-12-20 evening, on a quiet machine"). */
     memset(&c, 0, sizeof c);
     for (y = t.y0; y < t.y1; y++)
         for (x = t.x0; x < t.x1; x++)

@@ -46,10 +46,9 @@
  * but its iterations would be negatively correlated and no error bar
  * could be computed from the image's own samples; independent copies
  * (the replicates of randomised quasi-Monte Carlo [L'Ecuyer & Lemieux
- * 2002]) give bars_variance (bars.h) an unbiased estimate.  Measured on the
- * Cornell box (PT, 32 samples a pixel): two copies instead of one cost
- * +5 % variance at 64x64 and 256x256, +12 % at 16x16; four would cost
- * +48 % at 16x16 (docs/error-bars.md). */
+ * 2002]) give bars_variance (bars.h) an unbiased estimate.  Two copies
+ * cost a few per cent of variance, four much more (docs/error-bars.md,
+ * "2. Two independent replicates, v_rep"). */
 #define PT_REPLICATES 2
 
 /* The eye vertex the photon gather needs (one per pixel per iteration). */
@@ -109,14 +108,14 @@ struct pt_pass {
     double *sum;                /* 3 per pixel: sum of kept contributions */
     double *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;    /* the hitpoint sample's first diffuse vertex */
-    double *hit_dist;           /* 2 per pixel: distance to E S* D and count (radius.h) */
+    double *r0_dist;           /* 2 per pixel: distance to E S* D and count (radius.h) */
     struct pt_counters *counters; /* one per worker */
     struct pt_bars_hook bars;     /* the error bars' hook, or add = NULL */
 };
 
 /* Run the PT pass of iteration `iteration` (0-based) over the whole image
  * on the pool.  Adds into sum and aov_sum, overwrites hit[], fills in
- * hit_dist[] (R_0's samples at iteration 0) and adds into the counters.  The pass is set up once per render and
+ * r0_dist[] (R_0's samples at iteration 0) and adds into the counters.  The pass is set up once per render and
  * only read here. */
 void pt_run(const struct pt_pass *pp, int iteration, struct sched *pool);
 

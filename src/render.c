@@ -1,7 +1,7 @@
 /* render.c -- see render.h.
  *
  * Buffers (w*h pixels): sum and aov_sum (3 doubles: the PT sums), hit (the
- * iteration's hitpoints), hit_dist (2 doubles: the equivalent distance
+ * iteration's hitpoints), r0_dist (2 doubles: the equivalent distance
  * of radius.h for R_0, and its count), ppm.px (N, R^2, tau).  Per-worker
  * counter arrays are summed in worker order after each pass: exact integer
  * totals.
@@ -140,8 +140,8 @@ static int alloc_buffers(struct render *r, struct err *e)
     }
     if (photons) {
         r->hit = zalloc(np, sizeof *r->hit, &total);
-        r->hit_dist = zalloc(np * 2, sizeof(double), &total);
-        if (!r->hit || !r->hit_dist)
+        r->r0_dist = zalloc(np * 2, sizeof(double), &total);
+        if (!r->hit || !r->r0_dist)
             return err_oom(e, NULL, 0, "the render buffers", total);
     }
     if (r->bars_on && bars_init(&r->bars, np, photons, e))
@@ -151,7 +151,7 @@ static int alloc_buffers(struct render *r, struct err *e)
         return -1;
     if (img_alloc(&r->image, r->w, r->h, e))
         return -1;
-    r->st.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov + r->opt.variance);
+    r->counters.memory_bytes = total + np * 12 * (size_t)(1 + r->opt.naov + r->opt.variance);
     return 0;
 }
 
@@ -199,7 +199,7 @@ static void setup_pt(struct render *r)
         pp->bars.ctx = &r->bars;
     }
     pp->hit = r->an.run_photons ? r->hit : NULL;
-    pp->hit_dist = r->an.run_photons ? r->hit_dist : NULL;
+    pp->r0_dist = r->an.run_photons ? r->r0_dist : NULL;
     pp->counters = r->pt_cnt;
 }
 
@@ -216,12 +216,12 @@ static void setup_photons(struct render *r)
     ph->pm = &r->pm;
     g->scene = r->scene;
     g->hit = r->hit;
-    g->hit_dist = r->hit_dist;
+    g->r0_dist = r->r0_dist;
     g->radius = &r->radius;
     g->pm = &r->pm;
     g->alpha = r->opt.alpha;
     g->tile = r->opt.tile;
-    g->st = &r->ppm;
+    g->sppm = &r->ppm;
     g->counters = r->sppm_cnt;
     if (r->bars_on) { /* the error bars (bars.h) */
         g->bars.add = bars_add_photons;
@@ -261,24 +261,24 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     setup_pt(r);
     if (r->an.run_photons)
         setup_photons(r);
-    r->st.memory_bytes += bvh_memory_bytes(r->bvh);
+    r->counters.memory_bytes += bvh_memory_bytes(r->bvh);
     return 0;
 }
 
 static void phase_pt(struct render *r, int iteration)
 {
     pt_run(&r->pt, iteration, r->pool);
-    pt_counters_collect(&r->st.pt, r->pt_cnt, r->opt.threads);
+    pt_counters_collect(&r->counters.pt, r->pt_cnt, r->opt.threads);
 }
 
 static int phase_photons(struct render *r, int iteration, struct err *e)
 {
     if (photon_run(&r->photons, iteration, r->pool, e))
         return -1;
-    r->st.rays_photon += r->pm.rays;
-    r->st.rays_photon_kept += r->pm.rays_kept;
-    r->st.photons_nonfinite += r->pm.nonfinite;
-    r->st.photons_deposited += (double)r->pm.n;
+    r->counters.rays_photon += r->pm.rays;
+    r->counters.rays_photon_kept += r->pm.rays_kept;
+    r->counters.photons_nonfinite += r->pm.nonfinite;
+    r->counters.photons_deposited += (double)r->pm.n;
     return 0;
 }
 
@@ -288,19 +288,19 @@ static int phase_gather(struct render *r, struct err *e)
         bars_photon_pass(&r->bars, (double)r->pm.emitted);
     if (sppm_run(&r->gather, r->pool, e))
         return -1;
-    sppm_counters_collect(&r->st.gather, r->sppm_cnt, r->opt.threads);
-    r->st.photons_emitted = r->ppm.emitted;
+    sppm_counters_collect(&r->counters.gather, r->sppm_cnt, r->opt.threads);
+    r->counters.photons_emitted = r->ppm.emitted;
     return 0;
 }
 
 static void phase_compose(struct render *r)
 {
-    double n = (double)r->st.iterations * (double)r->opt.spp;
+    double n = (double)r->counters.iterations * (double)r->opt.spp;
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
     compose_image(&r->image, r->sum, n, ppm, r->pool);
     if (r->variance.rgb)
-        bars_variance(&r->variance, r->sum, &r->bars, r->st.iterations, r->opt.spp, ppm, r->pool);
+        bars_variance(&r->variance, r->sum, &r->bars, r->counters.iterations, r->opt.spp, ppm, r->pool);
     for (i = 0; i < r->opt.naov; i++)
         compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL,
                       r->pool);
@@ -308,18 +308,18 @@ static void phase_compose(struct render *r)
 
 static void track_memory(struct render *r)
 {
-    size_t m = r->st.memory_bytes + photon_memory_bytes(&r->pm) + sppm_memory_bytes(&r->ppm);
-    if (m > r->st.memory_peak_bytes)
-        r->st.memory_peak_bytes = m;
+    size_t m = r->counters.memory_bytes + photon_memory_bytes(&r->pm) + sppm_memory_bytes(&r->ppm);
+    if (m > r->counters.memory_peak_bytes)
+        r->counters.memory_peak_bytes = m;
 }
 
 /* --balance auto (balance.h): the photon budget of the passes to come,
  * from the parts' variance and the rays each part has counted. */
 static void phase_balance(struct render *r)
 {
-    const struct pt_counters *c = &r->st.pt;
-    struct balance_evidence ev = {r->st.iterations, 0, 0, (double)(c->rays_primary +
-                                  c->rays_bounce + c->rays_shadow), (double)r->st.rays_photon_kept};
+    const struct pt_counters *c = &r->counters.pt;
+    struct balance_evidence ev = {r->counters.iterations, 0, 0, (double)(c->rays_primary +
+                                  c->rays_bounce + c->rays_shadow), (double)r->counters.rays_photon_kept};
     if (!r->an.run_photons || !balance_due(&r->bal, ev.iterations))
         return;
     bars_parts(&r->bars, r->sum, ev.iterations, r->opt.spp, &r->ppm, &ev.v_pt, &ev.v_ph);
@@ -331,7 +331,7 @@ static void phase_balance(struct render *r)
 /* The estimate against --target-error (target.h), after the compose. */
 static void phase_target(struct render *r)
 {
-    const struct stats_counters *s = &r->st;
+    const struct stats_counters *s = &r->counters;
     struct target_evidence ev = {s->iterations, r->an.run_photons, (double)s->gather.photons_found};
     if (r->opt.target_error > 0)
         target_update(&r->target, &r->image, &r->variance, &ev, s->seconds_pt +
@@ -340,23 +340,23 @@ static void phase_target(struct render *r)
 
 int render_iterate(struct render *r, struct err *e)
 {
-    int it = r->st.iterations;
+    int it = r->counters.iterations;
     double t0 = sched_seconds(), t1, t2, t3;
     phase_balance(r);
     phase_pt(r, it);
     t1 = sched_seconds();
-    r->st.seconds_pt += t1 - t0;
+    r->counters.seconds_pt += t1 - t0;
     if (r->an.run_photons && phase_photons(r, it, e))
         return -1;
     t2 = sched_seconds();
-    r->st.seconds_photon_trace += t2 - t1;
+    r->counters.seconds_photon_trace += t2 - t1;
     if (r->an.run_photons && phase_gather(r, e))
         return -1;
     t3 = sched_seconds();
-    r->st.seconds_gather += t3 - t2;
-    r->st.iterations++;
+    r->counters.seconds_gather += t3 - t2;
+    r->counters.iterations++;
     phase_compose(r);
-    r->st.seconds_reconstruct += sched_seconds() - t3;
+    r->counters.seconds_reconstruct += sched_seconds() - t3;
     phase_target(r);
     track_memory(r);
     return 0;
@@ -383,7 +383,7 @@ void render_free(struct render *r)
     bars_free(&r->bars);
     img_free(&r->variance);
     free(r->hit);
-    free(r->hit_dist);
+    free(r->r0_dist);
     free(r->pt_cnt);
     free(r->sppm_cnt);
     photon_map_free(&r->pm);
@@ -413,7 +413,7 @@ static void fill_stats_input(const struct render *r, double seconds_total,
     memset(in, 0, sizeof *in);
     in->algo = render_algo_name(r->opt.algo);
     in->an = &r->an;
-    in->st = &r->st;
+    in->counters = &r->counters;
     in->aim_on = r->aim.on;
     in->aim_targets = r->aim.ntargets;
     in->aim_lights = r->aim.lights_aiming;

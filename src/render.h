@@ -89,7 +89,7 @@ struct render {
     /* their buffers */
     double *sum, *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;
-    double *hit_dist;
+    double *r0_dist;      /* 2 per pixel: R_0's equivalent distance and count (radius.h) */
     struct pt_counters *pt_cnt;
     struct photon_map pm;
     struct sppm_state ppm;
@@ -99,7 +99,7 @@ struct render {
     struct bars bars;         /* the error bars' sums (opt.variance) */
     struct img variance;      /* per-pixel variance of image (opt.variance; negated
                                  where not to be trusted: bars_variance) */
-    struct stats_counters st;
+    struct stats_counters counters;
     int bars_on;              /* the error bars' sums are kept (variance, target, balance) */
     struct target target;     /* the estimate and the stop at E (target.h) */
     struct balance bal;       /* --balance auto's state between iterations (balance.h) */
