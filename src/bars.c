@@ -69,14 +69,15 @@ void bars_add_pt(void *ctx, int iteration, size_t pix, const double d[3])
         b->sum2[3 * pix + k] += d[k] * d[k];
         if (iteration % PT_REPLICATES == 0) /* replicate 0's own sum: the other is sum minus it */
             b->rep[3 * pix + k] += d[k];
-        ext_update(b->ext + 6 * pix + k, d[k], iteration == 0);
+        ext_update(b->ext + 6 * pix + k, d[k], iteration == b->first_iteration);
     }
 }
 
-void bars_photon_pass(struct bars *b, double emitted)
+void bars_photon_pass(struct bars *b, int iteration, double emitted)
 {
     b->n2 += emitted * emitted;
-    if (b->passes % PT_REPLICATES == 0)
+    b->pass_rep0 = iteration % PT_REPLICATES == 0;
+    if (b->pass_rep0)
         b->emitted_rep += emitted;
     b->passes++;
 }
@@ -91,7 +92,7 @@ void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted
         double z = phi[c] / (MCPM_PI * R2);
         b->z2[3 * pix + c] += z * z;
         b->nz[3 * pix + c] += emitted * z;
-        if ((b->passes - 1) % PT_REPLICATES == 0)
+        if (b->pass_rep0)
             b->zrep[3 * pix + c] += z;
     }
 }

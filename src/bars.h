@@ -52,6 +52,8 @@ struct bars {
     double *z2, *nz, *zrep;
     double n2, emitted_rep;
     int passes;
+    int pass_rep0;       /* the pass counted last is replicate 0's */
+    int first_iteration; /* the render's first iteration (a slice's A): ext starts there */
     double *work;
     size_t np;
     long untrusted; /* pixels marked untrusted by the last bars_variance */
@@ -67,9 +69,9 @@ size_t bars_memory_bytes(const struct bars *b);
  * pixel pix's own sum d[3] of iteration `iteration`. */
 void bars_add_pt(void *ctx, int iteration, size_t pix, const double d[3]);
 
-/* A photon pass of `emitted` photons is about to be gathered: count it
- * (call once per pass, before sppm_run). */
-void bars_photon_pass(struct bars *b, double emitted);
+/* The photon pass of iteration `iteration`, `emitted` photons, is about
+ * to be gathered: count it (call once per pass, before sppm_run). */
+void bars_photon_pass(struct bars *b, int iteration, double emitted);
 
 /* The gather's hook (sppm.h, struct sppm_bars_hook; ctx is a struct bars):
  * pixel pix's flux phi[3] (Eq. 4) of the pass counted last, which

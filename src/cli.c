@@ -75,7 +75,11 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
-                                       {"--aov", OPT_AOV_WANTS}};
+                                       {"--aov", OPT_AOV_WANTS},
+                                       {"--checkpoint", "a file name"},
+                                       {"--resume", "a checkpoint file"},
+                                       {"--radius-schedule", "progressive or global"},
+                                       {"--iterations-range", "A:B, integers 0 <= A < B <= 1000000000"}};
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
         if (strcmp(opt, t[i][0]) == 0)
@@ -124,7 +128,7 @@ static int parse_aov(struct cli *c, char *arg)
  * integers are read exactly, so a 64-bit --seed is never rounded. */
 enum num_dest {
     N_ITERATIONS, N_SPP, N_THREADS, N_SEED, N_TIME, N_DEPOSIT, N_EMIT, N_ALPHA, N_RADIUS,
-    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW
+    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW, N_CKPT_EVERY
 };
 
 struct num_opt {
@@ -149,6 +153,7 @@ static const struct num_opt num_opts[] = {
     {"--max-depth", 1, 1, 1000000, 0, 0, 0, 0, N_MAX_DEPTH},
     {"--rr-depth", 1, 0, 1000000, 0, 0, 0, 0, N_RR_DEPTH},
     {"--preview", 0, 0, 0, 0.01, 1e9, 0, 0, N_PREVIEW},
+    {"--checkpoint-every", 0, 0, 0, 0, 1e9, 0, 0, N_CKPT_EVERY},
 };
 
 /* A real bound as a reader writes it: 1000000000, 0.01, 1e-6. */
@@ -226,6 +231,7 @@ static int parse_number_opt(struct cli *c, const char *opt, const char *val)
     case N_MAX_DEPTH: c->ro.max_depth = (int)iv; break;
     case N_RR_DEPTH: c->ro.rr_depth = (int)iv; break;
     case N_PREVIEW: c->preview = v; break;
+    case N_CKPT_EVERY: c->checkpoint_every = v; break;
     }
     return 0;
 }
@@ -253,6 +259,28 @@ static int parse_size(struct cli *c, const char *v)
         return bad_value("--size", v, "out of range", allowed);
     c->size_w = (int)mw;
     c->size_h = (int)mh;
+    return 0;
+}
+
+/* --iterations-range A:B: decimal integers, 0 <= A < B <= 10^9. */
+static int parse_range(struct cli *c, const char *v)
+{
+    const char *x = strchr(v, ':');
+    char a[32];
+    uint64_t ia = 0, ib = 0;
+    int na = 0, nb = 0;
+    size_t n = x ? (size_t)(x - v) : 0;
+    if (!x || n >= sizeof a)
+        return bad_value("--iterations-range", v, "not A:B", opt_wants("--iterations-range"));
+    memcpy(a, v, n);
+    a[n] = '\0';
+    if (lex_integer(a, &na, &ia) || lex_integer(x + 1, &nb, &ib) || na || nb || ia >= ib ||
+        ib > 1000000000)
+        return bad_value("--iterations-range", v, "not a range A:B of iterations",
+                         opt_wants("--iterations-range"));
+    c->ro.first_iteration = (int)ia;
+    c->iterations = (int)(ib - ia);
+    c->range = 1;
     return 0;
 }
 
@@ -308,12 +336,39 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         c->ro.photon_aim = strcmp(v, "on") == 0;
     } else if (strcmp(a, "--aov") == 0) {
         return parse_aov(c, v);
+    } else if (strcmp(a, "--checkpoint") == 0) {
+        c->checkpoint = v;
+    } else if (strcmp(a, "--resume") == 0) {
+        c->resume = v;
+    } else if (strcmp(a, "--radius-schedule") == 0) {
+        if (strcmp(v, "progressive") && strcmp(v, "global"))
+            return bad_value(a, v, "unknown schedule", opt_wants(a));
+        c->ro.radius_global = strcmp(v, "global") == 0;
+    } else if (strcmp(a, "--iterations-range") == 0) {
+        return parse_range(c, v);
     } else if (strcmp(a, "--size") == 0) {
         return parse_size(c, v);
     } else {
         return bad_usage("unknown option '%s'", a);
     }
     return 0;
+}
+
+/* The options that only make sense together; -1 to continue. */
+static int cli_check(struct cli *c)
+{
+    if (c->range && !c->checkpoint)
+        return bad_usage("%s", "--iterations-range writes a slice: name it with --checkpoint FILE");
+    if (c->range && c->ro.algo != RENDER_PT && !c->ro.radius_global)
+        return bad_usage("%s", "--iterations-range needs --radius-schedule global (the "
+                               "progressive radius of an iteration depends on the ones before)");
+    if (c->range && c->time_limit > 0)
+        return bad_usage("%s", "--iterations-range renders its iterations: no --time");
+    if (!c->out && !c->range)
+        c->out = "mcpm.png";
+    if (!c->iterations && c->time_limit <= 0)
+        c->iterations = 32;
+    return -1;
 }
 
 /* Returns -1 to continue, or an exit status. */
@@ -323,7 +378,8 @@ int cli_parse(struct cli *c, int argc, char **argv)
     memset(c, 0, sizeof *c);
     render_opts_default(&c->ro);
     c->ro.threads = sched_cpu_count();
-    c->out = "mcpm.png";
+    c->out = NULL;
+    c->checkpoint_every = 600;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int rc;
@@ -361,8 +417,6 @@ int cli_parse(struct cli *c, int argc, char **argv)
             return 2;
     if (!c->scene)
         return bad_usage("%s", "no scene file given");
-    if (!c->iterations && c->time_limit <= 0)
-        c->iterations = 32;
-    return -1;
+    return cli_check(c);
 }
 

@@ -15,6 +15,9 @@
 struct cli {
     struct render_opts ro;
     const char *scene, *out, *stats, *variance;
+    const char *checkpoint, *resume; /* --checkpoint, --resume (NULL: none) */
+    double checkpoint_every;         /* seconds between checkpoints (default 600) */
+    int range;                       /* --iterations-range A:B given (A in ro) */
     const char *aov_path[PT_MAX_AOV]; /* into argv: see parse_aov */
     int iterations, quiet, size_w, size_h;
     double time_limit, preview;

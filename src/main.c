@@ -69,16 +69,20 @@ static int write_variance(const struct render *r, const char *name, struct io_ou
     return rc;
 }
 
-/* -o, each --aov, --variance, --stats; `file` drops an image's FORMAT:. */
+/* -o, each --aov, --variance, --stats (and, to be checked only,
+ * --checkpoint); `file` drops an image's FORMAT:, `aov` is an AOV's index. */
 struct outputs {
-    const char *opt[PT_MAX_AOV + 3], *path[PT_MAX_AOV + 3], *file[PT_MAX_AOV + 3];
+    const char *opt[PT_MAX_AOV + 4], *path[PT_MAX_AOV + 4], *file[PT_MAX_AOV + 4];
+    int aov[PT_MAX_AOV + 4];
     int n;
 };
 
-static void add_output(struct outputs *l, const char *opt, const char *path)
+static void add_output(struct outputs *l, const char *opt, const char *path, int aov)
 {
     l->opt[l->n] = opt;
-    l->file[l->n] = strcmp(opt, "--stats") ? img_file_part(path) : path;
+    l->file[l->n] = strcmp(opt, "--stats") && strcmp(opt, "--checkpoint") ? img_file_part(path)
+                                                                          : path;
+    l->aov[l->n] = aov;
     l->path[l->n++] = path;
 }
 
@@ -86,13 +90,14 @@ static void list_outputs(const struct cli *c, int with_stats, struct outputs *l)
 {
     int i;
     l->n = 0;
-    add_output(l, "-o", c->out);
+    if (c->out) /* a slice writes its image only when asked */
+        add_output(l, "-o", c->out, -1);
     for (i = 0; i < c->ro.naov; i++)
-        add_output(l, "--aov", c->aov_path[i]);
+        add_output(l, "--aov", c->aov_path[i], i);
     if (c->variance)
-        add_output(l, "--variance", c->variance);
+        add_output(l, "--variance", c->variance, -1);
     if (with_stats && c->stats)
-        add_output(l, "--stats", c->stats);
+        add_output(l, "--stats", c->stats, -1);
 }
 
 /* Before the scene is read: two outputs naming one file or stream, or an
@@ -105,6 +110,8 @@ static int check_outputs(const struct cli *c)
     struct err e;
     int i, j;
     list_outputs(c, 1, &l);
+    if (c->checkpoint)
+        add_output(&l, "--checkpoint", c->checkpoint, -1);
     for (i = 0; i < l.n; i++) {
         if (io_same_file(l.file[i], c->scene)) {
             fprintf(stderr, "mcpm: %s '%s' is the scene file\n", l.opt[i], l.path[i]);
@@ -149,7 +156,7 @@ static int write_outputs(const struct cli *c, const struct render *r, double sta
                 (io_out_open(&o[i], l.file[i], &e) ||
                  (strcmp(l.opt[i], "--stats") == 0 ? render_write_stats_to(r, &o[i], stats_seconds, &e)
                   : strcmp(l.opt[i], "--variance") == 0 ? write_variance(r, l.path[i], &o[i], &e)
-                  : img_write_named(i == 0 ? &r->image : &r->aov_image[i - 1], l.path[i], &o[i], &e))))
+                  : img_write_named(l.aov[i] < 0 ? &r->image : &r->aov_image[l.aov[i]], l.path[i], &o[i], &e))))
                 bad = i;
         for (k = 0; k < l.n && bad < 0; k++) /* a stream's commit only closes it */
             if (io_is_stream(l.file[k]) == streams && io_out_commit(&o[k], &e))
@@ -182,16 +189,28 @@ static void progress(const struct cli *c, int it, double elapsed)
     fflush(stderr);
 }
 
+/* The checkpoint, if asked for; 0, or prints and -1. */
+static int checkpoint(const struct cli *c, const struct render *r)
+{
+    struct err e;
+    err_clear(&e);
+    if (!c->checkpoint || render_checkpoint(r, c->checkpoint, &e) == 0)
+        return 0;
+    fprintf(stderr, "mcpm: --checkpoint '%s': %s\n", c->checkpoint, e.msg);
+    return -1;
+}
+
 /* Iterate until the iteration count or the time is reached, or a signal
- * came.  At least one iteration always completes, so an interrupted render
- * still leaves a real image. */
+ * came.  At least one iteration always completes (unless a resumed
+ * checkpoint holds them all), so an interrupted render still leaves a
+ * real image. */
 static int render_loop(const struct cli *c, struct render *r, double t0)
 {
     struct err e;
-    double last_preview = t0;
+    double last_preview = t0, last_ckpt = t0;
     int show = !c->quiet && sys_stderr_is_terminal();
     err_clear(&e);
-    for (;;) {
+    while (!c->iterations || r->st.iterations < c->iterations) {
         double now;
         if (render_iterate(r, &e)) {
             print_err(&e);
@@ -208,10 +227,33 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
                 return 1;
             last_preview = now;
         }
+        if (c->checkpoint && now - last_ckpt >= c->checkpoint_every) {
+            if (checkpoint(c, r))
+                return 1;
+            last_ckpt = now;
+        }
     }
     if (show)
         fprintf(stderr, "\n");
     return 0;
+}
+
+/* --resume: load the checkpoint into r (render_init done).  -1 to go on,
+ * or the exit status (2: refused, nothing written; 1: out of memory). */
+static int resume(const struct cli *c, struct render *r)
+{
+    struct err e;
+    err_clear(&e);
+    if (render_resume(r, c->resume, &e)) {
+        print_err(&e);
+        return e.oom ? 1 : 2;
+    }
+    if (c->iterations && r->st.iterations > c->iterations) {
+        fprintf(stderr, "mcpm: --resume '%s': the checkpoint holds %d iterations, more than "
+                        "the %d asked for\n", c->resume, r->st.iterations, c->iterations);
+        return 2;
+    }
+    return -1;
 }
 
 int main(int argc, char **argv)
@@ -251,10 +293,15 @@ int main(int argc, char **argv)
     }
     if (r.an.warning[0])
         fprintf(stderr, "mcpm: warning: %s\n", r.an.warning);
+    if (c.resume && (rc = resume(&c, &r)) >= 0) {
+        render_free(&r);
+        scene_free(&s);
+        return rc;
+    }
     rc = render_loop(&c, &r, t0);
     if (pt_imprecise_warning(&r.st.pt, e.msg, sizeof e.msg))
         fprintf(stderr, "mcpm: warning: %s\n", e.msg);
-    if (rc == 0 && write_outputs(&c, &r, sched_seconds() - t0))
+    if (rc == 0 && (write_outputs(&c, &r, sched_seconds() - t0) || checkpoint(&c, &r)))
         rc = 1;
     if (rc == 0 && sys_interrupted())
         rc = 130;

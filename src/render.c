@@ -146,6 +146,7 @@ static int alloc_buffers(struct render *r, struct err *e)
     }
     if (r->opt.variance && bars_init(&r->bars, np, photons, e))
         return -1;
+    r->bars.first_iteration = r->opt.first_iteration;
     total += bars_memory_bytes(&r->bars);
     if (r->opt.variance && img_alloc(&r->variance, r->w, r->h, e))
         return -1;
@@ -223,6 +224,7 @@ static void setup_photons(struct render *r)
     g->tile = r->opt.tile;
     g->st = &r->ppm;
     g->counters = r->sppm_cnt;
+    g->global = r->opt.radius_global;
     if (r->opt.variance) { /* the error bars (bars.h) */
         g->bars.add = bars_add_photons;
         g->bars.ctx = &r->bars;
@@ -276,10 +278,11 @@ static int phase_photons(struct render *r, int iteration, struct err *e)
     return 0;
 }
 
-static int phase_gather(struct render *r, struct err *e)
+static int phase_gather(struct render *r, int iteration, struct err *e)
 {
     if (r->opt.variance)
-        bars_photon_pass(&r->bars, (double)r->pm.emitted);
+        bars_photon_pass(&r->bars, iteration, (double)r->pm.emitted);
+    r->gather.shrink = sppm_global_shrink(iteration, r->opt.alpha);
     if (sppm_run(&r->gather, r->pool, e))
         return -1;
     sppm_counters_collect(&r->st.gather, r->sppm_cnt, r->opt.threads);
@@ -287,7 +290,7 @@ static int phase_gather(struct render *r, struct err *e)
     return 0;
 }
 
-static void phase_compose(struct render *r)
+void render_compose(struct render *r)
 {
     double n = (double)r->st.iterations * (double)r->opt.spp;
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
@@ -309,8 +312,10 @@ static void track_memory(struct render *r)
 
 int render_iterate(struct render *r, struct err *e)
 {
-    int it = r->st.iterations;
+    int it = r->opt.first_iteration + r->st.iterations;
     double t0 = sched_seconds(), t1, t2, t3;
+    if (r->opt.radius_global && r->hit_dist) /* R_0 from this pass's hitpoints alone */
+        memset(r->hit_dist, 0, 2 * sizeof(double) * (size_t)r->w * (size_t)r->h);
     phase_pt(r, it);
     t1 = sched_seconds();
     r->st.seconds_pt += t1 - t0;
@@ -318,12 +323,12 @@ int render_iterate(struct render *r, struct err *e)
         return -1;
     t2 = sched_seconds();
     r->st.seconds_photon_trace += t2 - t1;
-    if (r->an.run_photons && phase_gather(r, e))
+    if (r->an.run_photons && phase_gather(r, it, e))
         return -1;
     t3 = sched_seconds();
     r->st.seconds_gather += t3 - t2;
     r->st.iterations++;
-    phase_compose(r);
+    render_compose(r);
     r->st.seconds_reconstruct += sched_seconds() - t3;
     track_memory(r);
     return 0;

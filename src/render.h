@@ -53,6 +53,8 @@ struct render_opts {
     int variance;             /* keep the error-bar sums: r->variance (--variance) */
     int photon_aim;           /* hybrid: aim photons at specular targets (aim.h; default 1) */
     long pilot_photons;       /* photons the pilot pass may trace (default 500,000) */
+    int radius_global;        /* --radius-schedule global: passes independent (sppm.h) */
+    int first_iteration;      /* the first iteration rendered: a slice's A (default 0) */
 };
 
 /* Fill `o` with the defaults (documented in --help and README). */
@@ -93,6 +95,7 @@ struct render {
     struct img variance;      /* per-pixel variance of image (opt.variance; negated
                                  where not to be trusted: bars_variance) */
     struct stats_counters st;
+    uint64_t scene_hash;      /* a merge's (no scene): its slices' ckpt_scene_hash */
 };
 
 /* Analyse the scene for algorithm `algo` (analyse_scene; no allocation). */
@@ -100,9 +103,28 @@ void render_analyse(const struct scene *s, enum render_algo algo, struct analyse
 
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
                 struct err *e);
-/* One iteration; afterwards r->image (and r->aov_image[]) hold the current
- * estimate. */
+/* One iteration, number opt.first_iteration + st.iterations; afterwards
+ * r->image (and r->aov_image[]) hold the current estimate. */
 int render_iterate(struct render *r, struct err *e);
+/* Compose r->image, the AOVs and the variance from the sums (as the end
+ * of render_iterate does). */
+void render_compose(struct render *r);
+
+/* The checkpoint (render_ckpt.c, ckpt.h): the options text a checkpoint
+ * of this render carries, the whole progressive state to `path`, and back
+ * (after render_init with the same scene and options; refused with a
+ * message naming the difference otherwise). */
+void render_ckpt_opts(const struct render *r, char *out, size_t n);
+int render_checkpoint(const struct render *r, const char *path, struct err *e);
+int render_resume(struct render *r, const char *path, struct err *e);
+
+/* The merge of slices (tools/merge.c): a render with no scene whose sums
+ * are those of the slices at paths[0..n), in order of their first
+ * iteration, refused on gaps, overlaps, other scenes or other options.
+ * r->image etc. hold the composed union (render_checkpoint writes it as
+ * one slice); render_free frees it. */
+int render_merge(struct render *r, const char *const *paths, int n, int threads,
+                 struct err *e);
 void render_free(struct render *r);
 
 /* Write the stats (stats.h: the key table is src/stats.c) as `key=value`

@@ -44,6 +44,24 @@ void sppm_update(struct sppm_pixel *px, double M, const double phi[3], double al
         px->tau[c] = (px->tau[c] + phi[c]) * ratio; /* Eq. 5 */
 }
 
+void sppm_update_global(struct sppm_pixel *px, double M, const double phi[3], double R2)
+{
+    int c;
+    px->N += M;
+    px->R2 = 1;
+    for (c = 0; c < 3; c++)
+        px->tau[c] += phi[c] / R2;
+}
+
+double sppm_global_shrink(int iteration, double alpha)
+{
+    double f = 1;
+    int k;
+    for (k = 1; k < iteration + 1; k++) /* iteration i + 1 of the paper's 1-based count */
+        f *= (k + alpha) / (k + 1);
+    return f;
+}
+
 void sppm_radiance(const struct sppm_pixel *px, double emitted, double out[3])
 {
     int c;
@@ -95,28 +113,34 @@ struct gather_block {
     int slot[SPPM_CANDIDATES];
 };
 
-/* R_0 at the pixel's first hitpoint (radius.h); 0 if it gathers nothing. */
-static int pixel_ready(const struct sppm_pass *g, size_t pix)
+/* The squared gather radius of pixel pix in this pass, 0 if it gathers
+ * nothing.  Progressive: R_0 at the pixel's first hitpoint (radius.h),
+ * then Eq. 2's.  Global: R_0 from this pass's own hitpoint distances,
+ * times the pass's shrink factor (sppm.h). */
+static double pixel_r2(const struct sppm_pass *g, size_t pix)
 {
     struct sppm_pixel *px = &g->st->px[pix];
+    double r;
     if (!g->hit[pix].valid)
         return 0;
-    if (px->R2 <= 0) {
-        double r = radius_initial(g->radius, g->hit_dist[2 * pix], g->hit_dist[2 * pix + 1]);
-        if (!(r > 0))
-            return 0;
-        px->R2 = r * r;
-    }
-    return 1;
+    if (px->R2 > 0 && !g->global)
+        return px->R2;
+    r = radius_initial(g->radius, g->hit_dist[2 * pix], g->hit_dist[2 * pix + 1]);
+    if (!(r > 0))
+        return 0;
+    if (g->global)
+        return r * r * g->shrink;
+    px->R2 = r * r;
+    return px->R2;
 }
 
 static void gather_pixel(const struct sppm_pass *g, const struct gather_block *b, size_t pix,
-                         struct sppm_counters *cnt)
+                         double R2, struct sppm_counters *cnt)
 {
     const struct pt_hitpoint *hp = &g->hit[pix];
     struct sppm_pixel *px = &g->st->px[pix];
     struct gather_acc a;
-    real r2 = (real)px->R2;
+    real r2 = (real)R2;
     int k;
     a.ph = g->st->tph;
     a.m = &g->scene->mats[hp->mat];
@@ -134,8 +158,11 @@ static void gather_pixel(const struct sppm_pass *g, const struct gather_block *b
     a.phi[1] *= (double)hp->weight.y;
     a.phi[2] *= (double)hp->weight.z;
     if (g->bars.add)
-        g->bars.add(g->bars.ctx, pix, a.phi, (double)g->pm->emitted, px->R2);
-    sppm_update(px, a.M, a.phi, g->alpha);
+        g->bars.add(g->bars.ctx, pix, a.phi, (double)g->pm->emitted, R2);
+    if (g->global)
+        sppm_update_global(px, a.M, a.phi, R2);
+    else
+        sppm_update(px, a.M, a.phi, g->alpha);
     cnt->hitpoints++;
     cnt->photons_found += (uint64_t)a.M;
 }
@@ -153,11 +180,12 @@ static void gather_block(const struct sppm_pass *g, int x0, int y0, int x1, int 
         for (x = x0; x < x1; x++) {
             size_t pix = (size_t)y * w + (size_t)x;
             vec3 p = g->hit[pix].p;
-            if (!pixel_ready(g, pix))
+            double r2 = pixel_r2(g, pix);
+            if (!(r2 > 0))
                 continue;
             lo = any ? v3_min(lo, p) : p;
             hi = any ? v3_max(hi, p) : p;
-            r2max = (real)g->st->px[pix].R2 > r2max ? (real)g->st->px[pix].R2 : r2max;
+            r2max = (real)r2 > r2max ? (real)r2 : r2max;
             any = 1;
         }
     if (!any)
@@ -166,8 +194,9 @@ static void gather_block(const struct sppm_pass *g, int x0, int y0, int x1, int 
     for (y = y0; y < y1; y++)
         for (x = x0; x < x1; x++) {
             size_t pix = (size_t)y * w + (size_t)x;
-            if (g->hit[pix].valid && g->st->px[pix].R2 > 0)
-                gather_pixel(g, &b, pix, cnt);
+            double r2 = pixel_r2(g, pix);
+            if (r2 > 0)
+                gather_pixel(g, &b, pix, r2, cnt);
         }
 }
 

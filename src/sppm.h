@@ -21,6 +21,19 @@
  * Initial radius: at the first iteration in which a pixel has a hitpoint,
  * R_0 = radius_initial() (radius.h, the whole rule).
  *
+ * The global schedule (--radius-schedule global; probabilistic PPM,
+ * Knaus & Zwicker 2011) carries nothing from one pass to the next: pass i
+ * (1-based) gathers within
+ *
+ *   R_i^2 = R_0^2 prod_{k=1}^{i-1} (k + alpha) / (k + 1)
+ *
+ * with R_0 from that pass's own hitpoint distances, and adds Phi_i / R_i^2
+ * to tau, keeping R^2 = 1, so L_c = tau / (N_e pi) is the mean of the
+ * passes' own estimates Phi_i / (n_i pi R_i^2) weighted by n_i / N_e --
+ * the same weighting Eq. 5 gives the progressive estimate (tau_i / R_i^2
+ * = sum_j Phi_j / R_j^2).  Passes are then independent, so any set of
+ * them can run on another machine and be summed (docs/farm.md).
+ *
  * Owns: the per-pixel array, the kd-tree over the photons of the current
  * pass, the copy of their positions it indexes and a copy of the photons in
  * the tree's slot order, which the gather reads (sppm_free).  Only the
@@ -61,6 +74,14 @@ void sppm_free(struct sppm_state *st);
 /* Eq. 1, 2 and 5 for one pixel: M photons found, total weighted flux phi. */
 void sppm_update(struct sppm_pixel *px, double M, const double phi[3], double alpha);
 
+/* The global schedule's update of a pixel that gathered M photons of flux
+ * phi within R2 this pass: N += M, tau += phi / R2, R^2 = 1. */
+void sppm_update_global(struct sppm_pixel *px, double M, const double phi[3], double R2);
+
+/* prod_{k=1}^{i-1} (k + alpha) / (k + 1) for 0-based iteration
+ * `iteration` = i - 1: R_i^2 / R_0^2 of the global schedule. */
+double sppm_global_shrink(int iteration, double alpha);
+
 /* L_c = tau / (N_e pi R^2) into out[3] (zero while R or N_e is zero). */
 void sppm_radiance(const struct sppm_pixel *px, double emitted, double out[3]);
 
@@ -88,6 +109,8 @@ struct sppm_pass {
     const struct photon_map *pm;      /* this iteration's photons */
     double alpha;                     /* --alpha, in (0, 1): Eq. 1, 2 */
     int tile;                         /* tile edge in pixels */
+    int global;                       /* the global radius schedule (above) */
+    double shrink;                    /* global: this pass's sppm_global_shrink */
     /* outputs (owned by the caller) */
     struct sppm_state *st;
     struct sppm_counters *counters;    /* one per worker */

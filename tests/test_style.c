@@ -31,7 +31,7 @@ static const struct {
     {"path", 6}, {"radius", 6}, {"diff", 6},
     {"pt", 7}, {"photon", 7}, {"sppm", 7}, {"compose", 7},
     {"bars", 8},
-    {"analyse", 9}, {"stats", 9},
+    {"analyse", 9}, {"stats", 9}, {"ckpt", 9},
     {"render", 10},
     {"cli", 11}, {"main", 11},
 };
@@ -45,7 +45,7 @@ struct file {
 };
 
 /* The module a file name belongs to: NAME.c, NAME.h, NAME_impl.h,
- * NAME_parse.c, NAME_build.c, NAME_surface.c. */
+ * NAME_parse.c, NAME_build.c, NAME_surface.c, NAME_ckpt.c. */
 static int module_of(const char *file)
 {
     char base[64];
@@ -61,7 +61,8 @@ static int module_of(const char *file)
             return i;
         if (strncmp(base, modules[i].name, k) == 0 &&
             (strcmp(base + k, "_impl") == 0 || strcmp(base + k, "_parse") == 0 ||
-             strcmp(base + k, "_build") == 0 || strcmp(base + k, "_surface") == 0))
+             strcmp(base + k, "_build") == 0 || strcmp(base + k, "_surface") == 0 ||
+             strcmp(base + k, "_ckpt") == 0))
             return i;
     }
     return -1;
