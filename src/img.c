@@ -467,11 +467,15 @@ double img_mean(const struct img *im)
 int img_difference(const struct img *a, const struct img *b, struct img_diff *d, struct err *e)
 {
     size_t i, n = (size_t)a->w * (size_t)a->h * 3;
-    double se = 0, ma = 0, mb = 0, mx = 0;
+    double se = 0, ma = 0, mb = 0, mx = 0, mu = 0;
     if (a->w != b->w || a->h != b->h)
         return err_set(e, NULL, 0, "image sizes differ: %dx%d vs %dx%d", a->w, a->h, b->w, b->h);
     for (i = 0; i < n; i++) {
         double x = (double)a->rgb[i] - (double)b->rgb[i];
+        double big = fabs((double)a->rgb[i]) > fabs((double)b->rgb[i]) ? fabs((double)a->rgb[i])
+                                                                        : fabs((double)b->rgb[i]);
+        double u = x == 0 ? 0 : big > 0 ? fabs(x) / ldexp(1.0, ilogb(big) - 23) : (double)INFINITY;
+        mu = u > mu || u != u ? u : mu;
         se += x * x;
         ma += (double)a->rgb[i];
         mb += (double)b->rgb[i];
@@ -482,6 +486,7 @@ int img_difference(const struct img *a, const struct img *b, struct img_diff *d,
     d->mean_a = n ? ma / (double)n : 0;
     d->mean_b = n ? mb / (double)n : 0;
     d->max_abs = mx;
+    d->max_ulps = mu;
     /* relative to the reference's mean: a black reference makes any
      * non-black image infinitely far; NaN anywhere stays NaN */
     d->rel_rmse = d->mean_b > 0 ? d->rmse / d->mean_b

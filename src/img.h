@@ -93,9 +93,11 @@ double img_mean(const struct img *im);
  * +Inf if b is black and a is not, NaN if either holds a NaN), both means
  * and the largest absolute difference.  The one place mcpm's tools
  * measure an image error (tools/rmse, tools/convergence); img_mean the
- * one mean. */
+ * one mean.  max_ulps: the largest difference of one channel in units in
+ * the last place of a float of the larger magnitude (0 when equal; a
+ * merge of slices must stay within 1: docs/farm.md). */
 struct img_diff {
-    double rmse, rel_rmse, mean_a, mean_b, max_abs;
+    double rmse, rel_rmse, mean_a, mean_b, max_abs, max_ulps;
 };
 int img_difference(const struct img *a, const struct img *b, struct img_diff *d, struct err *e);
 int img_read_pfm_mem(const void *data, size_t n, struct img *im, struct err *e);

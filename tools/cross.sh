@@ -31,6 +31,8 @@
 # `build/cross-native/rmse X.pfm NATIVE.pfm --max-rel TOL` is the pass/fail
 # check (a NaN or infinite relative RMSE fails too).
 #
+# and a checkpoint written natively resumed on the target and back, each
+# compared bit for bit with the same build's uninterrupted render.
 # The tolerances are per render, set from measurements (docs/porting.md):
 # builds whose float bits differ (s390x without -fexcess-precision=fast,
 # x87 i686) stayed below 5e-6 on the cornell renders and 3e-4 on
@@ -172,6 +174,28 @@ render() {
         --threads "$th" -o "$2" "scenes/$s.scene" 2>/dev/null
 }
 
+# A checkpoint crosses the byte order both ways (docs/farm.md): the native
+# build writes one at iteration 2 and the target resumes it to 4, the
+# target writes one and the native build resumes it; each resumed image
+# (and its variance) must be bit-identical to the same build's
+# uninterrupted 4 iterations.  $1 binary (with qemu), $2 folder, $3 name,
+# $4 iterations, $5 extra options.
+ckpt_render() {
+    $1 --quiet --size 16x16 --photons-deposit 5000 --algo sppm --iterations "$4" \
+        -o "$2/$3.pfm" --variance "$2/$3.var.pfm" $5 scenes/cornell.scene 2>"$2/$3.err"
+}
+ckpt_check() {
+    if cmp -s "$2/$3.pfm" "$2/$4.pfm" && cmp -s "$2/$3.var.pfm" "$2/$4.var.pfm"; then
+        echo "ok   $1: resumed bit-identical to the uninterrupted run"
+        passed=$((passed + 1))
+    else
+        echo "FAIL $1: resumed image differs from the uninterrupted run: $(cat "$2/$3.err")"
+        failed=$((failed + 1))
+    fi
+}
+ckpt_render "$nat/mcpm" $nat/img ck-full 4 ""
+ckpt_render "$nat/mcpm" $nat/img ck-half 2 "--checkpoint $nat/img/native.ckpt"
+
 for spec in $renders; do
     f=$nat/img/$(name_of "$spec").pfm
     render "$nat/mcpm" "$f" "$spec" || {
@@ -251,6 +275,13 @@ for t in $targets; do
             failed=$((failed + 1))
         fi
     done
+    echo "--- $t: checkpoints across the byte order"
+    ckpt_render "$q $b/mcpm" "$b/img" ck-full 4 ""
+    ckpt_render "$q $b/mcpm" "$b/img" ck-half 2 "--checkpoint $b/img/$t.ckpt"
+    ckpt_render "$q $b/mcpm" "$b/img" ck-resumed 4 "--resume $nat/img/native.ckpt"
+    ckpt_check "$t resumes a native checkpoint" "$b/img" ck-resumed ck-full
+    ckpt_render "$nat/mcpm" "$nat/img" ck-resumed-$t 4 "--resume $b/img/$t.ckpt"
+    ckpt_check "native resumes a $t checkpoint" "$nat/img" ck-resumed-$t ck-full
     t3=$(now)
     echo "--- $t: build $((t1 - t0)) s, tests $((t2 - t1)) s, renders $((t3 - t2)) s"
 done

@@ -1,7 +1,7 @@
 /* merge.c -- join slices of one render into the image of their union.
  *
  *   build/merge -o OUT [--aov FILE]... [--variance V] [--stats S]
- *               [--checkpoint C] [--threads N] SLICE...
+ *               [--checkpoint C] [--threads N] [--expect REF.pfm] SLICE...
  *
  * Each SLICE is a file `mcpm --iterations-range A:B --checkpoint SLICE`
  * wrote (or a checkpoint; docs/farm.md).  The slices, in any order, must
@@ -12,7 +12,9 @@
  * double sums are associated differently: docs/farm.md, "Why one ulp").
  * --aov FILE names the slices' i-th AOV (in the order they were given to
  * mcpm), --checkpoint C writes the union as one slice again, so merges
- * can be merged.  Needs neither the scene nor mcpm.  Exit 0, 1 (a write
+ * can be merged.  --expect REF.pfm (after writing) compares the union's
+ * image with REF, one run over the same iterations, and exits 3 when a
+ * channel differs by more than one float ulp.  Needs neither the scene nor mcpm.  Exit 0, 1 (a write
  * or memory failure), 2 (bad usage or a refused slice: nothing written).
  */
 #include <stdio.h>
@@ -26,12 +28,12 @@
 static int usage(const char *why)
 {
     fprintf(stderr, "merge: %s\nusage: merge -o OUT [--aov FILE]... [--variance V] "
-                    "[--stats S] [--checkpoint C] [--threads N] SLICE...\n", why);
+                    "[--stats S] [--checkpoint C] [--threads N] [--expect REF.pfm] SLICE...\n", why);
     return 2;
 }
 
 struct merge_args {
-    const char *out, *variance, *stats, *checkpoint;
+    const char *out, *variance, *stats, *checkpoint, *expect;
     const char *aov[PT_MAX_AOV];
     int naov, threads, nslices;
     const char **slices;
@@ -59,6 +61,8 @@ static int parse(struct merge_args *a, int argc, char **argv)
             a->stats = v;
         else if (strcmp(o, "--checkpoint") == 0)
             a->checkpoint = v;
+        else if (strcmp(o, "--expect") == 0)
+            a->expect = v;
         else if (strcmp(o, "--aov") == 0 && a->naov < PT_MAX_AOV)
             a->aov[a->naov++] = v;
         else if (strcmp(o, "--threads") == 0 && atoi(v) >= 1 && atoi(v) <= SCHED_MAX_THREADS)
@@ -104,6 +108,24 @@ static int write_all(const struct merge_args *a, const struct render *r, double 
     return 1;
 }
 
+/* --expect: within one float ulp of ref, channel by channel?  0, or 3. */
+static int expect(const struct render *r, const char *ref)
+{
+    struct img im;
+    struct img_diff d;
+    struct err e;
+    memset(&im, 0, sizeof im);
+    err_clear(&e);
+    if (img_read_pfm(ref, &im, &e) || img_difference(&r->image, &im, &d, &e)) {
+        fprintf(stderr, "merge: --expect '%s': %s\n", ref, e.msg);
+        img_free(&im);
+        return 3;
+    }
+    img_free(&im);
+    printf("merge: the union's image is within %.3g float ulp of '%s'\n", d.max_ulps, ref);
+    return d.max_ulps <= 1 ? 0 : 3;
+}
+
 int main(int argc, char **argv)
 {
     struct merge_args a;
@@ -130,6 +152,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "merge: %s\n", e.msg);
         rc = 1;
     }
+    if (rc == 0 && a.expect)
+        rc = expect(&r, a.expect);
     render_free(&r);
     return rc;
 }
