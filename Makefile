@@ -20,6 +20,8 @@
 #                        CROSSCHECK_QUICK=1: the short version CI runs)
 #   make results         docs/results.md: Fig. 3 plots, time-to-target, pictures
 #                        (tens of minutes; RESULTS_QUICK=1: a few)
+#   make cluster-check   a split render on a real one-node Slurm cluster started
+#                        here (root; apt-get install slurm-wlm munge; ~1 min)
 #   make embree-bench    mcpm's BVH against Embree in one process (needs
 #                        libembree-dev; not part of all or test; a few minutes)
 #
@@ -84,7 +86,7 @@ TOOL_BIN = $(TOOL_SRC:tools/%.c=$(BUILD)/%)
 
 STAMP := $(BUILD)/flags.$(shell printf '%s' '$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cksum | cut -d' ' -f1)
 
-.PHONY: all test run bench onefile clean fuzz mutants
+.PHONY: all test run bench onefile clean fuzz mutants cluster-check
 # Keep the objects of tests and tools (pattern-chain intermediates), so a
 # second `make` has nothing to do.  They are named one by one: an empty
 # `.SECONDARY:` would make the flags stamp secondary too, and a missing
@@ -141,6 +143,10 @@ test: all
 FUZZ_TARGET ?= reader
 fuzz:
 	MAKE="$(MAKE)" FUZZ_TARGET=$(FUZZ_TARGET) sh tests/fuzz/run.sh $(BUILD) $(SECONDS)
+
+# Not part of test: starts munged, slurmctld and slurmd (tools/cluster/check.sh).
+cluster-check: $(BUILD)/mcpm $(BUILD)/merge
+	sh tools/cluster/check.sh
 
 run: $(BUILD)/mcpm
 	$(BUILD)/mcpm -o cornell.png scenes/cornell.scene
