@@ -7,7 +7,7 @@
  *     phase_photons()  photon pass, filtered on the fly (skipped when the scene
  *                      has no path the photons are for)
  *     phase_gather()   kd-tree build, gather at hitpoints, Eq. 1, 2, 5
- *     phase_compose()  image = PT mean + caustic estimate (and the AOVs)
+ *     render_compose() image = PT mean + caustic estimate (and the AOVs)
  *
  * Three algorithms share the machinery:
  *   RENDER_HYBRID  PT keeps `noncaustic`, photons store `photon_caustic`

@@ -26,7 +26,7 @@ enum row_op {
     OP_LAST  /* the last pass's: the later slice's */
 };
 
-struct row {
+struct state_row {
     struct ckpt_field f;
     enum row_op op;
 };
@@ -38,8 +38,8 @@ static const char *const aov_names[PT_MAX_AOV] = {
     "aov_sum.6", "aov_sum.7", "aov_sum.8",  "aov_sum.9",  "aov_sum.10", "aov_sum.11",
     "aov_sum.12", "aov_sum.13", "aov_sum.14", "aov_sum.15"};
 
-static void row(struct row *t, int *n, const char *name, enum ckpt_kind k, void *p, size_t cnt,
-                enum row_op op)
+static void add_row(struct state_row *t, int *n, const char *name, enum ckpt_kind k, void *p,
+                    size_t cnt, enum row_op op)
 {
     t[*n].f.name = name;
     t[*n].f.kind = k;
@@ -50,64 +50,64 @@ static void row(struct row *t, int *n, const char *name, enum ckpt_kind k, void 
 }
 
 /* What render_init decided about the scene (taken, never summed). */
-static void decided_rows(struct render *r, struct row *t, int *n)
+static void decided_rows(struct render *r, struct state_row *t, int *n)
 {
     struct analyse_result *a = &r->an;
-    row(t, n, "an.has_specular", CKPT_INT, &a->has_specular, 1, OP_SAME);
-    row(t, n, "an.has_diffuse", CKPT_INT, &a->has_diffuse, 1, OP_SAME);
-    row(t, n, "an.has_area_lights", CKPT_INT, &a->has_area_lights, 1, OP_SAME);
-    row(t, n, "an.has_point_lights", CKPT_INT, &a->has_point_lights, 1, OP_SAME);
-    row(t, n, "an.points_behind_specular", CKPT_INT, &a->points_behind_specular, 1, OP_SAME);
-    row(t, n, "an.coincident_emitters", CKPT_INT, &a->coincident_emitters, 1, OP_SAME);
-    row(t, n, "an.run_photons", CKPT_INT, &a->run_photons, 1, OP_SAME);
-    row(t, n, "an.pilot_emitted", CKPT_LONG, &a->pilot_emitted, 1, OP_SAME);
-    row(t, n, "an.pilot_rays", CKPT_U64, &a->pilot_rays, 1, OP_SAME);
-    row(t, n, "an.pilot_seconds", CKPT_F64, &a->pilot_seconds, 1, OP_SAME);
-    row(t, n, "an.photons_rare", CKPT_INT, &a->photons_rare, 1, OP_SAME);
-    row(t, n, "an.passes", CKPT_BYTES, a->passes, sizeof a->passes, OP_SAME);
-    row(t, n, "an.why", CKPT_BYTES, a->why, sizeof a->why, OP_SAME);
-    row(t, n, "an.warning", CKPT_BYTES, a->warning, sizeof a->warning, OP_SAME);
-    row(t, n, "aim.on", CKPT_INT, &r->aim.on, 1, OP_SAME);
-    row(t, n, "aim.ntargets", CKPT_INT, &r->aim.ntargets, 1, OP_SAME);
-    row(t, n, "aim.lights_aiming", CKPT_INT, &r->aim.lights_aiming, 1, OP_SAME);
+    add_row(t, n, "an.has_specular", CKPT_INT, &a->has_specular, 1, OP_SAME);
+    add_row(t, n, "an.has_diffuse", CKPT_INT, &a->has_diffuse, 1, OP_SAME);
+    add_row(t, n, "an.has_area_lights", CKPT_INT, &a->has_area_lights, 1, OP_SAME);
+    add_row(t, n, "an.has_point_lights", CKPT_INT, &a->has_point_lights, 1, OP_SAME);
+    add_row(t, n, "an.points_behind_specular", CKPT_INT, &a->points_behind_specular, 1, OP_SAME);
+    add_row(t, n, "an.coincident_emitters", CKPT_INT, &a->coincident_emitters, 1, OP_SAME);
+    add_row(t, n, "an.run_photons", CKPT_INT, &a->run_photons, 1, OP_SAME);
+    add_row(t, n, "an.pilot_emitted", CKPT_LONG, &a->pilot_emitted, 1, OP_SAME);
+    add_row(t, n, "an.pilot_rays", CKPT_U64, &a->pilot_rays, 1, OP_SAME);
+    add_row(t, n, "an.pilot_seconds", CKPT_F64, &a->pilot_seconds, 1, OP_SAME);
+    add_row(t, n, "an.photons_rare", CKPT_INT, &a->photons_rare, 1, OP_SAME);
+    add_row(t, n, "an.passes", CKPT_BYTES, a->passes, sizeof a->passes, OP_SAME);
+    add_row(t, n, "an.why", CKPT_BYTES, a->why, sizeof a->why, OP_SAME);
+    add_row(t, n, "an.warning", CKPT_BYTES, a->warning, sizeof a->warning, OP_SAME);
+    add_row(t, n, "aim.on", CKPT_INT, &r->aim.on, 1, OP_SAME);
+    add_row(t, n, "aim.ntargets", CKPT_INT, &r->aim.ntargets, 1, OP_SAME);
+    add_row(t, n, "aim.lights_aiming", CKPT_INT, &r->aim.lights_aiming, 1, OP_SAME);
     if (r->opt.naov)
-        row(t, n, "aov_photons", CKPT_INT, r->aov_photons, (size_t)r->opt.naov, OP_SAME);
+        add_row(t, n, "aov_photons", CKPT_INT, r->aov_photons, (size_t)r->opt.naov, OP_SAME);
 }
 
-static void counter_rows(struct render *r, struct row *t, int *n)
+static void counter_rows(struct render *r, struct state_row *t, int *n)
 {
     struct stats_counters *s = &r->st;
-    row(t, n, "st.iterations", CKPT_INT, &s->iterations, 1, OP_ADD);
-    row(t, n, "st.seconds_pt", CKPT_F64, &s->seconds_pt, 1, OP_ADD);
-    row(t, n, "st.seconds_photon_trace", CKPT_F64, &s->seconds_photon_trace, 1, OP_ADD);
-    row(t, n, "st.seconds_gather", CKPT_F64, &s->seconds_gather, 1, OP_ADD);
-    row(t, n, "st.seconds_reconstruct", CKPT_F64, &s->seconds_reconstruct, 1, OP_ADD);
-    row(t, n, "st.pt", CKPT_U64, &s->pt, sizeof s->pt / sizeof(uint64_t), OP_ADD);
-    row(t, n, "st.gather", CKPT_U64, &s->gather, sizeof s->gather / sizeof(uint64_t), OP_ADD);
-    row(t, n, "st.rays_photon", CKPT_U64, &s->rays_photon, 1, OP_ADD);
-    row(t, n, "st.photons_nonfinite", CKPT_U64, &s->photons_nonfinite, 1, OP_ADD);
-    row(t, n, "st.photons_emitted", CKPT_F64, &s->photons_emitted, 1, OP_ADD);
-    row(t, n, "st.photons_deposited", CKPT_F64, &s->photons_deposited, 1, OP_ADD);
+    add_row(t, n, "st.iterations", CKPT_INT, &s->iterations, 1, OP_ADD);
+    add_row(t, n, "st.seconds_pt", CKPT_F64, &s->seconds_pt, 1, OP_ADD);
+    add_row(t, n, "st.seconds_photon_trace", CKPT_F64, &s->seconds_photon_trace, 1, OP_ADD);
+    add_row(t, n, "st.seconds_gather", CKPT_F64, &s->seconds_gather, 1, OP_ADD);
+    add_row(t, n, "st.seconds_reconstruct", CKPT_F64, &s->seconds_reconstruct, 1, OP_ADD);
+    add_row(t, n, "st.pt", CKPT_U64, &s->pt, sizeof s->pt / sizeof(uint64_t), OP_ADD);
+    add_row(t, n, "st.gather", CKPT_U64, &s->gather, sizeof s->gather / sizeof(uint64_t), OP_ADD);
+    add_row(t, n, "st.rays_photon", CKPT_U64, &s->rays_photon, 1, OP_ADD);
+    add_row(t, n, "st.photons_nonfinite", CKPT_U64, &s->photons_nonfinite, 1, OP_ADD);
+    add_row(t, n, "st.photons_emitted", CKPT_F64, &s->photons_emitted, 1, OP_ADD);
+    add_row(t, n, "st.photons_deposited", CKPT_F64, &s->photons_deposited, 1, OP_ADD);
 }
 
-static void bars_rows(struct render *r, struct row *t, int *n, size_t np)
+static void bars_rows(struct render *r, struct state_row *t, int *n, size_t np)
 {
     struct bars *b = &r->bars;
-    row(t, n, "bars.sum2", CKPT_F64, b->sum2, 3 * np, OP_ADD);
-    row(t, n, "bars.rep", CKPT_F64, b->rep, 3 * np, OP_ADD);
-    row(t, n, "bars.ext", CKPT_F64, b->ext, 6 * np, OP_EXT);
-    row(t, n, "bars.passes", CKPT_INT, &b->passes, 1, OP_ADD);
+    add_row(t, n, "bars.sum2", CKPT_F64, b->sum2, 3 * np, OP_ADD);
+    add_row(t, n, "bars.rep", CKPT_F64, b->rep, 3 * np, OP_ADD);
+    add_row(t, n, "bars.ext", CKPT_F64, b->ext, 6 * np, OP_EXT);
+    add_row(t, n, "bars.passes", CKPT_INT, &b->passes, 1, OP_ADD);
     if (!b->z2)
         return;
-    row(t, n, "bars.z2", CKPT_F64, b->z2, 3 * np, OP_ADD);
-    row(t, n, "bars.nz", CKPT_F64, b->nz, 3 * np, OP_ADD);
-    row(t, n, "bars.zrep", CKPT_F64, b->zrep, 3 * np, OP_ADD);
-    row(t, n, "bars.n2", CKPT_F64, &b->n2, 1, OP_ADD);
-    row(t, n, "bars.emitted_rep", CKPT_F64, &b->emitted_rep, 1, OP_ADD);
+    add_row(t, n, "bars.z2", CKPT_F64, b->z2, 3 * np, OP_ADD);
+    add_row(t, n, "bars.nz", CKPT_F64, b->nz, 3 * np, OP_ADD);
+    add_row(t, n, "bars.zrep", CKPT_F64, b->zrep, 3 * np, OP_ADD);
+    add_row(t, n, "bars.n2", CKPT_F64, &b->n2, 1, OP_ADD);
+    add_row(t, n, "bars.emitted_rep", CKPT_F64, &b->emitted_rep, 1, OP_ADD);
 }
 
 /* The state of r as rows; returns their number. */
-static int state_rows(struct render *r, struct row *t)
+static int state_rows(struct render *r, struct state_row *t)
 {
     size_t np = (size_t)r->w * (size_t)r->h;
     int n = 0, i;
@@ -118,17 +118,17 @@ static int state_rows(struct render *r, struct row *t)
     (void)sizeof(pt_is_u64s);
     decided_rows(r, t, &n);
     counter_rows(r, t, &n);
-    row(t, &n, "sum", CKPT_F64, r->sum, 3 * np, OP_ADD);
+    add_row(t, &n, "sum", CKPT_F64, r->sum, 3 * np, OP_ADD);
     for (i = 0; i < r->opt.naov; i++)
-        row(t, &n, aov_names[i], CKPT_F64, r->aov_sum[i], 3 * np, OP_ADD);
+        add_row(t, &n, aov_names[i], CKPT_F64, r->aov_sum[i], 3 * np, OP_ADD);
     if (r->an.run_photons) {
         if (!r->opt.radius_global) /* global: each pass's own (render_iterate) */
-            row(t, &n, "hit_dist", CKPT_F64, r->hit_dist, 2 * np, OP_ADD);
-        row(t, &n, "sppm.px", CKPT_F64, r->ppm.px, 5 * np, OP_PX);
-        row(t, &n, "sppm.emitted", CKPT_F64, &r->ppm.emitted, 1, OP_ADD);
-        row(t, &n, "sppm.seconds_kd_build", CKPT_F64, &r->ppm.seconds_kd_build, 1, OP_ADD);
+            add_row(t, &n, "hit_dist", CKPT_F64, r->hit_dist, 2 * np, OP_ADD);
+        add_row(t, &n, "sppm.px", CKPT_F64, r->ppm.px, 5 * np, OP_PX);
+        add_row(t, &n, "sppm.emitted", CKPT_F64, &r->ppm.emitted, 1, OP_ADD);
+        add_row(t, &n, "sppm.seconds_kd_build", CKPT_F64, &r->ppm.seconds_kd_build, 1, OP_ADD);
         /* sizes the next pass's first round (photon.c): rays.photon counts them */
-        row(t, &n, "pm.emitted", CKPT_LONG, &r->pm.emitted, 1, OP_LAST);
+        add_row(t, &n, "pm.emitted", CKPT_LONG, &r->pm.emitted, 1, OP_LAST);
     }
     if (r->opt.variance)
         bars_rows(r, t, &n, np);
@@ -178,7 +178,7 @@ static void fill_head(const struct render *r, struct ckpt_head *h)
 
 int render_checkpoint(const struct render *r, const char *path, struct err *e)
 {
-    struct row t[ROWS_MAX];
+    struct state_row t[ROWS_MAX];
     struct ckpt_field f[ROWS_MAX];
     struct ckpt_head h;
     int i, n = state_rows((struct render *)r, t); /* the rows are only read here */
@@ -191,7 +191,7 @@ int render_checkpoint(const struct render *r, const char *path, struct err *e)
 /* Copy the rows of the file into r; exact: no field but these. */
 static int load(struct render *r, const struct ckpt_file *cf, struct err *e)
 {
-    struct row t[ROWS_MAX];
+    struct state_row t[ROWS_MAX];
     struct ckpt_field f[ROWS_MAX];
     int i, n = state_rows(r, t);
     for (i = 0; i < n; i++)
@@ -282,7 +282,7 @@ static int skeleton(struct render *r, const struct ckpt_file *cf, int threads, s
     return img_alloc(&r->image, r->w, r->h, e);
 }
 
-static void combine(const struct row *d, const struct row *s)
+static void combine(const struct state_row *d, const struct state_row *s)
 {
     size_t k;
     for (k = 0; k < d->f.n; k++) {
@@ -353,7 +353,7 @@ static int merge_one(struct render *r, const char *path, int first, int threads,
 {
     struct ckpt_file cf;
     struct render t;
-    struct row tr[ROWS_MAX], ts[ROWS_MAX];
+    struct state_row tr[ROWS_MAX], ts[ROWS_MAX];
     int i, n, rc = -1;
     memset(&t, 0, sizeof t);
     if (ckpt_read(path, &cf, e) == 0) {

@@ -21,8 +21,8 @@
  * Initial radius: at the first iteration in which a pixel has a hitpoint,
  * R_0 = radius_initial() (radius.h, the whole rule).
  *
- * The global schedule (--radius-schedule global; probabilistic PPM,
- * Knaus & Zwicker 2011) carries nothing from one pass to the next: pass i
+ * The global schedule (--radius-schedule global; probabilistic PPM
+ * [Knaus & Zwicker 2011]) carries nothing from one pass to the next: pass i
  * (1-based) gathers within
  *
  *   R_i^2 = R_0^2 prod_{k=1}^{i-1} (k + alpha) / (k + 1)

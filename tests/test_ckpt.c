@@ -25,6 +25,7 @@
 
 #include "ckpt.h"
 #include "img.h"
+#include "sppm.h"
 #include "test.h"
 
 static const char *bin, *tmp;
@@ -339,6 +340,10 @@ static void test_slices(const char *algo)
     snprintf(b, sizeof b, "%s/m0.aov.pfm", tmp);
     u = max_ulps(a, b);
     TEST_ASSERT(u >= 0 && u <= 1, "%s: merged AOV %.3g float ulps from one run", algo, u);
+    snprintf(a, sizeof a, "%s/one.var.pfm", tmp);
+    snprintf(b, sizeof b, "%s/m0.var.pfm", tmp);
+    u = max_ulps(a, b);
+    TEST_ASSERT(u >= 0 && u <= 1, "%s: merged variance %.3g float ulps from one run", algo, u);
     snprintf(cmd, sizeof cmd, "%s -o %s/gap.pfm %s/slice0.ckpt %s/slice2.ckpt 2>%s/gap.err && "
                               "exit 9; grep -q 'leave a gap' %s/gap.err",
              merge, tmp, tmp, tmp, tmp, tmp);
@@ -347,6 +352,46 @@ static void test_slices(const char *algo)
                               "exit 9; grep -q 'overlap' %s/gap.err",
              merge, tmp, tmp, tmp, tmp, tmp);
     TEST_ASSERT(run(cmd) == 0, "%s: an overlap is refused", algo);
+}
+
+/* A stats key's value from tmp/NAME (-1 if absent). */
+static double stat_of(const char *name, const char *key)
+{
+    char path[1024], line[512];
+    double v = -1;
+    size_t n = strlen(key);
+    FILE *f;
+    snprintf(path, sizeof path, "%s/%s", tmp, name);
+    if ((f = fopen(path, "r")) == NULL)
+        return -1;
+    while (fgets(line, sizeof line, f))
+        if (strncmp(line, key, n) == 0 && line[n] == '=')
+            v = atof(line + n + 1);
+    fclose(f);
+    return v;
+}
+
+/* The global schedule shrinks the gather disk of pass i by
+ * prod_{k<i} (k + alpha) / (k + 1) (0.340 at pass 50 for alpha 0.7): the
+ * photons found per hitpoint in slice 49:50 over those of slice 0:1 is
+ * that ratio where the photon density is flat across the disk; the box's
+ * corners and the caustic tilt it by a few percent, so 15 %. */
+static void test_global_shrinks(void)
+{
+    char cmd[4096];
+    double f[2];
+    int i;
+    for (i = 0; i < 2; i++) {
+        snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --size 24x24 --algo sppm "
+                                  "--radius-schedule global --iterations-range %s --checkpoint "
+                                  "%s/g.ckpt --stats %s/g%d.stats",
+                 bin, i ? "49:50" : "0:1", tmp, tmp, i);
+        TEST_ASSERT(run(cmd) == 0, "global slice %d", i);
+        snprintf(cmd, sizeof cmd, "g%d.stats", i);
+        f[i] = stat_of(cmd, "gather.photons_found") / stat_of(cmd, "gather.hitpoints");
+    }
+    TEST_NEAR(f[1] / f[0], sppm_global_shrink(49, 0.7), 0.15 * sppm_global_shrink(49, 0.7),
+              "photons found per hitpoint, pass 50 over pass 1");
 }
 
 int main(void)
@@ -362,6 +407,7 @@ int main(void)
     snprintf(slash ? slash + 1 : merge, sizeof merge - (size_t)(slash ? slash + 1 - merge : 0),
              "merge");
     test_bytes();
+    test_global_shrinks();
     for (i = 0; i < nalgo; i++)
         test_resume(algos[i]);
     test_signals();

@@ -210,8 +210,37 @@ static void test_counting_rule(void)
     scene_free(&s);
 }
 
+/* The global schedule [Knaus & Zwicker 2011]: R_i^2 / R_0^2 =
+ * prod_{k=1}^{i-1} (k + alpha) / (k + 1), written out for the first passes
+ * and against its product form (Gamma(i + alpha) / (Gamma(1 + alpha) i!)),
+ * which falls like i^(alpha - 1); and the pixel update keeps
+ * sum Phi_i / R_i^2 with R^2 = 1. */
+static void test_global(void)
+{
+    double a = 0.7, phi[3] = {2, 4, 6};
+    struct sppm_pixel px = {0, 0, {0, 0, 0}};
+    double L[3];
+    int i;
+    TEST_NEAR(sppm_global_shrink(0, a), 1.0, 0, "pass 1: R_0");
+    TEST_NEAR(sppm_global_shrink(1, a), (1 + a) / 2, 1e-15, "pass 2");
+    TEST_NEAR(sppm_global_shrink(2, a), (1 + a) * (2 + a) / 6, 1e-15, "pass 3");
+    for (i = 10; i <= 1000; i *= 10) { /* lgamma form: Gamma(i+a) / (Gamma(1+a) Gamma(i+1)) */
+        double want = exp(lgamma(i + a) - lgamma(1 + a) - lgamma(i + 1.0));
+        /* lgamma near 6e3 carries ~1e-12 of absolute error: 1e-10 */
+        TEST_NEAR(sppm_global_shrink(i - 1, a) / want, 1.0, 1e-10, "product = Gamma form");
+    }
+    sppm_update_global(&px, 3, phi, 0.5);
+    sppm_update_global(&px, 1, phi, 0.25);
+    TEST_NEAR(px.R2, 1.0, 0, "R^2 stays 1");
+    TEST_NEAR(px.tau[1], 4 / 0.5 + 4 / 0.25, 1e-12, "tau = sum Phi_i / R_i^2");
+    TEST_NEAR(px.N, 4, 0, "N counts the photons");
+    sppm_radiance(&px, 100, L);
+    TEST_NEAR(L[2], (6 / 0.5 + 6 / 0.25) / (100 * MCPM_PI), 1e-12, "L_c = tau / (N_e pi)");
+}
+
 int main(void)
 {
+    test_global();
     test_equations();
     test_convergence();
     test_counting_rule();

@@ -26,7 +26,7 @@
 set -u
 BUILD=${1:-build}
 [ $# -gt 0 ] && shift
-TESTS=${MUTANT_TESTS:-"test_stats test_warp test_bsdf test_photon test_sppm test_radius test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert test_variance test_passes"}
+TESTS=${MUTANT_TESTS:-"test_stats test_warp test_bsdf test_photon test_sppm test_radius test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert test_variance test_passes test_ckpt"}
 JOBS=${JOBS:-2}
 root=$(pwd)
 scratch=$BUILD/mutants
@@ -42,7 +42,8 @@ git ls-files | while IFS= read -r f; do
     [ -f "$f" ] && printf '%s\n' "$f"
 done | tar -cf - -T - | (cd "$base" && tar -xf -) || { echo "mutants: copy failed" >&2; exit 2; }
 
-targets=""
+# mcpm and merge too: test_ckpt runs them (MCPM_BIN below)
+targets="b/mcpm b/merge"
 for t in $TESTS; do targets="$targets b/$t"; done
 
 # build DIR: build the test binaries in DIR (quietly); status of make.
@@ -58,7 +59,7 @@ run() {
         order="$2 $(printf '%s\n' $TESTS | grep -vx "$2" | tr '\n' ' ')"
     fi
     for t in $order; do
-        if ! (cd "$1" && MCPM_TMP=b ./b/"$t" >"b/$t.log" 2>&1); then
+        if ! (cd "$1" && MCPM_BIN=b/mcpm MCPM_TMP=b ./b/"$t" >"b/$t.log" 2>&1); then
             printf '%s\n' "$t"
             return 1
         fi
