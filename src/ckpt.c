@@ -259,7 +259,8 @@ static int read_fields(struct ckpt_file *cf, struct err *e)
             return bad(cf, e, "corrupted (a field's header)");
         kind = rd32(d + at + 4 + nl);
         n = rd64(d + at + 8 + nl);
-        if (kind < CKPT_U64 || kind > CKPT_BYTES || n > (uint64_t)(end - at) / 1)
+        if (kind < CKPT_U64 || kind > CKPT_BYTES ||
+            n > (uint64_t)(end - at) / (kind == CKPT_BYTES ? 1 : 8))
             return bad(cf, e, "corrupted (a field's kind or count)");
         bytes = kind == CKPT_BYTES ? (size_t)n : 8 * (size_t)n;
         if (bytes > end - at - (16 + nl))
@@ -334,7 +335,9 @@ int ckpt_check(const struct ckpt_file *cf, uint64_t scene_hash, const char *opts
                        cf->path, (unsigned long long)cf->head.scene_hash,
                        (unsigned long long)scene_hash);
     if (first_missing(cf->head.opts, opts, &l) || first_missing(opts, cf->head.opts, &l)) {
-        size_t kl = (size_t)(strchr(l, '=') - l);
+        size_t kl = strchr(l, '=') ? (size_t)(strchr(l, '=') - l) : 0;
+        if (!kl) /* a line that is no key=value: not a file mcpm wrote */
+            return bad(cf, e, "corrupted (options text)");
         const char *mine = opt_line(opts, l, kl), *theirs = opt_line(cf->head.opts, l, kl);
         return err_set(e, NULL, 0, "checkpoint '%s' was written with %.*s, this render has %.*s",
                        cf->path, theirs ? (int)line_len(theirs) : 4, theirs ? theirs : "none",

@@ -76,7 +76,7 @@ static int render(const char *algo, const char *name, const char *extra)
 {
     char cmd[4096];
     snprintf(cmd, sizeof cmd,
-             "%s scenes/cornell.scene --quiet --size 24x24 --algo %s -o %s/%s.pfm "
+             "%s scenes/cornell.scene --quiet --photons-deposit 4000 --size 24x24 --algo %s -o %s/%s.pfm "
              "--variance %s/%s.var.pfm --aov %s/%s.aov.pfm=%s --stats %s/%s.stats %s "
              "2>%s/%s.err",
              bin, algo, tmp, name, tmp, name, tmp, name, aov_of(algo), tmp, name, extra, tmp,
@@ -167,16 +167,17 @@ static void test_resume(const char *algo)
     }
 }
 
-/* Start a render in the background; returns its pid. */
-static pid_t start(const char *algo, const char *extra)
+/* Start a render in the background, a checkpoint after every iteration;
+ * returns its pid. */
+static pid_t start(void)
 {
     pid_t pid = fork();
     if (pid == 0) {
         char cmd[4096];
         snprintf(cmd, sizeof cmd,
-                 "exec %s scenes/cornell.scene --quiet --size 64x64 --algo %s -o %s/sig.pfm "
-                 "--iterations 30 --threads 1 --checkpoint %s/sig.ckpt %s 2>/dev/null",
-                 bin, algo, tmp, tmp, extra);
+                 "exec %s scenes/cornell.scene --quiet --photons-deposit 4000 --size 48x48 -o %s/sig.pfm --iterations 100 "
+                 "--threads 1 --checkpoint %s/sig.ckpt --checkpoint-every 0 2>/dev/null",
+                 bin, tmp, tmp);
         execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
         _exit(127);
     }
@@ -191,39 +192,33 @@ static void nap(long ms)
     nanosleep(&ts, NULL);
 }
 
-/* SIGINT, then SIGKILL after a checkpoint written between iterations:
- * the resumed image is the uninterrupted one. */
+/* SIGINT, and SIGKILL, once the first checkpoint is there (so with most
+ * of the 100 iterations still to go): the resumed image is the
+ * uninterrupted one. */
 static void test_signals(void)
 {
     char sig[1024], cmd[4096], full[1024], ck[1024];
-    int st, k, rc;
+    int st, k, rc, i;
     pid_t pid;
     snprintf(sig, sizeof sig, "%s/sig.pfm", tmp);
     snprintf(full, sizeof full, "%s/sigfull.pfm", tmp);
     snprintf(ck, sizeof ck, "%s/sig.ckpt", tmp);
-    snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --size 64x64 -o %s "
-                              "--iterations 30 --threads 1", bin, full);
+    snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --photons-deposit 4000 --size 48x48 -o %s "
+                              "--iterations 100 --threads 1", bin, full);
     TEST_ASSERT(run(cmd) == 0, "the uninterrupted run");
     for (k = 0; k < 2; k++) {
         remove(ck);
-        pid = start("hybrid", k ? "--checkpoint-every 0" : "");
-        if (k == 0) {
-            nap(400);
-            kill(pid, SIGINT);
-        } else {
-            int i;
-            for (i = 0; i < 400 && !exists(ck); i++)
-                nap(10);
-            nap(150);
-            kill(pid, SIGKILL);
-        }
+        pid = start();
+        for (i = 0; i < 6000 && !exists(ck); i++) /* up to a minute (sanitizers) */
+            nap(10);
+        kill(pid, k ? SIGKILL : SIGINT);
         waitpid(pid, &st, 0);
         rc = WIFEXITED(st) ? WEXITSTATUS(st) : WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1;
         TEST_ASSERT(rc == (k ? 137 : 130), "%s: exit %d (the render ended before the signal?)",
                     k ? "SIGKILL" : "SIGINT", rc);
         TEST_ASSERT(exists(ck), "%s: no checkpoint", k ? "SIGKILL" : "SIGINT");
-        snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --size 64x64 -o %s "
-                                  "--iterations 30 --threads 2 --resume %s", bin, sig, ck);
+        snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --photons-deposit 4000 --size 48x48 -o %s "
+                                  "--iterations 100 --threads 2 --resume %s", bin, sig, ck);
         TEST_ASSERT(run(cmd) == 0, "resume after %s", k ? "SIGKILL" : "SIGINT");
         TEST_ASSERT(same_file(sig, full), "resumed after %s: not the uninterrupted image",
                     k ? "SIGKILL" : "SIGINT");
@@ -251,7 +246,7 @@ static void test_refused(void)
     snprintf(c, sizeof c, "%s/ref.ckpt", tmp);
     snprintf(x, sizeof x, "%s/bad.ckpt", tmp);
     snprintf(out, sizeof out, "%s/refused.pfm", tmp);
-    snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --size 24x24 -o %s/r.pfm "
+    snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --photons-deposit 4000 --size 24x24 -o %s/r.pfm "
                               "--iterations 4 --checkpoint %s", bin, tmp, c);
     TEST_ASSERT(run(cmd) == 0, "the checkpoint to spoil");
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -264,7 +259,7 @@ static void test_refused(void)
                                       : snprintf(setup + n, sizeof setup - n, "%c", *p));
         run(setup);
         remove(out);
-        snprintf(cmd, sizeof cmd, "%s %s --quiet --size 24x24 -o %s --iterations 8 "
+        snprintf(cmd, sizeof cmd, "%s %s --quiet --photons-deposit 4000 --size 24x24 -o %s --iterations 8 "
                                   "--resume %s --checkpoint %s/w.ckpt %s 2>%s/refused.err",
                  bin, strcmp(cases[i].args, "SCENE") ? "scenes/cornell.scene" : "scenes/diffuse.scene",
                  out, x, tmp, strcmp(cases[i].args, "SCENE") ? cases[i].args : "", tmp);
@@ -281,29 +276,22 @@ static void test_refused(void)
     }
 }
 
-/* The largest distance in float ulps between two images (-1: unreadable). */
+/* The largest distance in float ulps between two images (-1: unreadable;
+ * img_difference). */
 static double max_ulps(const char *a, const char *b)
 {
     struct img ia, ib;
+    struct img_diff d;
     struct err e;
-    double worst = 0;
-    size_t i, n;
-    if (img_read_pfm(a, &ia, &e))
-        return -1;
-    if (img_read_pfm(b, &ib, &e) || ia.w != ib.w || ia.h != ib.h) {
-        img_free(&ia);
-        return -1;
-    }
-    n = 3 * (size_t)ia.w * (size_t)ia.h;
-    for (i = 0; i < n; i++) {
-        double x = ia.rgb[i], y = ib.rgb[i], m = fabs(x) > fabs(y) ? fabs(x) : fabs(y);
-        double ulp = m > 0 ? ldexp(1.0, ilogb(m) - 23) : 0;
-        double d = ulp > 0 ? fabs(x - y) / ulp : 0;
-        worst = d > worst ? d : worst;
-    }
+    double u = -1;
+    memset(&ia, 0, sizeof ia);
+    memset(&ib, 0, sizeof ib);
+    if (img_read_pfm(a, &ia, &e) == 0 && img_read_pfm(b, &ib, &e) == 0 &&
+        img_difference(&ia, &ib, &d, &e) == 0)
+        u = d.max_ulps;
     img_free(&ia);
     img_free(&ib);
-    return worst;
+    return u;
 }
 
 /* Four slices merged, in two orders, against one run over 0:8. */
@@ -316,7 +304,7 @@ static void test_slices(const char *algo)
     snprintf(extra, sizeof extra, "--radius-schedule global --iterations 8 --threads 2");
     TEST_ASSERT(render(algo, "one", extra) == 0, "%s: one run", algo);
     for (i = 0; i < 4; i++) {
-        snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --size 24x24 --algo %s "
+        snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --photons-deposit 4000 --size 24x24 --algo %s "
                                   "--variance %s/s.var.pfm --aov %s/s.aov.pfm=%s "
                                   "--radius-schedule global --iterations-range %s --threads 1 "
                                   "--checkpoint %s/slice%d.ckpt",
@@ -382,7 +370,7 @@ static void test_global_shrinks(void)
     double f[2];
     int i;
     for (i = 0; i < 2; i++) {
-        snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --size 24x24 --algo sppm "
+        snprintf(cmd, sizeof cmd, "%s scenes/cornell.scene --quiet --photons-deposit 4000 --size 24x24 --algo sppm "
                                   "--radius-schedule global --iterations-range %s --checkpoint "
                                   "%s/g.ckpt --stats %s/g%d.stats",
                  bin, i ? "49:50" : "0:1", tmp, tmp, i);
