@@ -332,6 +332,16 @@ static void test_slices(const char *algo)
     snprintf(b, sizeof b, "%s/m0.var.pfm", tmp);
     u = max_ulps(a, b);
     TEST_ASSERT(u >= 0 && u <= 1, "%s: merged variance %.3g float ulps from one run", algo, u);
+    /* a merge of merges: 0:3 and 3:8 as slices, then their union */
+    snprintf(cmd, sizeof cmd, "%s --checkpoint %s/ma.ckpt %s/slice0.ckpt %s/slice1.ckpt && "
+                              "%s --checkpoint %s/mb.ckpt %s/slice3.ckpt %s/slice2.ckpt && "
+                              "%s -o %s/mm.pfm %s/mb.ckpt %s/ma.ckpt",
+             merge, tmp, tmp, tmp, merge, tmp, tmp, tmp, merge, tmp, tmp, tmp);
+    TEST_ASSERT(run(cmd) == 0, "%s: a merge of merges", algo);
+    snprintf(a, sizeof a, "%s/one.pfm", tmp);
+    snprintf(b, sizeof b, "%s/mm.pfm", tmp);
+    u = max_ulps(a, b);
+    TEST_ASSERT(u >= 0 && u <= 1, "%s: merge of merges %.3g float ulps from one run", algo, u);
     snprintf(cmd, sizeof cmd, "%s -o %s/gap.pfm %s/slice0.ckpt %s/slice2.ckpt 2>%s/gap.err && "
                               "exit 9; grep -q 'leave a gap' %s/gap.err",
              merge, tmp, tmp, tmp, tmp, tmp);
