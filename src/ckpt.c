@@ -79,6 +79,11 @@ uint64_t ckpt_scene_hash(const struct scene *s)
             h = hash_u64(h, (uint64_t)s->tris[i].v[k]);
         h = hash_u64(h, (uint64_t)s->tris[i].mat);
     }
+    for (i = 0; i < s->ntri_vn; i++) /* smooth shading (none: --shading-normals off) */
+        for (k = 0; k < 3; k++) {
+            int v = s->tri_vn[i].n[k];
+            h = v >= 0 ? hash_v3(h, s->normals[v]) : hash_u64(h, (uint64_t)-1);
+        }
     for (i = 0; i < s->nspheres; i++)
         h = hash_u64(hash_u64(hash_v3(h, s->spheres[i].center),
                               dbits((double)s->spheres[i].radius)), (uint64_t)s->spheres[i].mat);
@@ -124,13 +129,19 @@ static void put32(struct ckpt_sink *s, uint32_t v)
 }
 
 /* Element k of field f as the 8 bytes' value it is written as. */
+/* Element k of f: its address, for elements of `size` bytes. */
+static void *elem_at(const struct ckpt_field *f, size_t k, size_t size)
+{
+    return (char *)f->p + k * (f->stride ? f->stride : size);
+}
+
 static uint64_t elem(const struct ckpt_field *f, size_t k)
 {
     switch (f->kind) {
-    case CKPT_U64: return ((const uint64_t *)f->p)[k];
-    case CKPT_INT: return (uint64_t)(int64_t)((const int *)f->p)[k];
-    case CKPT_LONG: return (uint64_t)(int64_t)((const long *)f->p)[k];
-    case CKPT_F64: return dbits(((const double *)f->p)[k]);
+    case CKPT_U64: return *(const uint64_t *)elem_at(f, k, sizeof(uint64_t));
+    case CKPT_INT: return (uint64_t)(int64_t) * (const int *)elem_at(f, k, sizeof(int));
+    case CKPT_LONG: return (uint64_t)(int64_t) * (const long *)elem_at(f, k, sizeof(long));
+    case CKPT_F64: return dbits(*(const double *)elem_at(f, k, sizeof(double)));
     case CKPT_BYTES: break;
     }
     return 0;
@@ -366,10 +377,10 @@ size_t ckpt_count(const struct ckpt_file *cf, const char *name)
 static void store(const struct ckpt_field *f, size_t k, uint64_t v)
 {
     switch (f->kind) {
-    case CKPT_U64: ((uint64_t *)f->p)[k] = v; break;
-    case CKPT_INT: ((int *)f->p)[k] = (int)(int64_t)v; break;
-    case CKPT_LONG: ((long *)f->p)[k] = (long)(int64_t)v; break;
-    case CKPT_F64: memcpy((double *)f->p + k, &v, sizeof v); break;
+    case CKPT_U64: *(uint64_t *)elem_at(f, k, sizeof(uint64_t)) = v; break;
+    case CKPT_INT: *(int *)elem_at(f, k, sizeof(int)) = (int)(int64_t)v; break;
+    case CKPT_LONG: *(long *)elem_at(f, k, sizeof(long)) = (long)(int64_t)v; break;
+    case CKPT_F64: memcpy(elem_at(f, k, sizeof(double)), &v, sizeof v); break;
     case CKPT_BYTES: break;
     }
 }

@@ -28,7 +28,7 @@
 #include "port.h"
 #include "scene.h"
 
-#define CKPT_VERSION 1
+#define CKPT_VERSION 2
 #define CKPT_MAGIC "MCPMCKPT"
 #define CKPT_OPTS_MAX 4096 /* bytes of the options text */
 
@@ -41,6 +41,8 @@ struct ckpt_field {
     enum ckpt_kind kind;
     void *p;
     size_t n;
+    size_t stride; /* bytes from one element to the next (a member of an
+                      array of structs); 0: the elements are contiguous */
 };
 
 struct ckpt_head {

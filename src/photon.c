@@ -97,8 +97,12 @@ int photon_trace_one(const struct photon_pass *pp, int iteration, long q,
             ph.wi = v.wo;
             ph.n = v.nf;
             ph.flux = v3_mul(flux0, pa.beta);
-            fn(ctx, &ph);
-            stored++;
+            if (v.sh.smooth) /* to the shading normal's measure (bsdf.h); 0: below it */
+                ph.flux = v3_scale(ph.flux, bsdf_shading_ratio(v.sh, v.wo));
+            if (!v3_is_zero(ph.flux)) {
+                fn(ctx, &ph);
+                stored++;
+            }
         }
         if (!pathexpr_live(pp->store, state))
             break; /* no continuation can be stored: terminate at once */
@@ -209,10 +213,15 @@ static int collect_round(struct photon_map *pm, int nb, const struct photon_pass
                         return 1;
                     }
                 pm->emitted = last + 1;
+                /* the cut batch's rays in the share of its photons kept: a
+                 * batch traces the same photons for any thread count */
+                pm->rays_kept += (uint64_t)((double)bt->rays * (double)(last + 1 - bt->first) /
+                                            (double)(end - bt->first) + 0.5);
                 return 1;
             }
         }
         pm->emitted = end;
+        pm->rays_kept += bt->rays;
         if (end >= o->emit_max)
             return 1;
     }
@@ -252,6 +261,7 @@ int photon_run(const struct photon_pass *pp, int iteration, struct sched *pool, 
     pm->n = 0;
     pm->emitted = 0;
     pm->rays = 0;
+    pm->rays_kept = 0;
     pm->traced = 0;
     pm->nonfinite = 0;
     if (pp->lights->n == 0 || pp->emit_max <= 0 || pp->deposit_max <= 0)

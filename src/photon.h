@@ -20,7 +20,9 @@
  * Everything after that photon is discarded, so the stored set and the
  * emitted count are the same for every thread count; the rays and the
  * photons traced (pm->rays, pm->traced) count all the work, discarded or
- * not, and so depend on the round sizes.
+ * not, and so depend on the round sizes; pm->rays_kept counts the rays of
+ * the batches before the cut (and the cut batch's in proportion to the
+ * photons it kept), which do not.
  *
  * The tracer is a loop over path_next() and path_scatter() (path.h), the
  * same two calls the path tracer makes; photons scatter in BSDF_IMPORTANCE
@@ -43,7 +45,8 @@ struct photon {
     vec3 pos;
     vec3 wi;   /* unit direction back toward where the photon came from */
     vec3 n;    /* unit geometric normal, flipped to the side it arrived on */
-    vec3 flux; /* Phi_j, not yet divided by the number of photons emitted */
+    vec3 flux; /* Phi_j, not yet divided by the number of photons emitted; on a
+                  smooth surface times bsdf_shading_ratio (bsdf.h) */
 };
 
 struct photon_batch; /* per-batch scratch, private to photon.c */
@@ -53,6 +56,9 @@ struct photon_map {
     long n, cap;
     long emitted;       /* photons emitted in the last pass (counts rejected ones) */
     uint64_t rays;      /* rays traced in the last pass, including discarded work */
+    uint64_t rays_kept; /* ... of the batches before the cut, and the cut batch's in
+                           proportion to its photons kept: the same for any thread
+                           count (the cost --balance auto counts) */
     long traced;        /* photons traced in the last pass, past the cut included */
     uint64_t nonfinite; /* photons dropped for a non-finite flux */
     struct photon_batch *batch;

@@ -1,10 +1,9 @@
 /* render.c -- see render.h.
  *
  * Buffers (w*h pixels): sum and aov_sum (3 doubles: the PT sums), hit (the
- * iteration's hitpoints), hit_dist (2 doubles: sum and count of the
- * equivalent distances of radius.h, for R_0), ppm.px (N, R^2, tau).  Per-worker counter arrays are
- * summed in worker order after each pass, so totals are exact integers
- * independent of scheduling.
+ * iteration's hitpoints), hit_dist (2 doubles: sum and count of the equivalent
+ * distances of radius.h, for R_0), ppm.px (N, R^2, tau).  Per-worker counter
+ * arrays are summed in worker order after each pass: exact integer totals.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -144,11 +143,11 @@ static int alloc_buffers(struct render *r, struct err *e)
         if (!r->hit || !r->hit_dist)
             return err_oom(e, NULL, 0, "the render buffers", total);
     }
-    if (r->opt.variance && bars_init(&r->bars, np, photons, e))
+    if (r->bars_on && bars_init(&r->bars, np, photons, e))
         return -1;
     r->bars.first_iteration = r->opt.first_iteration;
     total += bars_memory_bytes(&r->bars);
-    if (r->opt.variance && img_alloc(&r->variance, r->w, r->h, e))
+    if ((r->opt.variance || r->opt.target_error > 0) && img_alloc(&r->variance, r->w, r->h, e))
         return -1;
     if (img_alloc(&r->image, r->w, r->h, e))
         return -1;
@@ -195,7 +194,7 @@ static void setup_pt(struct render *r)
     pp->tile = r->opt.tile;
     pp->radius = &r->radius;
     pp->sum = r->sum;
-    if (r->opt.variance) { /* the error bars (bars.h) */
+    if (r->bars_on) { /* the error bars (bars.h) */
         pp->bars.add = bars_add_pt;
         pp->bars.ctx = &r->bars;
     }
@@ -225,7 +224,7 @@ static void setup_photons(struct render *r)
     g->st = &r->ppm;
     g->counters = r->sppm_cnt;
     g->global = r->opt.radius_global;
-    if (r->opt.variance) { /* the error bars (bars.h) */
+    if (r->bars_on) { /* the error bars (bars.h) */
         g->bars.add = bars_add_photons;
         g->bars.ctx = &r->bars;
     }
@@ -239,7 +238,12 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     r->opt = *o;
     r->w = s->width;
     r->h = s->height;
+    r->bars_on = o->variance || o->target_error > 0 || o->balance;
     photon_map_init(&r->pm);
+    balance_init(&r->bal, o->balance, o->photons_deposit, o->photons_emit);
+    if (target_init(&r->target, o->target_error, o->target_region[0], o->target_region[1],
+                    o->target_region[2], o->target_region[3], r->w, r->h, e))
+        return -1;
     if (o->naov > PT_MAX_AOV)
         return err_set(e, NULL, 0, "at most %d --aov", PT_MAX_AOV);
     render_analyse(s, o->algo, &r->an);
@@ -273,6 +277,7 @@ static int phase_photons(struct render *r, int iteration, struct err *e)
     if (photon_run(&r->photons, iteration, r->pool, e))
         return -1;
     r->st.rays_photon += r->pm.rays;
+    r->st.rays_photon_kept += r->pm.rays_kept;
     r->st.photons_nonfinite += r->pm.nonfinite;
     r->st.photons_deposited += (double)r->pm.n;
     return 0;
@@ -280,7 +285,7 @@ static int phase_photons(struct render *r, int iteration, struct err *e)
 
 static int phase_gather(struct render *r, int iteration, struct err *e)
 {
-    if (r->opt.variance)
+    if (r->bars_on)
         bars_photon_pass(&r->bars, iteration, (double)r->pm.emitted);
     r->gather.shrink = sppm_global_shrink(iteration, r->opt.alpha);
     if (sppm_run(&r->gather, r->pool, e))
@@ -296,7 +301,7 @@ void render_compose(struct render *r)
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
     compose_image(&r->image, r->sum, n, ppm, r->pool);
-    if (r->opt.variance)
+    if (r->variance.rgb)
         bars_variance(&r->variance, r->sum, &r->bars, r->st.iterations, r->opt.spp, ppm, r->pool);
     for (i = 0; i < r->opt.naov; i++)
         compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL,
@@ -310,12 +315,38 @@ static void track_memory(struct render *r)
         r->st.memory_peak_bytes = m;
 }
 
+/* --balance auto (balance.h): the photon budget of the passes to come,
+ * from the parts' variance and the rays each part has counted. */
+static void phase_balance(struct render *r)
+{
+    const struct pt_counters *c = &r->st.pt;
+    struct balance_evidence ev = {r->st.iterations, 0, 0, (double)(c->rays_primary +
+                                  c->rays_bounce + c->rays_shadow), (double)r->st.rays_photon_kept};
+    if (!r->an.run_photons || !balance_due(&r->bal, ev.iterations))
+        return;
+    bars_parts(&r->bars, r->sum, ev.iterations, r->opt.spp, &r->ppm, &ev.v_pt, &ev.v_ph);
+    balance_decide(&r->bal, &ev);
+    r->photons.deposit_max = balance_deposit(&r->bal);
+    r->photons.emit_max = balance_emit(&r->bal);
+}
+
+/* The estimate against --target-error (target.h), after the compose. */
+static void phase_target(struct render *r)
+{
+    const struct stats_counters *s = &r->st;
+    struct target_evidence ev = {s->iterations, r->an.run_photons, (double)s->gather.photons_found};
+    if (r->opt.target_error > 0)
+        target_update(&r->target, &r->image, &r->variance, &ev, s->seconds_pt +
+                      s->seconds_photon_trace + s->seconds_gather + s->seconds_reconstruct);
+}
+
 int render_iterate(struct render *r, struct err *e)
 {
     int it = r->opt.first_iteration + r->st.iterations;
     double t0 = sched_seconds(), t1, t2, t3;
     if (r->opt.radius_global && r->hit_dist) /* R_0 from this pass's hitpoints alone */
         memset(r->hit_dist, 0, 2 * sizeof(double) * (size_t)r->w * (size_t)r->h);
+    phase_balance(r);
     phase_pt(r, it);
     t1 = sched_seconds();
     r->st.seconds_pt += t1 - t0;
@@ -330,6 +361,7 @@ int render_iterate(struct render *r, struct err *e)
     r->st.iterations++;
     render_compose(r);
     r->st.seconds_reconstruct += sched_seconds() - t3;
+    phase_target(r);
     track_memory(r);
     return 0;
 }
@@ -362,71 +394,4 @@ void render_free(struct render *r)
     sppm_free(&r->ppm);
     img_free(&r->image);
     memset(r, 0, sizeof *r);
-}
-
-/* The mean of the variance image's magnitudes (bars_variance marks a
- * pixel it does not trust by negating it). */
-static double variance_mean(const struct img *v)
-{
-    size_t i, n = 3 * (size_t)v->w * (size_t)v->h;
-    double s = 0;
-    for (i = 0; i < n; i++)
-        s += fabs((double)v->rgb[i]);
-    return n > 0 ? s / (double)n : 0;
-}
-
-double render_rel_rmse_estimate(const struct render *r)
-{
-    double m = img_mean(&r->image), v = r->opt.variance ? variance_mean(&r->variance) : -1;
-    return v < 0 ? -1 : m > 0 ? sqrt(v) / m : (double)INFINITY;
-}
-
-int render_write_stats(const struct render *r, const char *path, double seconds_total,
-                       struct err *e)
-{
-    struct io_out o;
-    if (io_out_open(&o, path, e) || render_write_stats_to(r, &o, seconds_total, e))
-        return -1;
-    return io_out_commit(&o, e);
-}
-
-/* The stats writer's input, borrowed from r (stats.h reads no render). */
-static void fill_stats_input(const struct render *r, double seconds_total,
-                             struct stats_input *in)
-{
-    memset(in, 0, sizeof *in);
-    in->algo = render_algo_name(r->opt.algo);
-    in->an = &r->an;
-    in->st = &r->st;
-    in->aim_on = r->aim.on;
-    in->aim_targets = r->aim.ntargets;
-    in->aim_lights = r->aim.lights_aiming;
-    in->width = r->w;
-    in->height = r->h;
-    in->spp = r->opt.spp;
-    in->threads = r->pool ? sched_nthreads(r->pool) : r->opt.threads;
-    in->seed = (unsigned long long)r->opt.seed;
-    in->seconds_total = seconds_total;
-    in->seconds_kd_build = r->ppm.seconds_kd_build;
-    in->photons_deposit = r->opt.photons_deposit;
-    in->photons_emit = r->opt.photons_emit;
-    in->alpha = r->opt.alpha;
-    in->radius_scale = r->opt.radius_scale;
-    in->max_depth = r->opt.max_depth;
-    in->rr_depth = r->opt.rr_depth;
-    in->variance = r->opt.variance;
-    if (r->opt.variance) {
-        in->rel_rmse_estimate = render_rel_rmse_estimate(r);
-        in->untrusted_pixels = r->bars.untrusted;
-    }
-    in->rss_peak_bytes = sys_peak_rss_bytes();
-}
-
-int render_write_stats_to(const struct render *r, struct io_out *o, double seconds_total,
-                          struct err *e)
-{
-    struct stats_input in;
-    fill_stats_input(r, seconds_total, &in);
-    stats_write(&in, o->f);
-    return io_out_close(o, e); /* checks ferror: any failed write in stats_write */
 }

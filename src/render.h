@@ -3,11 +3,13 @@
  * hybrid"].
  *
  *   render_iterate():
+ *     phase_balance()  (--balance auto) the photon budget of the passes to come
  *     phase_pt()       PT pass, filtered by the path classifier, records hitpoints
  *     phase_photons()  photon pass, filtered on the fly (skipped when the scene
  *                      has no path the photons are for)
  *     phase_gather()   kd-tree build, gather at hitpoints, Eq. 1, 2, 5
  *     render_compose() image = PT mean + caustic estimate (and the AOVs)
+ *     phase_target()   (--target-error) the estimated error, and whether E is reached
  *
  * Three algorithms share the machinery:
  *   RENDER_HYBRID  PT keeps `noncaustic`, photons store `photon_caustic`
@@ -26,6 +28,7 @@
 #define MCPM_RENDER_H
 
 #include "analyse.h"
+#include "balance.h"
 #include "bars.h"
 #include "compose.h"
 #include "io.h"
@@ -34,6 +37,7 @@
 #include "sppm.h"
 #include "pt.h"
 #include "stats.h"
+#include "target.h"
 
 enum render_algo { RENDER_HYBRID = 0, RENDER_PT = 1, RENDER_SPPM = 2 };
 
@@ -55,6 +59,9 @@ struct render_opts {
     long pilot_photons;       /* photons the pilot pass may trace (default 500,000) */
     int radius_global;        /* --radius-schedule global: passes independent (sppm.h) */
     int first_iteration;      /* the first iteration rendered: a slice's A (default 0) */
+    double target_error;      /* --target-error E: target.h (0: none) */
+    int target_region[4];     /* x0, y0, x1, y1; all 0: the whole image */
+    int balance;              /* --balance auto: balance.h (0: the fixed budget) */
 };
 
 /* Fill `o` with the defaults (documented in --help and README). */
@@ -91,11 +98,14 @@ struct render {
     struct sppm_counters *sppm_cnt;
     /* output */
     struct img image, aov_image[PT_MAX_AOV];
-    struct bars bars;         /* the error bars' sums (opt.variance) */
+    struct bars bars;         /* the error bars' sums (bars_on) */
     struct img variance;      /* per-pixel variance of image (opt.variance; negated
                                  where not to be trusted: bars_variance) */
     struct stats_counters st;
     uint64_t scene_hash;      /* a merge's (no scene): its slices' ckpt_scene_hash */
+    int bars_on;              /* the error bars' sums are kept (variance, target, balance) */
+    struct target target;     /* the estimate and the stop at E (target.h) */
+    struct balance bal;       /* --balance auto's state between iterations (balance.h) */
 };
 
 /* Analyse the scene for algorithm `algo` (analyse_scene; no allocation). */
@@ -104,7 +114,9 @@ void render_analyse(const struct scene *s, enum render_algo algo, struct analyse
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
                 struct err *e);
 /* One iteration, number opt.first_iteration + st.iterations; afterwards
- * r->image (and r->aov_image[]) hold the current estimate. */
+ * r->image (and r->aov_image[]) hold the current estimate, and with a
+ * target, r->target its estimated error (r->target.stopped_by ==
+ * TARGET_BY_TARGET: E is reached). */
 int render_iterate(struct render *r, struct err *e);
 /* Compose r->image, the AOVs and the variance from the sums (as the end
  * of render_iterate does). */

@@ -31,7 +31,7 @@ struct state_row {
     enum row_op op;
 };
 
-#define ROWS_MAX (64 + PT_MAX_AOV)
+#define ROWS_MAX (96 + PT_MAX_AOV)
 
 static const char *const aov_names[PT_MAX_AOV] = {
     "aov_sum.0", "aov_sum.1", "aov_sum.2",  "aov_sum.3",  "aov_sum.4",  "aov_sum.5",
@@ -45,8 +45,17 @@ static void add_row(struct state_row *t, int *n, const char *name, enum ckpt_kin
     t[*n].f.kind = k;
     t[*n].f.p = p;
     t[*n].f.n = cnt;
+    t[*n].f.stride = 0;
     t[*n].op = op;
     (*n)++;
+}
+
+/* A member of each of cnt structs `stride` bytes apart, taken as it is. */
+static void add_member(struct state_row *t, int *n, const char *name, enum ckpt_kind k, void *p,
+                       size_t cnt, size_t stride)
+{
+    add_row(t, n, name, k, p, cnt, OP_SAME);
+    t[*n - 1].f.stride = stride;
 }
 
 /* What render_init decided about the scene (taken, never summed). */
@@ -85,6 +94,7 @@ static void counter_rows(struct render *r, struct state_row *t, int *n)
     add_row(t, n, "st.pt", CKPT_U64, &s->pt, sizeof s->pt / sizeof(uint64_t), OP_ADD);
     add_row(t, n, "st.gather", CKPT_U64, &s->gather, sizeof s->gather / sizeof(uint64_t), OP_ADD);
     add_row(t, n, "st.rays_photon", CKPT_U64, &s->rays_photon, 1, OP_ADD);
+    add_row(t, n, "st.rays_photon_kept", CKPT_U64, &s->rays_photon_kept, 1, OP_ADD);
     add_row(t, n, "st.photons_nonfinite", CKPT_U64, &s->photons_nonfinite, 1, OP_ADD);
     add_row(t, n, "st.photons_emitted", CKPT_F64, &s->photons_emitted, 1, OP_ADD);
     add_row(t, n, "st.photons_deposited", CKPT_F64, &s->photons_deposited, 1, OP_ADD);
@@ -106,6 +116,54 @@ static void bars_rows(struct render *r, struct state_row *t, int *n, size_t np)
     add_row(t, n, "bars.emitted_rep", CKPT_F64, &b->emitted_rep, 1, OP_ADD);
 }
 
+/* --balance auto's state (balance.h): the scale of the passes to come and
+ * every decision so far, which the stats report.  Taken as it is: a slice
+ * has none (cli.c refuses --balance auto with --iterations-range). */
+static void balance_rows(struct render *r, struct state_row *t, int *n)
+{
+    struct balance *b = &r->bal;
+    size_t sd = sizeof b->dec[0], nd = BALANCE_MAX_DECISIONS;
+    add_row(t, n, "bal.on", CKPT_INT, &b->on, 1, OP_SAME);
+    add_row(t, n, "bal.deposit", CKPT_LONG, &b->deposit, 1, OP_SAME);
+    add_row(t, n, "bal.emit", CKPT_LONG, &b->emit, 1, OP_SAME);
+    add_row(t, n, "bal.step", CKPT_INT, &b->step, 1, OP_SAME);
+    add_row(t, n, "bal.last_pt", CKPT_F64, &b->last_pt, 1, OP_SAME);
+    add_row(t, n, "bal.last_ph", CKPT_F64, &b->last_ph, 1, OP_SAME);
+    add_row(t, n, "bal.ndec", CKPT_INT, &b->ndec, 1, OP_SAME);
+    add_member(t, n, "bal.dec.iteration", CKPT_INT, &b->dec[0].iteration, nd, sd);
+    add_member(t, n, "bal.dec.step", CKPT_INT, &b->dec[0].step, nd, sd);
+    add_member(t, n, "bal.dec.v_pt", CKPT_F64, &b->dec[0].v_pt, nd, sd);
+    add_member(t, n, "bal.dec.v_ph", CKPT_F64, &b->dec[0].v_ph, nd, sd);
+    add_member(t, n, "bal.dec.rays_pt", CKPT_F64, &b->dec[0].rays_pt, nd, sd);
+    add_member(t, n, "bal.dec.rays_ph", CKPT_F64, &b->dec[0].rays_ph, nd, sd);
+}
+
+/* --target-error's state (target.h): the last estimate, why it could not
+ * stop the render, the estimates behind the ETA and the error.* keys.
+ * Taken as it is: a slice has none (cli.c). */
+static void target_rows(struct render *r, struct state_row *t, int *n)
+{
+    struct target *g = &r->target;
+    size_t nc = TARGET_MAX_CHECKPOINTS, side = (size_t)((char *)&g->y0 - (char *)&g->x0);
+    typedef char enums_are_ints[sizeof g->why == sizeof(int) &&
+                                sizeof g->stopped_by == sizeof(int) ? 1 : -1];
+    (void)sizeof(enums_are_ints);
+    add_row(t, n, "target.error", CKPT_F64, &g->error, 1, OP_SAME);
+    add_member(t, n, "target.region", CKPT_INT, &g->x0, 4, side); /* x0, y0, x1, y1 */
+    add_row(t, n, "target.estimate", CKPT_F64, &g->estimate, 1, OP_SAME);
+    add_row(t, n, "target.iterations", CKPT_INT, &g->iterations, 1, OP_SAME);
+    add_row(t, n, "target.seconds", CKPT_F64, &g->seconds, 1, OP_SAME);
+    add_row(t, n, "target.untrusted_share", CKPT_F64, &g->untrusted_share, 1, OP_SAME);
+    add_row(t, n, "target.why", CKPT_INT, &g->why, 1, OP_SAME);
+    add_row(t, n, "target.stopped_by", CKPT_INT, &g->stopped_by, 1, OP_SAME);
+    add_row(t, n, "target.withheld", CKPT_INT, &g->withheld, 1, OP_SAME);
+    add_row(t, n, "target.withheld_why", CKPT_INT, &g->withheld_why, 1, OP_SAME);
+    add_row(t, n, "target.nck", CKPT_INT, &g->nck, 1, OP_SAME);
+    add_row(t, n, "target.ck_iteration", CKPT_INT, g->ck_iteration, nc, OP_SAME);
+    add_row(t, n, "target.ck_estimate", CKPT_F64, g->ck_estimate, nc, OP_SAME);
+    add_row(t, n, "target.ck_seconds", CKPT_F64, g->ck_seconds, nc, OP_SAME);
+}
+
 /* The state of r as rows; returns their number. */
 static int state_rows(struct render *r, struct state_row *t)
 {
@@ -118,6 +176,8 @@ static int state_rows(struct render *r, struct state_row *t)
     (void)sizeof(pt_is_u64s);
     decided_rows(r, t, &n);
     counter_rows(r, t, &n);
+    balance_rows(r, t, &n);
+    target_rows(r, t, &n);
     add_row(t, &n, "sum", CKPT_F64, r->sum, 3 * np, OP_ADD);
     for (i = 0; i < r->opt.naov; i++)
         add_row(t, &n, aov_names[i], CKPT_F64, r->aov_sum[i], 3 * np, OP_ADD);
@@ -130,7 +190,7 @@ static int state_rows(struct render *r, struct state_row *t)
         /* sizes the next pass's first round (photon.c): rays.photon counts them */
         add_row(t, &n, "pm.emitted", CKPT_LONG, &r->pm.emitted, 1, OP_LAST);
     }
-    if (r->opt.variance)
+    if (r->bars_on)
         bars_rows(r, t, &n, np);
     return n;
 }
@@ -153,16 +213,21 @@ void render_ckpt_opts(const struct render *r, char *out, size_t n)
                          "program=mcpm %s\nreal=%s\nalgo=%s\nwidth=%d\nheight=%d\nspp=%d\n"
                          "seed=%llu\npt_paths=%s\nnaov=%d\nphotons_deposit=%ld\n"
                          "photons_emit=%ld\nphoton_aim=%d\nmax_depth=%d\nrr_depth=%d\n"
-                         "pilot_photons=%ld\nvariance=%d\nradius_schedule=%s\n",
+                         "pilot_photons=%ld\nvariance=%d\nradius_schedule=%s\nbalance=%s\n"
+                         "target_region=%d,%d,%d,%d\n",
                          MCPM_VERSION, REAL_NAME, render_algo_name(o->algo), r->w, r->h, o->spp,
                          (unsigned long long)o->seed, o->pt_paths ? o->pt_paths : "", o->naov,
                          o->photons_deposit, o->photons_emit, o->photon_aim, o->max_depth,
                          o->rr_depth, o->pilot_photons, o->variance,
-                         o->radius_global ? "global" : "progressive");
+                         o->radius_global ? "global" : "progressive",
+                         o->balance ? "auto" : "fixed", o->target_region[0], o->target_region[1],
+                         o->target_region[2], o->target_region[3]);
     if (k < n)
         k += (size_t)put_double(out + k, n - k, "alpha", o->alpha);
     if (k < n)
         k += (size_t)put_double(out + k, n - k, "radius", o->radius_scale);
+    if (k < n)
+        k += (size_t)put_double(out + k, n - k, "target_error", o->target_error);
     for (i = 0; i < o->naov && k < n; i++)
         k += (size_t)snprintf(out + k, n - k, "aov.%d=%s\n", i, o->aov_expr[i]);
 }
@@ -214,16 +279,26 @@ int render_resume(struct render *r, const char *path, struct err *e)
     }
     ckpt_file_free(&cf);
     if (rc == 0)
+        target_resume(&r->target);
+    if (rc == 0 && r->bal.on) { /* the budget of the last decision (render.c) */
+        r->photons.deposit_max = balance_deposit(&r->bal);
+        r->photons.emit_max = balance_emit(&r->bal);
+    }
+    if (rc == 0)
         render_compose(r);
     return rc;
 }
 
 /* ---- merging slices ---------------------------------------------------- */
 
+/* The value of line `key=`; the '=' keeps "radius" off "radius_schedule". */
 static double opt_double(const char *opts, const char *key)
 {
-    const char *p = strstr(opts, key);
-    return p ? strtod(p + strlen(key) + 1, NULL) : 0;
+    char k[40];
+    const char *p;
+    snprintf(k, sizeof k, "\n%s=", key);
+    p = strstr(opts, k);
+    return p ? strtod(p + strlen(k), NULL) : 0;
 }
 
 /* The options a slice was rendered with, as far as the merge needs them. */
@@ -246,8 +321,10 @@ static void opts_from_text(const char *t, struct render_opts *o, int *w, int *h)
     o->pilot_photons = ckpt_opt_long(t, "pilot_photons", 0);
     o->variance = (int)ckpt_opt_long(t, "variance", 0);
     o->radius_global = strstr(t, "radius_schedule=global\n") != NULL;
-    o->alpha = opt_double(t, "\nalpha");
-    o->radius_scale = opt_double(t, "\nradius");
+    o->balance = strstr(t, "\nbalance=auto\n") != NULL;
+    o->alpha = opt_double(t, "alpha");
+    o->radius_scale = opt_double(t, "radius");
+    o->target_error = opt_double(t, "target_error");
 }
 
 /* A render without a scene holding the buffers of cf's state. */
@@ -255,11 +332,12 @@ static int skeleton(struct render *r, const struct ckpt_file *cf, int threads, s
 {
     size_t np;
     int i;
-    struct ckpt_field rp = {"an.run_photons", CKPT_INT, NULL, 1};
+    struct ckpt_field rp = {"an.run_photons", CKPT_INT, NULL, 1, 0};
     memset(r, 0, sizeof *r);
     opts_from_text(cf->head.opts, &r->opt, &r->w, &r->h);
     r->opt.threads = threads;
     r->scene_hash = cf->head.scene_hash;
+    r->bars_on = r->opt.variance || r->opt.target_error > 0 || r->opt.balance;
     rp.p = &r->an.run_photons;
     if (r->w < 1 || r->h < 1 || r->w > SCENE_MAX_RES || r->h > SCENE_MAX_RES ||
         r->opt.naov < 0 || r->opt.naov > PT_MAX_AOV)
@@ -275,8 +353,8 @@ static int skeleton(struct render *r, const struct ckpt_file *cf, int threads, s
             img_alloc(&r->aov_image[i], r->w, r->h, e))
             return err_oom(e, NULL, 0, "the merge", 3 * np * sizeof(double));
     if ((r->an.run_photons && sppm_init(&r->ppm, r->w, r->h, e)) ||
-        (r->opt.variance && (bars_init(&r->bars, np, r->an.run_photons, e) ||
-                             img_alloc(&r->variance, r->w, r->h, e))))
+        (r->bars_on && (bars_init(&r->bars, np, r->an.run_photons, e) ||
+                        img_alloc(&r->variance, r->w, r->h, e))))
         return -1;
     r->bars.first_iteration = (int)cf->head.first;
     return img_alloc(&r->image, r->w, r->h, e);

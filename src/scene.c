@@ -19,6 +19,13 @@ void scene_free(struct scene *s)
     free(s->spheres);
     free(s->mats);
     free(s->points);
+    while (s->nfiles > 0)
+        free(s->files[--s->nfiles]);
+    free(s->files);
+    free(s->tri_at);
+    free(s->notes);
+    free(s->normals);
+    free(s->tri_vn);
     scene_init(s);
 }
 
@@ -66,6 +73,48 @@ int scene_check_extent(const struct scene *s, struct err *e)
                        "coordinates would underflow): scale the scene up",
                        ext, SCENE_EXTENT_MIN);
     return 0;
+}
+
+int scene_camera_check(const struct scene_camera *c, struct err *e)
+{
+    vec3 dir = v3_sub(c->look, c->eye);
+    if (scene_check_coord(c->eye, e) || scene_check_coord(c->look, e))
+        return -1;
+    if (!(c->fov_deg > 0 && c->fov_deg < 180))
+        return err_set(e, NULL, 0, "camera fov %g is not in (0, 180)", (double)c->fov_deg);
+    if (v3_dot(dir, dir) == 0)
+        return err_set(e, NULL, 0, "camera eye and look-at coincide");
+    /* The camera builds right = dir x up; a near-zero cross product would
+     * make that frame meaningless. */
+    if (v3_len(v3_cross(v3_norm(dir), v3_norm(c->up))) < R(1e-4))
+        return err_set(e, NULL, 0, "camera up is parallel to the view direction");
+    return 0;
+}
+
+void scene_frame_camera(struct scene *s)
+{
+    /* sin(20 degrees): half the default field of view */
+    const double sin_half = 0.34202014332566873;
+    vec3 lo = v3(REAL_MAX, REAL_MAX, REAL_MAX), hi = v3(-REAL_MAX, -REAL_MAX, -REAL_MAX), c;
+    double r;
+    int i, k;
+    for (i = 0; i < s->ntris; i++)
+        for (k = 0; k < 3; k++) {
+            lo = v3_min(lo, s->verts[s->tris[i].v[k]]);
+            hi = v3_max(hi, s->verts[s->tris[i].v[k]]);
+        }
+    for (i = 0; i < s->nspheres; i++) {
+        real rad = s->spheres[i].radius;
+        lo = v3_min(lo, v3_sub(s->spheres[i].center, v3(rad, rad, rad)));
+        hi = v3_max(hi, v3_add(s->spheres[i].center, v3(rad, rad, rad)));
+    }
+    c = v3_scale(v3_add(lo, hi), R(0.5));
+    r = 0.5 * (double)v3_len(v3_sub(hi, lo));
+    s->camera.look = c;
+    s->camera.eye = v3(c.x, c.y, (real)((double)c.z + r / sin_half));
+    s->camera.up = v3(0, 1, 0);
+    s->camera.fov_deg = 40;
+    s->has_camera = 1;
 }
 
 int scene_add_vert(struct scene *s, vec3 p, struct err *e)
@@ -123,6 +172,67 @@ int scene_add_point(struct scene *s, vec3 pos, vec3 intensity, struct err *e)
     s->points[s->npoints].pos = pos;
     s->points[s->npoints].intensity = intensity;
     return s->npoints++;
+}
+
+int scene_add_file(struct scene *s, const char *name, struct err *e)
+{
+    size_t n = strlen(name) + 1;
+    int i;
+    for (i = 0; i < s->nfiles; i++)
+        if (strcmp(s->files[i], name) == 0)
+            return i;
+    if (GROW(s, files, nfiles, cap_files, e))
+        return -1;
+    if (!(s->files[s->nfiles] = (char *)malloc(n)))
+        return err_oom(e, NULL, 0, "a file name", n);
+    memcpy(s->files[s->nfiles], name, n);
+    return s->nfiles++;
+}
+
+const char *scene_file_name(const struct scene *s, int i)
+{
+    return i >= 0 && i < s->nfiles ? s->files[i] : "";
+}
+
+int scene_add_note(struct scene *s, int mat, int file, int line, const char *text,
+                   struct err *e)
+{
+    struct scene_note *n;
+    if (GROW(s, notes, nnotes, cap_notes, e))
+        return -1;
+    n = &s->notes[s->nnotes];
+    n->mat = mat;
+    n->at.file = file;
+    n->at.line = line;
+    err_escape(n->text, sizeof n->text, text);
+    return s->nnotes++;
+}
+
+void scene_drop_notes(struct scene *s, int mat)
+{
+    int i;
+    for (i = 0; i < s->nnotes; i++)
+        if (s->notes[i].mat == mat)
+            s->notes[i].mat = -1;
+}
+
+int scene_note_tris(struct scene *s, int first, int file, int line, struct err *e)
+{
+    while (s->ntri_at < s->ntris) {
+        int k = s->ntri_at;
+        if (GROW(s, tri_at, ntri_at, cap_tri_at, e))
+            return -1;
+        s->tri_at[k].file = k >= first ? file : -1;
+        s->tri_at[k].line = k >= first ? line : 0;
+        s->ntri_at++;
+    }
+    return 0;
+}
+
+struct scene_origin scene_tri_origin(const struct scene *s, int t)
+{
+    struct scene_origin o = {-1, 0};
+    return t >= 0 && t < s->ntri_at ? s->tri_at[t] : o;
 }
 
 int scene_find_material(const struct scene *s, const char *name)
@@ -189,19 +299,6 @@ int scene_count_repeated_faces(const struct scene *s, struct err *e)
     return n;
 }
 
-int scene_warn_repeated_faces(struct scene *s, const char *file, struct err *e)
-{
-    int n = scene_count_repeated_faces(s, e);
-    if (n < 0)
-        return err_at(e, file, 0);
-    if (n > 0)
-        err_warn(&s->warnings, "repeated face", file, 0,
-                 "%d face%s an earlier face exactly (same three vertices, same winding); all are "
-                 "kept, as the file says: rays see the first copy",
-                 n, n == 1 ? " repeats" : "s repeat");
-    return 0;
-}
-
 void scene_bounds(const struct scene *s, vec3 *lo, vec3 *hi)
 {
     int i;
@@ -263,4 +360,63 @@ void scene_scale(struct scene *s, real k)
     }
     s->camera.eye = v3_scale(s->camera.eye, k);
     s->camera.look = v3_scale(s->camera.look, k);
+}
+
+int scene_add_normal(struct scene *s, vec3 n, struct err *e)
+{
+    if (GROW(s, normals, nnormals, cap_normals, e))
+        return -1;
+    s->normals[s->nnormals] = v3_norm_big(n);
+    return s->nnormals++;
+}
+
+int scene_set_tri_normals(struct scene *s, int tri, int a, int b, int c, struct err *e)
+{
+    struct scene_tri_vn *t;
+    if (v3_is_zero(s->normals[a]) || v3_is_zero(s->normals[b]) || v3_is_zero(s->normals[c]))
+        return 0;
+    while (s->ntri_vn <= tri) { /* the triangles before tri without normals are flat */
+        if (GROW(s, tri_vn, ntri_vn, cap_tri_vn, e))
+            return -1;
+        s->tri_vn[s->ntri_vn++].n[0] = -1;
+    }
+    t = &s->tri_vn[tri];
+    t->n[0] = a;
+    t->n[1] = b;
+    t->n[2] = c;
+    return 0;
+}
+
+void scene_drop_normals(struct scene *s)
+{
+    s->ntri_vn = 0;
+}
+
+int scene_smooth_tris(const struct scene *s)
+{
+    int i, n = 0;
+    for (i = 0; i < s->ntri_vn; i++)
+        n += s->tri_vn[i].n[0] >= 0;
+    return n;
+}
+
+int scene_shading_normal(const struct scene *s, int tri, real u, real v, vec3 ng, vec3 *ns)
+{
+    const int *k;
+    vec3 n;
+    real d;
+    *ns = ng;
+    if (tri >= s->ntri_vn || s->tri_vn[tri].n[0] < 0)
+        return 0;
+    k = s->tri_vn[tri].n;
+    n = v3_add(v3_add(v3_scale(s->normals[k[0]], 1 - u - v), v3_scale(s->normals[k[1]], u)),
+               v3_scale(s->normals[k[2]], v));
+    n = v3_norm_big(n);
+    d = v3_dot(n, ng);
+    if (!(d != 0) || !v3_isfinite(n))
+        return 0;
+    /* the file's normals may disagree with its winding: the geometric
+     * front decides which side is which, the vn only the tilt */
+    *ns = d < 0 ? v3_neg(n) : n;
+    return 1;
 }

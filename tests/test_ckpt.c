@@ -5,8 +5,11 @@
  *     checkpoints and resumed is bit-identical (image, AOV, --variance, the
  *     stats but for seconds.* and memory.*) to one uninterrupted run, for
  *     every --algo and --threads 1/2;
+ *   - so is one of --balance auto stopped between its decisions, and one
+ *     of --target-error with its error.* keys;
  *   - a truncated, corrupted, foreign-version, other-scene or
- *     other-options checkpoint is refused, exit 2, the difference named,
+ *     other-options checkpoint is refused (and --iterations-range with
+ *     --balance auto or --target-error), exit 2, the difference named,
  *     nothing written;
  *   - slices of the global schedule merged in any order give one file, and
  *     the image of one run over their union within one float ulp
@@ -115,7 +118,7 @@ static void test_bytes(void)
     char path[1024];
     double d[2] = {1.0, -2.5};
     uint64_t u = UINT64_C(0x0102030405060708);
-    struct ckpt_field f[2] = {{"d", CKPT_F64, NULL, 2}, {"u", CKPT_U64, NULL, 1}};
+    struct ckpt_field f[2] = {{"d", CKPT_F64, NULL, 2, 0}, {"u", CKPT_U64, NULL, 1, 0}};
     struct ckpt_head h;
     struct ckpt_file cf;
     struct err e;
@@ -164,6 +167,75 @@ static void test_resume(const char *algo)
         snprintf(extra, sizeof extra, "--iterations 10 --threads %d --resume %s/half.ckpt", t, tmp);
         TEST_ASSERT(render(algo, "resumed", extra) == 0, "%s resumed (threads %d)", algo, t);
         check_same(t == 1 ? "full1" : "full2", "resumed", t == 1, what);
+    }
+}
+
+/* The key's line in tmp/NAME (empty if none). */
+static void stat_line(const char *name, const char *key, char *out, size_t n)
+{
+    char path[1024];
+    size_t k = strlen(key);
+    FILE *f;
+    out[0] = '\0';
+    snprintf(path, sizeof path, "%s/%s", tmp, name);
+    if ((f = fopen(path, "r")) == NULL)
+        return;
+    while (fgets(out, (int)n, f))
+        if (strncmp(out, key, k) == 0 && out[k] == '=')
+            break;
+    if (strncmp(out, key, k) != 0 || out[k] != '=')
+        out[0] = '\0';
+    fclose(f);
+}
+
+/* The state that steers the iterations to come: --balance auto decides
+ * the photon budget after 8 and 16 iterations (balance.h), so a render
+ * stopped at 10 and resumed to 20 resumes past one decision and takes the
+ * next; --target-error keeps the estimates behind its error.* keys.  The
+ * stats are compared at one thread (the photon pass's rays.* count each
+ * thread's last batch), the images at 1 and 2. */
+static void test_steered(void)
+{
+    static const char *const how[] = {"--balance auto", "--target-error 0.0001"};
+    static const char *const key[] = {"balance.decisions", "error.checkpoints"};
+    char extra[2048], line[2][512];
+    int i, t;
+    for (i = 0; i < 2; i++) {
+        snprintf(extra, sizeof extra, "--iterations 20 --threads 1 %s", how[i]);
+        TEST_ASSERT(render("hybrid", "sfull", extra) == 0, "%s: the full run", how[i]);
+        snprintf(extra, sizeof extra, "--iterations 10 --threads 1 %s --checkpoint %s/s.ckpt",
+                 how[i], tmp);
+        TEST_ASSERT(render("hybrid", "shalf", extra) == 0, "%s: the first half", how[i]);
+        for (t = 2; t >= 1; t--) {
+            snprintf(extra, sizeof extra, "--iterations 20 --threads %d %s --resume %s/s.ckpt", t,
+                     how[i], tmp);
+            TEST_ASSERT(render("hybrid", "sresumed", extra) == 0, "%s: resumed", how[i]);
+            check_same("sfull", "sresumed", t == 1, how[i]);
+        }
+        stat_line("sfull.stats", key[i], line[0], sizeof line[0]);
+        stat_line("sresumed.stats", key[i], line[1], sizeof line[1]);
+        TEST_ASSERT(strchr(line[0], ' ') && strcmp(line[0], line[1]) == 0,
+                    "%s: '%s' and, resumed, '%s'", how[i], line[0], line[1]);
+    }
+}
+
+/* --shading-normals off and --camera change the scene a checkpoint was
+ * rendered from: its hash (ckpt_scene_hash) refuses the resume. */
+static void test_scene_options(void)
+{
+    static const char *const other[] = {"--shading-normals off", "--camera 0,1,4,0,1,0,0,1,0,40"};
+    char cmd[4096];
+    int i;
+    snprintf(cmd, sizeof cmd, "%s scenes/objdemo.scene --quiet --size 16x16 --photons-deposit 2000 "
+                              "--iterations 2 -o %s/o.pfm --checkpoint %s/o.ckpt 2>/dev/null",
+             bin, tmp, tmp);
+    TEST_ASSERT(run(cmd) == 0, "the smooth-shaded checkpoint");
+    for (i = 0; i < 2; i++) {
+        snprintf(cmd, sizeof cmd, "%s scenes/objdemo.scene --quiet --size 16x16 --photons-deposit "
+                                  "2000 --iterations 4 -o %s/o2.pfm --resume %s/o.ckpt %s "
+                                  "2>%s/o.err && exit 0; grep -q 'another scene' %s/o.err && exit 2",
+                 bin, tmp, tmp, other[i], tmp, tmp);
+        TEST_ASSERT(run(cmd) == 2, "%s: resumed from a checkpoint of the scene without it", other[i]);
     }
 }
 
@@ -240,6 +312,13 @@ static void test_refused(void)
         {"cp C X", "--alpha 0.5", "written with alpha=0.7"},
         {"cp C X", "--iterations 2", "holds 4 iterations, more than the 2"},
         {"cp C X", "SCENE", "another scene"},
+        {"cp C X", "--balance auto", "written with balance=fixed, this render has balance=auto"},
+        {"cp C X", "--target-error 0.5 --target-region 0,0,16,16",
+         "written with target_region=0,0,0,0"},
+        {"cp C X", "--iterations-range 0:4 --radius-schedule global --balance auto",
+         "--iterations-range cannot take --balance auto"},
+        {"cp C X", "--iterations-range 0:4 --radius-schedule global --target-error 0.1",
+         "no --target-error"},
     };
     char c[1024], x[1024], out[1024], cmd[8192], setup[4096], msg[4096];
     size_t i;
@@ -410,6 +489,8 @@ int main(void)
         test_resume(algos[i]);
     test_signals();
     test_refused();
+    test_steered();
+    test_scene_options();
     for (i = 0; i < nalgo; i++)
         test_slices(algos[i]);
     return TEST_REPORT("test_ckpt");

@@ -24,13 +24,13 @@ static const struct {
     {"port", 0}, {"err", 0}, {"vec", 0}, {"rng", 0}, {"rmath", 0}, {"sys", 0},
     {"io", 1},
     {"img", 2}, {"png", 2}, {"sched", 2},
-    {"scene", 3}, {"lex", 3}, {"obj", 3}, {"parse", 3},
+    {"scene", 3}, {"lex", 3}, {"obj", 3}, {"mtl", 3}, {"overlap", 3}, {"parse", 3}, {"materials", 3},
     {"bvh", 4}, {"kd", 4},
     {"dfa", 5}, {"pathexpr", 5}, {"warp", 5}, {"bsdf", 5}, {"light", 5}, {"aim", 5},
     {"camera", 5},
     {"path", 6}, {"radius", 6}, {"diff", 6},
     {"pt", 7}, {"photon", 7}, {"sppm", 7}, {"compose", 7},
-    {"bars", 8},
+    {"bars", 8}, {"target", 8}, {"balance", 8},
     {"analyse", 9}, {"stats", 9}, {"ckpt", 9},
     {"render", 10},
     {"cli", 11}, {"main", 11},
@@ -62,7 +62,7 @@ static int module_of(const char *file)
         if (strncmp(base, modules[i].name, k) == 0 &&
             (strcmp(base + k, "_impl") == 0 || strcmp(base + k, "_parse") == 0 ||
              strcmp(base + k, "_build") == 0 || strcmp(base + k, "_surface") == 0 ||
-             strcmp(base + k, "_ckpt") == 0))
+             strcmp(base + k, "_ckpt") == 0 || strcmp(base + k, "_stats") == 0))
             return i;
     }
     return -1;
