@@ -30,6 +30,11 @@ static const char usage_text[] =
     "  --target-region X0,Y0,X1,Y1  estimate the error over pixels X0<=x<X1, Y0<=y<Y1 only\n"
     "  --balance fixed|auto  photons per pass: the fixed --photons-* (default), or auto,\n"
     "                        chosen from each part's variance and rays (docs/results.md)\n"
+    "  --checkpoint FILE     save the render's state (at the end and every\n"
+    "                        --checkpoint-every S seconds, default 600); --resume FILE goes on\n"
+    "  --iterations-range A:B  render iterations A..B-1 as a slice (--checkpoint FILE;\n"
+    "                        --radius-schedule global; not with --balance auto or\n"
+    "                        --target-error); build/merge joins slices (docs/farm.md)\n"
     "  --spp K               eye samples per pixel per iteration (default 2)\n"
     "  --threads N           worker threads (default: all cores; 1 = single thread)\n"
     "  --seed N              random seed (default 1); image = f(scene, seed, iterations)\n"
@@ -89,10 +94,14 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
+                                       {"--aov", OPT_AOV_WANTS},
+                                       {"--checkpoint", "a file name"},
+                                       {"--resume", "a checkpoint file"},
+                                       {"--radius-schedule", "progressive or global"},
+                                       {"--iterations-range", "A:B, integers 0 <= A < B <= 1000000000"},
                                        {"--shading-normals", "on or off"},
                                        {"--balance", "fixed or auto"},
                                        {"--target-region", "X0,Y0,X1,Y1, integers"},
-                                       {"--aov", OPT_AOV_WANTS},
                                        {"--camera", OPT_CAMERA_WANTS}};
     size_t i;
     for (i = 0; i < sizeof t / sizeof t[0]; i++)
@@ -142,7 +151,7 @@ static int parse_aov(struct cli *c, char *arg)
  * integers are read exactly, so a 64-bit --seed is never rounded. */
 enum num_dest {
     N_ITERATIONS, N_SPP, N_THREADS, N_SEED, N_TIME, N_DEPOSIT, N_EMIT, N_ALPHA, N_RADIUS,
-    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW, N_TARGET
+    N_MAX_DEPTH, N_RR_DEPTH, N_PREVIEW, N_CKPT_EVERY, N_TARGET
 };
 
 struct num_opt {
@@ -167,6 +176,7 @@ static const struct num_opt num_opts[] = {
     {"--max-depth", 1, 1, 1000000, 0, 0, 0, 0, N_MAX_DEPTH},
     {"--rr-depth", 1, 0, 1000000, 0, 0, 0, 0, N_RR_DEPTH},
     {"--preview", 0, 0, 0, 0.01, 1e9, 0, 0, N_PREVIEW},
+    {"--checkpoint-every", 0, 0, 0, 0, 1e9, 0, 0, N_CKPT_EVERY},
     {"--target-error", 0, 0, 0, 0, 1e9, 1, 0, N_TARGET},
 };
 
@@ -245,6 +255,7 @@ static int parse_number_opt(struct cli *c, const char *opt, const char *val)
     case N_MAX_DEPTH: c->ro.max_depth = (int)iv; break;
     case N_RR_DEPTH: c->ro.rr_depth = (int)iv; break;
     case N_PREVIEW: c->preview = v; break;
+    case N_CKPT_EVERY: c->checkpoint_every = v; break;
     case N_TARGET: c->ro.target_error = v; break;
     }
     return 0;
@@ -273,6 +284,28 @@ static int parse_size(struct cli *c, const char *v)
         return bad_value("--size", v, "out of range", allowed);
     c->size_w = (int)mw;
     c->size_h = (int)mh;
+    return 0;
+}
+
+/* --iterations-range A:B: decimal integers, 0 <= A < B <= 10^9. */
+static int parse_range(struct cli *c, const char *v)
+{
+    const char *x = strchr(v, ':');
+    char a[32];
+    uint64_t ia = 0, ib = 0;
+    int na = 0, nb = 0;
+    size_t n = x ? (size_t)(x - v) : 0;
+    if (!x || n >= sizeof a)
+        return bad_value("--iterations-range", v, "not A:B", opt_wants("--iterations-range"));
+    memcpy(a, v, n);
+    a[n] = '\0';
+    if (lex_integer(a, &na, &ia) || lex_integer(x + 1, &nb, &ib) || na || nb || ia >= ib ||
+        ib > 1000000000)
+        return bad_value("--iterations-range", v, "not a range A:B of iterations",
+                         opt_wants("--iterations-range"));
+    c->ro.first_iteration = (int)ia;
+    c->iterations = (int)(ib - ia);
+    c->range = 1;
     return 0;
 }
 
@@ -352,6 +385,26 @@ static int check_expr(const char *opt, const char *src)
     return 2;
 }
 
+/* The options of a render split in time or across machines
+ * (docs/farm.md); 1: `a` is none of them, else 0 or an exit status. */
+static int parse_farm_opt(struct cli *c, const char *a, char *v)
+{
+    if (strcmp(a, "--checkpoint") == 0) {
+        c->checkpoint = v;
+    } else if (strcmp(a, "--resume") == 0) {
+        c->resume = v;
+    } else if (strcmp(a, "--radius-schedule") == 0) {
+        if (strcmp(v, "progressive") && strcmp(v, "global"))
+            return bad_value(a, v, "unknown schedule", opt_wants(a));
+        c->ro.radius_global = strcmp(v, "global") == 0;
+    } else if (strcmp(a, "--iterations-range") == 0) {
+        return parse_range(c, v);
+    } else {
+        return 1;
+    }
+    return 0;
+}
+
 /* An option that takes a word (-o, --stats, --algo, --pt-paths, --aov,
  * --size); v is its value, NULL when argv ended.  0 or an exit status. */
 static int parse_word_opt(struct cli *c, const char *a, char *v)
@@ -404,9 +457,35 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
     } else if (strcmp(a, "--camera") == 0) {
         return parse_camera(c, v);
     } else {
-        return bad_usage("unknown option '%s'", a);
+        int rc = parse_farm_opt(c, a, v);
+        return rc == 1 ? bad_usage("unknown option '%s'", a) : rc;
     }
     return 0;
+}
+
+/* The options that only make sense together; -1 to continue. */
+static int cli_check(struct cli *c)
+{
+    if (c->range && !c->checkpoint)
+        return bad_usage("%s", "--iterations-range writes a slice: name it with --checkpoint FILE");
+    if (c->range && c->ro.algo != RENDER_PT && !c->ro.radius_global)
+        return bad_usage("%s", "--iterations-range needs --radius-schedule global (the "
+                               "progressive radius of an iteration depends on the ones before)");
+    if (c->range && c->time_limit > 0)
+        return bad_usage("%s", "--iterations-range renders its iterations: no --time");
+    if (c->range && c->ro.balance)
+        return bad_usage("%s", "--iterations-range cannot take --balance auto (its budget follows "
+                               "the iterations before the slice's; use the fixed balance)");
+    if (c->range && c->ro.target_error > 0)
+        return bad_usage("%s", "--iterations-range renders its iterations: no --target-error "
+                               "(a slice cannot see the merged image's error)");
+    if (c->region && !(c->ro.target_error > 0))
+        return bad_usage("%s", "--target-region needs --target-error");
+    if (!c->out && !c->range)
+        c->out = "mcpm.png";
+    if (!c->iterations && c->time_limit <= 0 && !(c->ro.target_error > 0))
+        c->iterations = 32;
+    return -1;
 }
 
 /* Returns -1 to continue, or an exit status. */
@@ -416,7 +495,8 @@ int cli_parse(struct cli *c, int argc, char **argv)
     memset(c, 0, sizeof *c);
     render_opts_default(&c->ro);
     c->ro.threads = sched_cpu_count();
-    c->out = "mcpm.png";
+    c->out = NULL;
+    c->checkpoint_every = 600;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int rc;
@@ -457,10 +537,6 @@ int cli_parse(struct cli *c, int argc, char **argv)
             return 2;
     if (!c->scene)
         return bad_usage("%s", "no scene file given");
-    if (c->region && !(c->ro.target_error > 0))
-        return bad_usage("%s", "--target-region needs --target-error");
-    if (!c->iterations && c->time_limit <= 0 && !(c->ro.target_error > 0))
-        c->iterations = 32;
-    return -1;
+    return cli_check(c);
 }
 

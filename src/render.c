@@ -146,6 +146,7 @@ static int alloc_buffers(struct render *r, struct err *e)
     }
     if (r->bars_on && bars_init(&r->bars, np, photons, e))
         return -1;
+    r->bars.first_iteration = r->opt.first_iteration;
     total += bars_memory_bytes(&r->bars);
     if ((r->opt.variance || r->opt.target_error > 0) && img_alloc(&r->variance, r->w, r->h, e))
         return -1;
@@ -223,6 +224,7 @@ static void setup_photons(struct render *r)
     g->tile = r->opt.tile;
     g->sppm = &r->ppm;
     g->counters = r->sppm_cnt;
+    g->global = r->opt.radius_global;
     if (r->bars_on) { /* the error bars (bars.h) */
         g->bars.add = bars_add_photons;
         g->bars.ctx = &r->bars;
@@ -282,10 +284,11 @@ static int phase_photons(struct render *r, int iteration, struct err *e)
     return 0;
 }
 
-static int phase_gather(struct render *r, struct err *e)
+static int phase_gather(struct render *r, int iteration, struct err *e)
 {
     if (r->bars_on)
-        bars_photon_pass(&r->bars, (double)r->pm.emitted);
+        bars_photon_pass(&r->bars, iteration, (double)r->pm.emitted);
+    r->gather.shrink = sppm_global_shrink(iteration, r->opt.alpha);
     if (sppm_run(&r->gather, r->pool, e))
         return -1;
     sppm_counters_collect(&r->counters.gather, r->sppm_cnt, r->opt.threads);
@@ -293,7 +296,7 @@ static int phase_gather(struct render *r, struct err *e)
     return 0;
 }
 
-static void phase_compose(struct render *r)
+void render_compose(struct render *r)
 {
     double n = (double)r->counters.iterations * (double)r->opt.spp;
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
@@ -340,8 +343,10 @@ static void phase_target(struct render *r)
 
 int render_iterate(struct render *r, struct err *e)
 {
-    int it = r->counters.iterations;
+    int it = r->opt.first_iteration + r->counters.iterations;
     double t0 = sched_seconds(), t1, t2, t3;
+    if (r->opt.radius_global && r->r0_dist) /* R_0 from this pass's hitpoints alone */
+        memset(r->r0_dist, 0, 2 * sizeof(double) * (size_t)r->w * (size_t)r->h);
     phase_balance(r);
     phase_pt(r, it);
     t1 = sched_seconds();
@@ -350,12 +355,12 @@ int render_iterate(struct render *r, struct err *e)
         return -1;
     t2 = sched_seconds();
     r->counters.seconds_photon_trace += t2 - t1;
-    if (r->an.run_photons && phase_gather(r, e))
+    if (r->an.run_photons && phase_gather(r, it, e))
         return -1;
     t3 = sched_seconds();
     r->counters.seconds_gather += t3 - t2;
     r->counters.iterations++;
-    phase_compose(r);
+    render_compose(r);
     r->counters.seconds_reconstruct += sched_seconds() - t3;
     phase_target(r);
     track_memory(r);
@@ -390,62 +395,4 @@ void render_free(struct render *r)
     sppm_free(&r->ppm);
     img_free(&r->image);
     memset(r, 0, sizeof *r);
-}
-
-double render_rel_rmse_estimate(const struct render *r)
-{
-    return r->variance.rgb ? target_estimate(&r->image, &r->variance, 0, 0, r->w, r->h, NULL) : -1;
-}
-
-int render_write_stats(const struct render *r, const char *path, double seconds_total,
-                       struct err *e)
-{
-    struct io_out o;
-    if (io_out_open(&o, path, e) || render_write_stats_to(r, &o, seconds_total, e))
-        return -1;
-    return io_out_commit(&o, e);
-}
-
-/* The stats writer's input, borrowed from r (stats.h reads no render). */
-static void fill_stats_input(const struct render *r, double seconds_total,
-                             struct stats_input *in)
-{
-    memset(in, 0, sizeof *in);
-    in->algo = render_algo_name(r->opt.algo);
-    in->an = &r->an;
-    in->counters = &r->counters;
-    in->aim_on = r->aim.on;
-    in->aim_targets = r->aim.ntargets;
-    in->aim_lights = r->aim.lights_aiming;
-    in->width = r->w;
-    in->height = r->h;
-    in->spp = r->opt.spp;
-    in->threads = r->pool ? sched_nthreads(r->pool) : r->opt.threads;
-    in->seed = (unsigned long long)r->opt.seed;
-    in->seconds_total = seconds_total;
-    in->seconds_kd_build = r->ppm.seconds_kd_build;
-    in->photons_deposit = r->opt.photons_deposit;
-    in->photons_emit = r->opt.photons_emit;
-    in->alpha = r->opt.alpha;
-    in->radius_scale = r->opt.radius_scale;
-    in->max_depth = r->opt.max_depth;
-    in->rr_depth = r->opt.rr_depth;
-    in->variance = r->opt.variance;
-    if (r->opt.variance) {
-        in->rel_rmse_estimate = render_rel_rmse_estimate(r);
-        in->untrusted_pixels = r->bars.untrusted;
-    }
-    in->rss_peak_bytes = sys_peak_rss_bytes();
-    in->target = r->opt.target_error > 0 ? &r->target : NULL;
-    in->balance = r->bal.on ? &r->bal : NULL;
-    materials_count(r->scene, &in->materials);
-}
-
-int render_write_stats_to(const struct render *r, struct io_out *o, double seconds_total,
-                          struct err *e)
-{
-    struct stats_input in;
-    fill_stats_input(r, seconds_total, &in);
-    stats_write(&in, o->f);
-    return io_out_close(o, e); /* checks ferror: any failed write in stats_write */
 }

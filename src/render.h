@@ -8,7 +8,7 @@
  *     phase_photons()  photon pass, filtered on the fly (skipped when the scene
  *                      has no path the photons are for)
  *     phase_gather()   kd-tree build, gather at hitpoints, Eq. 1, 2, 5
- *     phase_compose()  image = PT mean + caustic estimate (and the AOVs)
+ *     render_compose() image = PT mean + caustic estimate (and the AOVs)
  *     phase_target()   (--target-error) the estimated error, and whether E is reached
  *
  * Three algorithms share the machinery:
@@ -57,6 +57,8 @@ struct render_opts {
     int variance;             /* keep the error-bar sums: r->variance (--variance) */
     int photon_aim;           /* hybrid: aim photons at specular targets (aim.h; default 1) */
     long pilot_photons;       /* photons the pilot pass may trace (default 500,000) */
+    int radius_global;        /* --radius-schedule global: passes independent (sppm.h) */
+    int first_iteration;      /* the first iteration rendered: a slice's A (default 0) */
     double target_error;      /* --target-error E: target.h (0: none) */
     int target_region[4];     /* x0, y0, x1, y1; all 0: the whole image */
     int balance;              /* --balance auto: balance.h (0: the fixed budget) */
@@ -96,10 +98,11 @@ struct render {
     struct sppm_counters *sppm_cnt;
     /* output */
     struct img image, aov_image[PT_MAX_AOV];
-    struct bars bars;         /* the error bars' sums (opt.variance) */
+    struct bars bars;         /* the error bars' sums (bars_on) */
     struct img variance;      /* per-pixel variance of image (opt.variance; negated
                                  where not to be trusted: bars_variance) */
     struct stats_counters counters;
+    uint64_t scene_hash;      /* a merge's (no scene): its slices' ckpt_scene_hash */
     int bars_on;              /* the error bars' sums are kept (variance, target, balance) */
     struct target target;     /* the estimate and the stop at E (target.h) */
     struct balance bal;       /* --balance auto's state between iterations (balance.h) */
@@ -110,10 +113,30 @@ void render_analyse(const struct scene *s, enum render_algo algo, struct analyse
 
 int render_init(struct render *r, const struct scene *s, const struct render_opts *o,
                 struct err *e);
-/* One iteration; afterwards r->image (and r->aov_image[]) hold the current
- * estimate, and with a target, r->target its estimated error
- * (r->target.stopped_by == TARGET_BY_TARGET: E is reached). */
+/* One iteration, number opt.first_iteration + st.iterations; afterwards
+ * r->image (and r->aov_image[]) hold the current estimate, and with a
+ * target, r->target its estimated error (r->target.stopped_by ==
+ * TARGET_BY_TARGET: E is reached). */
 int render_iterate(struct render *r, struct err *e);
+/* Compose r->image, the AOVs and the variance from the sums (as the end
+ * of render_iterate does). */
+void render_compose(struct render *r);
+
+/* The checkpoint (render_ckpt.c, ckpt.h): the options text a checkpoint
+ * of this render carries, the whole progressive state to `path`, and back
+ * (after render_init with the same scene and options; refused with a
+ * message naming the difference otherwise). */
+void render_ckpt_opts(const struct render *r, char *out, size_t n);
+int render_checkpoint(const struct render *r, const char *path, struct err *e);
+int render_resume(struct render *r, const char *path, struct err *e);
+
+/* The merge of slices (tools/user/merge.c): a render with no scene whose sums
+ * are those of the slices at paths[0..n), in order of their first
+ * iteration, refused on gaps, overlaps, other scenes or other options.
+ * r->image etc. hold the composed union (render_checkpoint writes it as
+ * one slice); render_free frees it. */
+int render_merge(struct render *r, const char *const *paths, int n, int threads,
+                 struct err *e);
 void render_free(struct render *r);
 
 /* Write the stats (stats.h: the key table is src/stats.c) as `key=value`

@@ -120,6 +120,16 @@ void target_finish(struct target *t, enum target_stop why)
         checkpoint(t);
 }
 
+void target_resume(struct target *t)
+{
+    if (t->stopped_by != TARGET_BY_TIME && t->stopped_by != TARGET_BY_ITERATIONS)
+        return;
+    t->stopped_by = TARGET_RUNNING;
+    if (t->nck > 0 && t->ck_iteration[t->nck - 1] == t->iterations &&
+        !power_of_two(t->iterations))
+        t->nck--; /* target_finish's: a power of two was update's own */
+}
+
 double target_eta(const struct target *t)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, b, a;

@@ -101,6 +101,10 @@ double target_eta(const struct target *t);
 /* Record the reason the render ended (the time or iteration cap), unless
  * it stopped by its target; the last estimate becomes a checkpoint. */
 void target_finish(struct target *t, enum target_stop why);
+/* Undo target_finish by --time or --iterations, for a render resumed from
+ * a checkpoint written after it (render_ckpt.c): running again, without
+ * the estimate it recorded at the stop, as if never stopped. */
+void target_resume(struct target *t);
 
 /* Words for the stats and messages. */
 const char *target_why_text(enum target_why w);
