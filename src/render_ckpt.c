@@ -183,7 +183,7 @@ static int state_rows(struct render *r, struct state_row *t)
         add_row(t, &n, aov_names[i], CKPT_F64, r->aov_sum[i], 3 * np, OP_ADD);
     if (r->an.run_photons) {
         if (!r->opt.radius_global) /* global: each pass's own (render_iterate) */
-            add_row(t, &n, "hit_dist", CKPT_F64, r->r0_dist, 2 * np, OP_ADD);
+            add_row(t, &n, "r0_dist", CKPT_F64, r->r0_dist, 2 * np, OP_ADD);
         add_row(t, &n, "sppm.px", CKPT_F64, r->ppm.px, 5 * np, OP_PX);
         add_row(t, &n, "sppm.emitted", CKPT_F64, &r->ppm.emitted, 1, OP_ADD);
         add_row(t, &n, "sppm.seconds_kd_build", CKPT_F64, &r->ppm.seconds_kd_build, 1, OP_ADD);
