@@ -232,6 +232,8 @@ static void add_distance(const struct pt_pass *pp, size_t pix, real d)
         return;
     pp->r0_dist[2 * pix] = (double)radius_sample(pp->radius, d);
     pp->r0_dist[2 * pix + 1] = 1;
+    if (pp->r0_fallback)
+        pp->r0_fallback[pix] = 1;
 }
 
 /* Trace one eye path through image position (px, py) [paper §3.2];
@@ -350,7 +352,7 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         pp->hit[pix].valid = 0;
         khit = hitpoint_sample(pp, iteration, pix);
     }
-    if (pp->r0_dist && iteration == 0)
+    if (pp->r0_dist && iteration == pp->r0_iteration)
         radius_samples(pp, x, y, pix, c);
     if (pp->bars.add)
         for (k = 0; k < 3; k++)

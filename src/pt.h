@@ -109,13 +109,16 @@ struct pt_pass {
     double *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;    /* the hitpoint sample's first diffuse vertex */
     double *r0_dist;           /* 2 per pixel: distance to E S* D and count (radius.h) */
+    unsigned char *r0_fallback; /* global schedule: the pixels whose r0_dist is this
+                                   pass's eye sample's (render resets them), or NULL */
+    int r0_iteration;           /* the iteration that takes R_0's own samples */
     struct pt_counters *counters; /* one per worker */
     struct pt_bars_hook bars;     /* the error bars' hook, or add = NULL */
 };
 
 /* Run the PT pass of iteration `iteration` (0-based) over the whole image
  * on the pool.  Adds into sum and aov_sum, overwrites hit[], fills in
- * r0_dist[] (R_0's samples at iteration 0) and adds into the counters.  The pass is set up once per render and
+ * r0_dist[] (R_0's samples at iteration r0_iteration) and adds into the counters.  The pass is set up once per render and
  * only read here. */
 void pt_run(const struct pt_pass *pp, int iteration, struct sched *pool);
 

@@ -14,10 +14,12 @@
  * the specular chain E S* (diff.h, from ray differentials [Igehy 1999]),
  * each sample's at most the distance from the camera to the far end of
  * the scene's box.  "Typical" is the median over R_0's own samples, taken
- * before the first iteration: RADIUS_SAMPLES rays on a RADIUS_GRID^2 grid
- * over the pixel that follow E S* with the eye paths' Fresnel choices (pt.c);
- * a pixel none of whose samples reached a diffuse vertex takes the first
- * eye sample's that does.
+ * in the render's first iteration (a slice's first, too: they depend on the
+ * pixel and the seed alone; a resumed render has them in its checkpoint):
+ * RADIUS_SAMPLES rays on a RADIUS_GRID^2 grid over the pixel that follow
+ * E S* with the eye paths' Fresnel choices (pt.c); a pixel none of whose
+ * samples reached a diffuse vertex takes the first eye sample's that does
+ * (under --radius-schedule global, that pass's own, forgotten after it).
  *
  * Why the median of several samples: the gather fixes R_0 at the pixel's
  * first hitpoint, and one sample's distance is a draw from a wide

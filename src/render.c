@@ -141,7 +141,9 @@ static int alloc_buffers(struct render *r, struct err *e)
     if (photons) {
         r->hit = zalloc(np, sizeof *r->hit, &total);
         r->r0_dist = zalloc(np * 2, sizeof(double), &total);
-        if (!r->hit || !r->r0_dist)
+        if (r->opt.radius_global)
+            r->r0_fallback = zalloc(np, 1, &total);
+        if (!r->hit || !r->r0_dist || (r->opt.radius_global && !r->r0_fallback))
             return err_oom(e, NULL, 0, "the render buffers", total);
     }
     if (r->bars_on && bars_init(&r->bars, np, photons, e))
@@ -201,6 +203,8 @@ static void setup_pt(struct render *r)
     }
     pp->hit = r->an.run_photons ? r->hit : NULL;
     pp->r0_dist = r->an.run_photons ? r->r0_dist : NULL;
+    pp->r0_fallback = r->r0_fallback;
+    pp->r0_iteration = r->opt.first_iteration; /* a resumed render has them */
     pp->counters = r->pt_cnt;
 }
 
@@ -341,12 +345,26 @@ static void phase_target(struct render *r)
                       s->seconds_photon_trace + s->seconds_gather + s->seconds_reconstruct);
 }
 
+/* The global schedule keeps R_0's own samples (radius.h), which depend on
+ * the pixel alone, but not a distance taken from one pass's eye sample where
+ * they found none: the next pass takes its own, so every pass stays
+ * independent of the others (sppm.h). */
+static void forget_fallback(struct render *r)
+{
+    size_t i, np = (size_t)r->w * (size_t)r->h;
+    if (!r->r0_fallback)
+        return;
+    for (i = 0; i < np; i++)
+        if (r->r0_fallback[i]) {
+            r->r0_dist[2 * i] = r->r0_dist[2 * i + 1] = 0;
+            r->r0_fallback[i] = 0;
+        }
+}
+
 int render_iterate(struct render *r, struct err *e)
 {
     int it = r->opt.first_iteration + r->counters.iterations;
     double t0 = sched_seconds(), t1, t2, t3;
-    if (r->opt.radius_global && r->r0_dist) /* R_0 from this pass's hitpoints alone */
-        memset(r->r0_dist, 0, 2 * sizeof(double) * (size_t)r->w * (size_t)r->h);
     phase_balance(r);
     phase_pt(r, it);
     t1 = sched_seconds();
@@ -359,6 +377,7 @@ int render_iterate(struct render *r, struct err *e)
         return -1;
     t3 = sched_seconds();
     r->counters.seconds_gather += t3 - t2;
+    forget_fallback(r);
     r->counters.iterations++;
     render_compose(r);
     r->counters.seconds_reconstruct += sched_seconds() - t3;
@@ -389,6 +408,7 @@ void render_free(struct render *r)
     img_free(&r->variance);
     free(r->hit);
     free(r->r0_dist);
+    free(r->r0_fallback);
     free(r->pt_cnt);
     free(r->sppm_cnt);
     photon_map_free(&r->pm);

@@ -92,6 +92,7 @@ struct render {
     double *sum, *aov_sum[PT_MAX_AOV];
     struct pt_hitpoint *hit;
     double *r0_dist;      /* 2 per pixel: R_0's equivalent distance and count (radius.h) */
+    unsigned char *r0_fallback; /* global schedule: r0_dist from this pass's eye sample */
     struct pt_counters *pt_cnt;
     struct photon_map pm;
     struct sppm_state ppm;

@@ -182,8 +182,9 @@ static int state_rows(struct render *r, struct state_row *t)
     for (i = 0; i < r->opt.naov; i++)
         add_row(t, &n, aov_names[i], CKPT_F64, r->aov_sum[i], 3 * np, OP_ADD);
     if (r->an.run_photons) {
-        if (!r->opt.radius_global) /* global: each pass's own (render_iterate) */
-            add_row(t, &n, "r0_dist", CKPT_F64, r->r0_dist, 2 * np, OP_ADD);
+        /* R_0's own samples; slices take the same ones (they depend on the
+         * pixel alone) */
+        add_row(t, &n, "r0_dist", CKPT_F64, r->r0_dist, 2 * np, OP_SAME);
         add_row(t, &n, "sppm.px", CKPT_F64, r->ppm.px, 5 * np, OP_PX);
         add_row(t, &n, "sppm.emitted", CKPT_F64, &r->ppm.emitted, 1, OP_ADD);
         add_row(t, &n, "sppm.seconds_kd_build", CKPT_F64, &r->ppm.seconds_kd_build, 1, OP_ADD);
@@ -352,6 +353,8 @@ static int skeleton(struct render *r, const struct ckpt_file *cf, int threads, s
         if (!(r->aov_sum[i] = calloc(3 * np, sizeof(double))) ||
             img_alloc(&r->aov_image[i], r->w, r->h, e))
             return err_oom(e, NULL, 0, "the merge", 3 * np * sizeof(double));
+    if (r->an.run_photons && !(r->r0_dist = calloc(2 * np, sizeof(double))))
+        return err_oom(e, NULL, 0, "the merge", 2 * np * sizeof(double));
     if ((r->an.run_photons && sppm_init(&r->ppm, r->w, r->h, e)) ||
         (r->bars_on && (bars_init(&r->bars, np, r->an.run_photons, e) ||
                         img_alloc(&r->variance, r->w, r->h, e))))

@@ -219,6 +219,49 @@ static void test_r0_samples(void)
     scene_free(&s);
 }
 
+/* The global schedule keeps R_0's own samples for every pass: they depend
+ * on the pixel alone, so a slice that starts at iteration 5 takes the same
+ * ones as a render that starts at 0, and a distance one pass took from its
+ * own eye sample (where the samples found none) is gone before the next. */
+static void test_global_keeps_samples(const char *path)
+{
+    struct scene s;
+    struct render a, b;
+    struct render_opts o;
+    struct err e;
+    size_t p, np, same = 0, kept = 0;
+    int rc;
+    scene_init(&s);
+    if (parse_scene_file(path, &s, &e)) {
+        TEST_ASSERT(0, "global R0: %s:%d: %s", e.file, e.line, e.msg);
+        return;
+    }
+    s.width = s.height = 16;
+    render_opts_default(&o);
+    o.threads = 2;
+    o.photons_deposit = 1000;
+    o.photons_emit = 20000;
+    o.radius_global = 1;
+    rc = render_init(&a, &s, &o, &e) || render_iterate(&a, &e) || render_iterate(&a, &e) ||
+         render_iterate(&a, &e);
+    o.first_iteration = 5;
+    rc = rc || render_init(&b, &s, &o, &e) || render_iterate(&b, &e);
+    np = rc ? 0 : (size_t)a.w * (size_t)a.h;
+    for (p = 0; p < np; p++) {
+        same += a.r0_dist[2 * p] == b.r0_dist[2 * p] && a.r0_dist[2 * p + 1] == b.r0_dist[2 * p + 1];
+        kept += a.r0_dist[2 * p + 1] == 1;
+    }
+    printf("global R0 (%s): %zu of %zu pixels' R0 the same after 3 passes from 0 and 1 from 5; "
+           "%zu kept\n", path, same, np, kept);
+    TEST_ASSERT(rc == 0 && np > 0 && same == np && kept > 0,
+                "global R0: %zu of %zu the same, %zu kept", same, np, kept);
+    if (rc == 0) {
+        render_free(&a);
+        render_free(&b);
+    }
+    scene_free(&s);
+}
+
 /* ---- the same lens in a render, against path tracing ------------------ */
 
 static uint64_t seed = 1;
@@ -358,6 +401,8 @@ int main(int argc, char **argv)
     test_convex_mirror();
     test_slab();
     test_r0_samples();
+    test_global_keeps_samples("tests/ref/cornell_through_sphere.scene");
+    test_global_keeps_samples("tests/ref/cornell_camera_trapped.scene");
     if (q && strcmp(q, "1") == 0)
         printf("radius: MCPM_TEST_QUICK=1, the render against PT skipped\n");
     else

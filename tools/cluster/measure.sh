@@ -74,7 +74,7 @@ done
 fi
 
 echo "== relative RMSE against scenes/ref after $iters iterations (hybrid, 256x256, paper photons, --threads 2)"
-for scene in cornell ring glass_point; do
+for scene in ${MEASURE_SCENES:-cornell ring shapes glass_point}; do
     for sched in progressive global; do
         s=1
         while [ $s -le "$seeds" ]; do
