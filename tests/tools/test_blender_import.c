@@ -11,8 +11,13 @@
  *     include of a symlink to /dev/zero, an mtllib of /dev/zero, a FIFO as
  *     the scene and as an include (refused unopened: the run is bounded by
  *     timeout(1), which would count as a failure), a directory, a sparse
- *     file of 1 GiB + 1 byte, a missing file;
+ *     file of 1 GiB + 1 byte, a missing file, OBJ normal indices out of
+ *     range (past the `vn` read so far, and a relative one), a `vn` of 2
+ *     numbers;
  *   - every scene of scenes/ and tests/crosscheck/ is read (exit 0);
+ *   - OBJ `vn`: the reader's scene normals and per-corner indices, and the
+ *     importer's mesh data (smooth faces, corner normals; all flat under
+ *     --shading-normals off);
  *   - blender_import.py itself, under plain python3: a bad scene exits 2
  *     with mcpm's message, a good one exits 2 saying it needs Blender's
  *     bpy, neither with a traceback, and no output file appears.
@@ -111,7 +116,8 @@ static int hostile_cases(struct bcase *c, int n)
     static const char *const names[] = {"big.scene",  "objnan.scene", "mtlinf.scene",
                                         "face2.scene", "/dev/zero",   "incz.scene",
                                         "incm.scene", "fifo.scene",   "incf.scene",
-                                        "dir.scene",  "huge.scene",   "missing.scene"};
+                                        "dir.scene",  "huge.scene",   "missing.scene",
+                                        "vnrange.scene", "vnneg.scene", "vnshort.scene"};
     char path[800];
     size_t k;
     FILE *f;
@@ -124,6 +130,12 @@ static int hostile_cases(struct bcase *c, int n)
     put("face2.scene", "include f2.obj\n");
     put("f2.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n");
     put("incz.scene", "include zero.obj\n");
+    put("vnrange.scene", "include vnr.obj\n"); /* normal index past the vn read so far */
+    put("vnr.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\nvn 0 0 1\n");
+    put("vnneg.scene", "include vnn.obj\n");
+    put("vnn.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//-1 2//-2 3//-1\n");
+    put("vnshort.scene", "include vns.obj\n");
+    put("vns.obj", "v 0 0 0\nvn 0 1\n");
     put("incm.scene", "include m.obj\n");
     put("m.obj", "mtllib /dev/zero\n");
     put("incf.scene", "include fifo.scene\n");
@@ -379,6 +391,49 @@ static void test_split(void)
     }
 }
 
+/* The reader reads OBJ `vn` as src/obj.c and src/lex.c do: a quad with
+ * normals on three corners of four (f 1//1 2//2 3//3 4), a triangle with
+ * negative (relative) normal indices, and a flat triangle; scene normals
+ * are unit (vn 0 0 3 -> 0 0 1), per-corner indices follow the fan (1,2,3),
+ * (1,3,4), and a triangle with a corner without a normal shades flat
+ * (None).  The importer's mesh data asks for smooth faces with exactly
+ * those corner normals, and flat ones (their geometric normal) under
+ * --shading-normals off. */
+static void test_normals(void)
+{
+    char cmd[4096], path[800], out[4096];
+    put("vn.scene", "material lamp emissive 1 1 1\ninclude vn.obj\n");
+    put("vn.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 3\nvn 1 0 1\nvn 0 1 1\n"
+                  "f 1//1 2//2 3//3 4\nf 1//-3 2//-2 4//-1\nf 1 3 4\n");
+    snprintf(path, sizeof path, "%.700s/normals.txt", dir);
+    snprintf(cmd, sizeof cmd,
+             "%s%s -c 'import sys; sys.path.insert(0, \"tools/ports\"); import blender_import as b; "
+             "import mcpm_scene as m; sc = m.read_scene(sys.argv[1], need_light=False); "
+             "r = lambda v: tuple(round(x, 6) for x in v); "
+             "print(len(sc.normals), [r(n) for n in sc.normals]); "
+             "print(sc.tri_vn[\"default\"]); "
+             "d = b.mesh_data(sc.tris[\"default\"], sc.tri_vn[\"default\"], sc.normals); "
+             "print(d[2], [r(n) for n in d[3]]); "
+             "d = b.mesh_data(sc.tris[\"default\"], [None] * 4, sc.normals); "
+             "print(d[2], [r(n) for n in d[3]])' %s/vn.scene >%s 2>&1",
+             limit, py, dir, path);
+    run(cmd);
+    slurp(path, out, sizeof out);
+    TEST_ASSERT(strstr(out, "3 [(0.0, 0.0, 1.0), (0.707107, 0.0, 0.707107), "
+                            "(0.0, 0.707107, 0.707107)]\n") != NULL,
+                "scene normals: unit, in file order:\n%s", out);
+    TEST_ASSERT(strstr(out, "\n[(0, 1, 2), None, (0, 1, 2), None]\n") != NULL,
+                "per-corner normal indices of the four triangles:\n%s", out);
+    TEST_ASSERT(strstr(out, "\n[True, False, True, False] [(0.0, 0.0, 1.0), (0.707107, 0.0, "
+                            "0.707107), (0.0, 0.707107, 0.707107), (0.0, 0.0, 1.0), (0.0, 0.0, "
+                            "1.0), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (0.707107, 0.0, 0.707107), "
+                            "(0.0, 0.707107, 0.707107), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (0.0, "
+                            "0.0, 1.0)]\n") != NULL,
+                "mesh data: smooth faces with the corner normals, flat ones their own:\n%s", out);
+    TEST_ASSERT(strstr(out, "\n[False, False, False, False] [(0.0, 0.0, 1.0), (0.0, 0.0, 1.0)") !=
+                    NULL, "mesh data under --shading-normals off: all flat:\n%s", out);
+}
+
 /* blender_import.py under plain python3: refused before bpy is needed. */
 static void test_importer(void)
 {
@@ -432,6 +487,7 @@ int main(void)
     test_accepted();
     test_mtl_agrees();
     test_split();
+    test_normals();
     test_importer();
     snprintf(cmd, sizeof cmd, "%s/huge.scene", dir);
     remove(cmd);
