@@ -3,7 +3,7 @@
     blender -b --factory-startup --python tools/ports/blender_import.py -- \\
         SCENE OUT.pfm SPP [--size WxH] [--seed N] [--threads N]
         [--max-bounces N] [--spheres mesh|points] [--sphere-segments N]
-        [--split-lights R] [--emission twosided]
+        [--split-lights R] [--emission twosided] [--shading-normals on|off]
         [--filter box|gaussian|blackman_harris] [--save FILE.blend] [--no-render]
 
 --split-lights R cuts every emitting triangle until Cycles samples it by
@@ -39,6 +39,15 @@ calibrated by tests/crosscheck/calib.scene against a closed form
     scene's IOR, the front face outside -- with a tint, a Fresnel-weighted mix
     of an untinted sharp Glossy and a tinted sharp Refraction, because
     mcpm tints the transmission only (src/bsdf.c) and Glass BSDF tints both;
+  - shading normals: a triangle mcpm shades smooth (OBJ `vn` on its three
+    corners, none zero) is a smooth face whose custom split normals are
+    those `vn`, made unit, so that Cycles interpolates the same normals;
+    --shading-normals off makes every face flat, as mcpm's option does.
+    Cycles neither turns the interpolated normal to the winding's side
+    nor refuses a direction the two normals disagree on, as mcpm does
+    (docs/algorithm.md, "Shading normals"), and applies no adjoint
+    correction -- which only photons need, not a path tracer's camera
+    paths;
   - spheres: a smooth-shaded UV sphere of 256 x 128 segments (its area is
     1.3e-4 short of the sphere's); --spheres points uses Cycles' analytic
     point-cloud spheres, which do not refract in Cycles 3.4 (a glass sphere
@@ -69,6 +78,7 @@ def _here():
 
 sys.path.insert(0, _here())
 from mcpm_lex import SceneError  # noqa: E402 (after the path it is found on)
+from mcpm_lex import norm_big  # noqa: E402
 from mcpm_scene import print_warnings, read_scene  # noqa: E402
 
 
@@ -146,29 +156,39 @@ def add_emission(nt, m, shader, args):
     return add.outputs[0]
 
 
-def split_triangle(t, reach):
+def _cross(a, b, c):
+    """(b - a) x (c - a)."""
+    e1, e2 = [b[k] - a[k] for k in range(3)], [c[k] - a[k] for k in range(3)]
+    return (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0])
+
+
+def split_pieces(t, reach):
     """Cut triangle t into n^2 congruent ones so that |N| x longest edge
     (|N| = twice the area) is at most `reach`: Cycles 3.4 samples a
     triangle light by solid angle for receivers nearer its plane than that,
     and that sampler reads dark at grazing angles (docs/verification.md);
-    by area it is exact.  The geometry is unchanged."""
-    def sub(a, b):
-        return [a[k] - b[k] for k in range(3)]
-    e1, e2, e3 = sub(t[1], t[0]), sub(t[2], t[0]), sub(t[2], t[1])
-    cr = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-          e1[0] * e2[1] - e1[1] * e2[0])
-    twice_area = math.sqrt(sum(x * x for x in cr))
-    longest = math.sqrt(max(sum(x * x for x in e) for e in (e1, e2, e3)))
+    by area it is exact; the geometry is unchanged.  Each piece as the barycentrics (of t[1], t[2])
+    of its corners."""
+    twice_area = math.sqrt(sum(x * x for x in _cross(*t)))
+    longest = math.sqrt(max(sum((t[a][k] - t[b][k]) ** 2 for k in range(3))
+                            for a, b in ((0, 1), (0, 2), (1, 2))))
     n = max(1, int(math.ceil((twice_area * longest / reach) ** (1.0 / 3))))
-    def p(i, j):  # the point i/n along e1, j/n along e2
-        return tuple(t[0][k] + (i * e1[k] + j * e2[k]) / n for k in range(3))
     out = []
     for i in range(n):
         for j in range(n - i):
-            out.append((p(i, j), p(i + 1, j), p(i, j + 1)))
+            out.append(((i / n, j / n), ((i + 1) / n, j / n), (i / n, (j + 1) / n)))
             if i + j < n - 1:
-                out.append((p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)))
+                out.append((((i + 1) / n, j / n), ((i + 1) / n, (j + 1) / n),
+                            (i / n, (j + 1) / n)))
     return out
+
+
+def _lerp(t, b):
+    """The point (or vector) of barycentrics b = (u, v) on t: t[0] + u
+    (t[1] - t[0]) + v (t[2] - t[0]), as the pieces' corners are cut."""
+    return tuple(t[0][k] + b[0] * (t[1][k] - t[0][k]) + b[1] * (t[2][k] - t[0][k])
+                 for k in range(3))
 
 
 def scene_size(sc):
@@ -180,29 +200,69 @@ def scene_size(sc):
                          for k in range(3)))
 
 
+def split_mesh(sc, name, reach):
+    """Material `name`'s triangles, their corner normals (per triangle 3
+    indices into the returned normals, or None: flat) and those normals;
+    cut by split_pieces if it emits and reach > 0.  A cut smooth triangle's
+    new corners get its normals interpolated there and made unit, as Blender
+    keeps them: within a piece Cycles then interpolates between those, a
+    field that differs from mcpm's (interpolated over the whole triangle,
+    then made unit) by the curvature of normalisation across one piece."""
+    tris, vn, normals = sc.tris.get(name, []), sc.tri_vn.get(name, []), list(sc.normals)
+    if not (reach > 0 and any(x > 0 for x in sc.materials[name].emission)):
+        return tris, vn, normals
+    out_t, out_vn = [], []
+    for t, v in zip(tris, vn):
+        for piece in split_pieces(t, reach):
+            out_t.append(tuple(_lerp(t, b) for b in piece))
+            if v is not None:
+                corners = [norm_big(_lerp([normals[i] for i in v], b)) for b in piece]
+                normals.extend(corners)
+                out_vn.append(tuple(range(len(normals) - 3, len(normals))))
+            else:
+                out_vn.append(None)
+    return out_t, out_vn, normals
+
+
 def split_lights(sc, rel):
     """--split-lights: each emitting material's triangles, cut so that
     Cycles samples them by area for receivers farther than rel x
     scene_size(sc) from their plane; the other materials' as they are."""
-    reach = rel * scene_size(sc)
-    out = {}
-    for n in sc.order:
-        tris = sc.tris.get(n, [])
-        if rel > 0 and any(x > 0 for x in sc.materials[n].emission):
-            tris = [u for t in tris for u in split_triangle(t, reach)]
-        out[n] = tris
-    return out
+    reach = rel * scene_size(sc) if rel > 0 else 0.0
+    return {n: split_mesh(sc, n, reach)[0] for n in sc.order}
 
 
-def build_mesh(bpy, name, tris, mat):
-    """One object per material; each triangle keeps its own three vertices
-    (flat shading, as in mcpm)."""
-    verts, faces = [], []
-    for t in tris:
+def mesh_data(tris, vn, normals):
+    """Blender mesh data of triangles tris: each keeps its own three
+    vertices; per face whether it shades smooth (vn[i] is not None); per
+    corner (loop) its normal: the scene normals vn[i] names, or a flat
+    face's geometric normal, so that the custom split normals Cycles
+    interpolates are mcpm's shading normals."""
+    verts, faces, smooth, loops = [], [], [], []
+    for t, v in zip(tris, vn):
         faces.append((len(verts), len(verts) + 1, len(verts) + 2))
         verts.extend(t)
+        smooth.append(v is not None)
+        if v is not None:
+            loops.extend(normals[i] for i in v)
+        else:
+            loops.extend([norm_big(_cross(*t))] * 3)
+    return verts, faces, smooth, loops
+
+
+def build_mesh(bpy, name, mesh, mat):
+    """One object per material, from split_mesh's (tris, vn, normals):
+    smooth faces carry the scene's corner normals as custom split normals
+    (which need auto smooth in Blender 3.x), flat ones their own."""
+    verts, faces, smooth, loops = mesh_data(*mesh)
     me = bpy.data.meshes.new(name)
     me.from_pydata(verts, [], faces)
+    for p, sm in zip(me.polygons, smooth):
+        p.use_smooth = sm
+    if any(smooth):
+        me.use_auto_smooth = True
+        me.auto_smooth_angle = math.pi
+        me.normals_split_custom_set(loops)
     me.materials.append(mat)
     ob = bpy.data.objects.new(name, me)
     bpy.context.scene.collection.objects.link(ob)
@@ -328,10 +388,13 @@ def build(bpy, sc, args):
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
     mats = {n: node_material(bpy, sc.materials[n], args) for n in sc.order}
-    cut = split_lights(sc, args.split_lights)
+    if args.shading_normals == 'off':  # mcpm --shading-normals off: every triangle flat
+        sc.tri_vn = {n: [None] * len(t) for n, t in sc.tri_vn.items()}
+    reach = args.split_lights * scene_size(sc) if args.split_lights > 0 else 0.0
     for n in sc.order:
-        if cut[n]:
-            build_mesh(bpy, n, cut[n], mats[n])
+        mesh = split_mesh(sc, n, reach)
+        if mesh[0]:
+            build_mesh(bpy, n, mesh, mats[n])
     for i, (c, r, n) in enumerate(sc.spheres):
         if args.spheres == 'points':
             build_sphere_points(bpy, i, c, r, mats[n])
@@ -385,6 +448,7 @@ def parse_args(argv):
     p.add_argument('--sphere-segments', type=int, default=256, metavar='N')
     p.add_argument('--split-lights', type=float, default=0.0, metavar='R')
     p.add_argument('--emission', choices=('mcpm', 'twosided'), default='mcpm')
+    p.add_argument('--shading-normals', choices=('on', 'off'), default='on')
     p.add_argument('--filter', choices=('box', 'gaussian', 'blackman_harris'), default='box')
     p.add_argument('--save')
     p.add_argument('--no-render', action='store_true')

@@ -3,6 +3,7 @@ numbers, face indices and the error value, as src/io.c, src/lex.c and
 src/err.c have them (their limits are the constants below).  Errors are
 SceneError values whose str() is mcpm's `file:line: message`.
 """
+import math
 import os
 import re
 import stat
@@ -89,6 +90,8 @@ class Scene:
         self.materials = {}
         self.order = []      # material names in definition order
         self.tris = {}       # material name -> list of (v0, v1, v2)
+        self.normals = []    # the OBJ `vn`, unit (or zero), in scene order
+        self.tri_vn = {}     # material name -> per triangle of tris: (i, j, k) into normals, or None
         self.spheres = []    # (centre, radius, material name)
         self.points = []     # (position, intensity)
         self.warnings = {}   # kind -> [first message, count]
@@ -274,23 +277,67 @@ def face_index(lx, k, nv, nvt, nvn):
     r = _resolve(idx[0], nv)
     if r < 0:
         lx.fail('face index %s out of range (have %d vertices)' % (txt[0], nv))
-    return r
+    return r, (_resolve(idx[2], nvn) if idx[2] is not None and nvn >= 0 else -1)
 
 
-def add_face(lx, verts, sc, mat, nvt=-1, nvn=-1):
+def norm_big(v):
+    """src/vec.h v3_norm_big: unit, by way of the largest component when
+    |v|^2 would overflow or underflow; zero stays zero."""
+    d = sum(x * x for x in v)
+    if not 1e-30 < d < 1e30:
+        m = max(abs(x) for x in v)
+        if m == 0:
+            return tuple(v)
+        v = [x / m for x in v]
+        d = sum(x * x for x in v)
+    return tuple(x / math.sqrt(d) for x in v)
+
+
+def _tri_vn(sc, n):
+    """src/scene.c scene_set_tri_normals: the corners' scene normals, or
+    None (flat) if a corner has none or one of them is zero."""
+    if min(n) < 0 or any(not any(sc.normals[i]) for i in n):
+        return None
+    return tuple(n)
+
+
+def add_face(lx, verts, sc, mat, nvt=-1, nvn=-1, nbase=-1):
     """lex_face: every index checked, then the fan (I, J, K), (I, K, L), ...
-    without the triangles whose cross product is exactly zero."""
+    without the triangles whose cross product is exactly zero; local
+    normal k is scene normal nbase + k (nbase < 0: no normals)."""
     if len(lx.tok) < 4:
         lx.fail("'%s' needs at least 3 vertices, got %d" % (lx.tok[0], len(lx.tok) - 1))
     idx = [face_index(lx, k, len(verts), nvt, nvn) for k in range(1, len(lx.tok))]
+    vn = [nbase + n if nbase >= 0 and n >= 0 else -1 for _, n in idx]
     for j in range(1, len(idx) - 1):
-        a, b, c = verts[idx[0]], verts[idx[j]], verts[idx[j + 1]]
+        a, b, c = verts[idx[0][0]], verts[idx[j][0]], verts[idx[j + 1][0]]
         e1 = [b[k] - a[k] for k in range(3)]
         e2 = [c[k] - a[k] for k in range(3)]
         n = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
              e1[0] * e2[1] - e1[1] * e2[0])
         if n != (0.0, 0.0, 0.0):
             sc.tris.setdefault(mat, []).append((a, b, c))
+            sc.tri_vn.setdefault(mat, []).append(_tri_vn(sc, (vn[0], vn[j], vn[j + 1])))
+
+
+def warn_repeated_faces(sc, path):
+    """The exact part of src/overlap.c overlap_warn: faces with the same three
+    positions in the same cyclic order, whatever their indices, are kept
+    and reported once with their count."""
+    keys = set()
+    n = 0
+    for tri in (t for ts in sc.tris.values() for t in ts):
+        r = 0
+        for j in (1, 2):
+            if tri[j] < tri[r]:
+                r = j
+        key = tuple(tri[(r + j) % 3] for j in range(3))
+        n += key in keys
+        keys.add(key)
+    if n:
+        sc.warn('repeated face', path, 0, '%d face%s an earlier face exactly (same three '
+                'vertices, same winding); all are kept, as the file says: rays see the first copy'
+                % (n, ' repeats' if n == 1 else 's repeat'))
 
 
 def check_coord(lx, p):

@@ -27,6 +27,9 @@ src/io.c; grammar, limits and the MTL mapping in docs/scene-format.md):
   - faces: at least 3 indices, each i, i/t, i//n or i/t/n, 1-based or
     negative, every one checked before a triangle is added; zero-area
     triangles (an exactly zero cross product) dropped;
+  - OBJ `vn`: made unit (v3_norm_big) into Scene.normals; each triangle's
+    corner normals in Scene.tri_vn, None (flat) if a corner has no normal
+    or a zero one;
   - every range check of parse.c and obj.c, in the same order, and the
     scene's own limits (coordinates within 1e12, spheres not too small for
     float precision, extent at least 1e-9);
@@ -44,7 +47,8 @@ import sys
 
 from mcpm_lex import (F32, MAX_DEPTH, MAX_RES, NAME_MAX, SPHERE_MIN_REL, EXTENT_MIN, STRTOD, Lex,
                       Material, Scene, SceneError, add_face, add_material, check_coord,
-                      default_material, join, read_text)
+                      default_material, join, norm_big, read_text,
+                      warn_repeated_faces)
 
 
 # ---- scene files (src/parse.c) -----------------------------------------------
@@ -454,6 +458,7 @@ def parse_obj(sc, data, path, stack=None):
     """An .obj: its own v, vt, vn numbering; faces before any usemtl, or
     after one no mtllib defined, get the grey `default`."""
     lx, verts, nvt, nvn, mat = Lex(data, path), [], 0, 0, None
+    nbase = len(sc.normals)  # an .obj includes nothing: its vn are contiguous
     for tok in lx.lines():
         k = tok[0]
         if k == 'v':
@@ -464,11 +469,11 @@ def parse_obj(sc, data, path, stack=None):
             _obj_counted(lx, 1, 3, '1 to 3')
             nvt += 1
         elif k == 'vn':
-            _obj_counted(lx, 3, 3, '3')
+            sc.normals.append(norm_big(_obj_counted(lx, 3, 3, '3')))
             nvn += 1
         elif k == 'f':
             mat = mat or default_material(sc)
-            add_face(lx, verts, sc, mat, nvt, nvn)
+            add_face(lx, verts, sc, mat, nvt, nvn, nbase)
         elif k == 'usemtl':
             if len(tok) != 2:
                 lx.fail("'usemtl' takes 1 name, got %d" % (len(tok) - 1))
@@ -485,26 +490,6 @@ def parse_obj(sc, data, path, stack=None):
                 parse_mtl(sc, read_text(m, path, lx.line), m)
         elif k not in OBJ_IGNORED:
             lx.fail("unsupported obj statement '%s'" % k)
-
-
-def warn_repeated_faces(sc, path):
-    """The exact part of src/overlap.c overlap_warn: faces with the same three
-    positions in the same cyclic order, whatever their indices, are kept
-    and reported once with their count."""
-    keys = set()
-    n = 0
-    for tri in (t for ts in sc.tris.values() for t in ts):
-        r = 0
-        for j in (1, 2):
-            if tri[j] < tri[r]:
-                r = j
-        key = tuple(tri[(r + j) % 3] for j in range(3))
-        n += key in keys
-        keys.add(key)
-    if n:
-        sc.warn('repeated face', path, 0, '%d face%s an earlier face exactly (same three '
-                'vertices, same winding); all are kept, as the file says: rays see the first copy'
-                % (n, ' repeats' if n == 1 else 's repeat'))
 
 
 def frame_camera(sc):
