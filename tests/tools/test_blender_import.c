@@ -395,14 +395,16 @@ static void test_split(void)
  * normals on three corners of four (f 1//1 2//2 3//3 4), a triangle with
  * negative (relative) normal indices, and a flat triangle; scene normals
  * are unit (vn 0 0 3 -> 0 0 1), per-corner indices follow the fan (1,2,3),
- * (1,3,4), and a triangle with a corner without a normal shades flat
- * (None).  The importer's mesh data asks for smooth faces with exactly
+ * (1,3,4), a triangle with a corner without a normal shades flat
+ * (None), and a second OBJ's normals follow the first's (its local vn 1
+ * is scene normal 3).  The importer's mesh data asks for smooth faces with exactly
  * those corner normals, and flat ones (their geometric normal) under
  * --shading-normals off. */
 static void test_normals(void)
 {
     char cmd[4096], path[800], out[4096];
-    put("vn.scene", "material lamp emissive 1 1 1\ninclude vn.obj\n");
+    put("vn.scene", "material lamp emissive 1 1 1\ninclude vn.obj\ninclude vn2.obj\n");
+    put("vn2.obj", "v 0 0 1\nv 1 0 1\nv 0 1 1\nvn 0 0 1\nvn 0 1 0\nf 1//1 2//2 3//1\n");
     put("vn.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 3\nvn 1 0 1\nvn 0 1 1\n"
                   "f 1//1 2//2 3//3 4\nf 1//-3 2//-2 4//-1\nf 1 3 4\n");
     snprintf(path, sizeof path, "%.700s/normals.txt", dir);
@@ -414,23 +416,23 @@ static void test_normals(void)
              "print(sc.tri_vn[\"default\"]); "
              "d = b.mesh_data(sc.tris[\"default\"], sc.tri_vn[\"default\"], sc.normals); "
              "print(d[2], [r(n) for n in d[3]]); "
-             "d = b.mesh_data(sc.tris[\"default\"], [None] * 4, sc.normals); "
+             "d = b.mesh_data(sc.tris[\"default\"], [None] * 5, sc.normals); "
              "print(d[2], [r(n) for n in d[3]])' %s/vn.scene >%s 2>&1",
              limit, py, dir, path);
     run(cmd);
     slurp(path, out, sizeof out);
-    TEST_ASSERT(strstr(out, "3 [(0.0, 0.0, 1.0), (0.707107, 0.0, 0.707107), "
-                            "(0.0, 0.707107, 0.707107)]\n") != NULL,
+    TEST_ASSERT(strstr(out, "5 [(0.0, 0.0, 1.0), (0.707107, 0.0, 0.707107), "
+                            "(0.0, 0.707107, 0.707107), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0)]\n") != NULL,
                 "scene normals: unit, in file order:\n%s", out);
-    TEST_ASSERT(strstr(out, "\n[(0, 1, 2), None, (0, 1, 2), None]\n") != NULL,
-                "per-corner normal indices of the four triangles:\n%s", out);
-    TEST_ASSERT(strstr(out, "\n[True, False, True, False] [(0.0, 0.0, 1.0), (0.707107, 0.0, "
+    TEST_ASSERT(strstr(out, "\n[(0, 1, 2), None, (0, 1, 2), None, (3, 4, 3)]\n") != NULL,
+                "per-corner normal indices of the five triangles:\n%s", out);
+    TEST_ASSERT(strstr(out, "\n[True, False, True, False, True] [(0.0, 0.0, 1.0), (0.707107, 0.0, "
                             "0.707107), (0.0, 0.707107, 0.707107), (0.0, 0.0, 1.0), (0.0, 0.0, "
                             "1.0), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (0.707107, 0.0, 0.707107), "
                             "(0.0, 0.707107, 0.707107), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (0.0, "
-                            "0.0, 1.0)]\n") != NULL,
+                            "0.0, 1.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]\n") != NULL,
                 "mesh data: smooth faces with the corner normals, flat ones their own:\n%s", out);
-    TEST_ASSERT(strstr(out, "\n[False, False, False, False] [(0.0, 0.0, 1.0), (0.0, 0.0, 1.0)") !=
+    TEST_ASSERT(strstr(out, "\n[False, False, False, False, False] [(0.0, 0.0, 1.0), (0.0, 0.0, 1.0)") !=
                     NULL, "mesh data under --shading-normals off: all flat:\n%s", out);
 }
 

@@ -41,13 +41,14 @@ calibrated by tests/crosscheck/calib.scene against a closed form
     mcpm tints the transmission only (src/bsdf.c) and Glass BSDF tints both;
   - shading normals: a triangle mcpm shades smooth (OBJ `vn` on its three
     corners, none zero) is a smooth face whose custom split normals are
-    those `vn`, made unit, so that Cycles interpolates the same normals;
+    those `vn`, made unit, so that Cycles interpolates the same normals,
+    and the object's shadow terminator offsets are 0 (mcpm has none);
     --shading-normals off makes every face flat, as mcpm's option does.
-    Cycles neither turns the interpolated normal to the winding's side
-    nor refuses a direction the two normals disagree on, as mcpm does
-    (docs/algorithm.md, "Shading normals"), and applies no adjoint
-    correction -- which only photons need, not a path tracer's camera
-    paths;
+    Where the shading and geometric normals disagree on a direction's
+    side (near a silhouette) Cycles keeps its own rules, not necessarily
+    mcpm's (docs/algorithm.md, "Shading normals"), and it applies no
+    adjoint correction -- which only photons need, not a path tracer's
+    camera paths;
   - spheres: a smooth-shaded UV sphere of 256 x 128 segments (its area is
     1.3e-4 short of the sphere's); --spheres points uses Cycles' analytic
     point-cloud spheres, which do not refract in Cycles 3.4 (a glass sphere
@@ -265,6 +266,11 @@ def build_mesh(bpy, name, mesh, mat):
         me.normals_split_custom_set(loops)
     me.materials.append(mat)
     ob = bpy.data.objects.new(name, me)
+    # Cycles' default (0.1) starts shadow rays from smooth faces off the
+    # triangle, towards the surface the normals suggest; mcpm traces the
+    # triangles as they are
+    ob.cycles.shadow_terminator_geometry_offset = 0.0
+    ob.cycles.shadow_terminator_offset = 0.0
     bpy.context.scene.collection.objects.link(ob)
 
 

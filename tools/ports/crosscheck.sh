@@ -7,6 +7,9 @@
 #                                                       under 2 minutes
 #   CROSSCHECK_SCENES="calib cornell" ...               a subset
 #   BLENDER_ARGS="--emission twosided" ...              more blender_import.py options
+#   MCPM_ARGS="--shading-normals off" ...               more mcpm options
+#   CROSSCHECK_SCENES=smooth ...                        tests/crosscheck/smooth.scene, a
+#                                                       smooth (vn) mesh; not in the default set
 #
 # For each scene it renders Cycles (tools/ports/blender_import.py), mcpm --algo pt
 # and mcpm --algo hybrid at the same budget (samples per pixel = 2 x mcpm's
@@ -67,7 +70,7 @@ SPLIT=1e-4
 
 scene_file() {
     case $1 in
-    calib | diffuse_sublamp) echo tests/crosscheck/$1.scene ;;
+    calib | diffuse_sublamp | smooth) echo tests/crosscheck/$1.scene ;;
     *) echo scenes/$1.scene ;;
     esac
 }
@@ -116,6 +119,10 @@ shapes main gold_sphere 0.75 0.32 0.95 0.42
 shapes main blue_cube 0.72 0.62 0.92 0.78
 shapes main green_glass_cube 0.20 0.62 0.35 0.72
 shapes main sky_black 0.05 0.02 0.30 0.10
+smooth main octahedron_upper_left 0.40 0.25 0.48 0.42
+smooth main octahedron_upper_right 0.52 0.25 0.60 0.42
+smooth main octahedron_lower 0.42 0.55 0.58 0.66
+smooth main floor_front 0.10 0.85 0.90 0.97
 EOF
 }
 
@@ -171,8 +178,9 @@ render_scene() {
         *" $1 "*) cycles "$f" "$OUT/$1.cycles_whole.$seed.pfm" "$seed" ;;
         esac
         for algo in $ALGOS; do
+            # shellcheck disable=SC2086
             "$BUILD/mcpm" --quiet --algo "$algo" --seed "$seed" --size "$sz" --spp 2 \
-                --iterations $((SPP / 2)) -o "$OUT/$1.$algo.$seed.pfm" "$f"
+                --iterations $((SPP / 2)) ${MCPM_ARGS:-} -o "$OUT/$1.$algo.$seed.pfm" "$f"
         done
     done
 }
