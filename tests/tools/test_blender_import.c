@@ -416,7 +416,8 @@ static void test_normals(void)
              "print(sc.tri_vn[\"default\"]); "
              "d = b.mesh_data(sc.tris[\"default\"], sc.tri_vn[\"default\"], sc.normals); "
              "print(d[2], [r(n) for n in d[3]]); "
-             "d = b.mesh_data(sc.tris[\"default\"], [None] * 5, sc.normals); "
+             "d = b.meshes(sc, b.parse_args([sys.argv[1], \"o.pfm\", \"4\", "
+             "\"--shading-normals\", \"off\"]))[\"default\"]; "
              "print(d[2], [r(n) for n in d[3]])' %s/vn.scene >%s 2>&1",
              limit, py, dir, path);
     run(cmd);

@@ -251,11 +251,26 @@ def mesh_data(tris, vn, normals):
     return verts, faces, smooth, loops
 
 
-def build_mesh(bpy, name, mesh, mat):
-    """One object per material, from split_mesh's (tris, vn, normals):
+def meshes(sc, args):
+    """Per material with triangles its mesh_data, lamps cut by
+    --split-lights, every face flat under --shading-normals off (as mcpm's
+    option renders it)."""
+    reach = args.split_lights * scene_size(sc) if args.split_lights > 0 else 0.0
+    out = {}
+    for n in sc.order:
+        tris, vn, normals = split_mesh(sc, n, reach)
+        if args.shading_normals == 'off':
+            vn = [None] * len(tris)
+        if tris:
+            out[n] = mesh_data(tris, vn, normals)
+    return out
+
+
+def build_mesh(bpy, name, data, mat):
+    """One object per material, from its mesh_data:
     smooth faces carry the scene's corner normals as custom split normals
     (which need auto smooth in Blender 3.x), flat ones their own."""
-    verts, faces, smooth, loops = mesh_data(*mesh)
+    verts, faces, smooth, loops = data
     me = bpy.data.meshes.new(name)
     me.from_pydata(verts, [], faces)
     for p, sm in zip(me.polygons, smooth):
@@ -394,13 +409,8 @@ def build(bpy, sc, args):
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
     mats = {n: node_material(bpy, sc.materials[n], args) for n in sc.order}
-    if args.shading_normals == 'off':  # mcpm --shading-normals off: every triangle flat
-        sc.tri_vn = {n: [None] * len(t) for n, t in sc.tri_vn.items()}
-    reach = args.split_lights * scene_size(sc) if args.split_lights > 0 else 0.0
-    for n in sc.order:
-        mesh = split_mesh(sc, n, reach)
-        if mesh[0]:
-            build_mesh(bpy, n, mesh, mats[n])
+    for n, mesh in meshes(sc, args).items():
+        build_mesh(bpy, n, mesh, mats[n])
     for i, (c, r, n) in enumerate(sc.spheres):
         if args.spheres == 'points':
             build_sphere_points(bpy, i, c, r, mats[n])
