@@ -21,15 +21,23 @@
 #include "overlap.h"
 
 #define OVERLAP_LEVELS 62
+/* Coplanar within float precision.  A float vertex is its intended point
+ * rounded by at most 2^-24 of the scene's largest coordinate M per
+ * component, so within sqrt(3) 2^-24 M of the intended plane: the offset
+ * tolerance 2^-18 M is 37 times that.  A triangle's normal then turns by
+ * about that error over its width, 2^-23 M / w: the normal tolerance 2^-14
+ * holds triangles wider than 2^-9 M. */
+#define OV_TOL_D 0x1p-18
+#define OV_TOL_N 0x1p-14
 
 struct ov_key {       /* passes 1 and 2 */
     double k[9];
     int tri;
 };
 
-struct ov_tri {       /* a triangle of one plane, in the plane's coordinates */
-    double p[3][2], lo[2], hi[2];
-    int tri, level;
+struct ov_tri {       /* a triangle of one plane: in the plane's projection, in 3D */
+    double p[3][2], lo[2], hi[2], q[3][3], n[3], d;
+    int tri, level, ax;
 };
 
 struct ov_cell {
@@ -43,6 +51,7 @@ struct ov_work {
     int *mark;        /* mark[t]: an earlier triangle t overlaps, or -1 */
     struct ov_tri *t;
     struct ov_cell *cell;
+    double tol;       /* the offset tolerance: OV_TOL_D of the largest coordinate */
 };
 
 static int ov_key_cmp(const void *a, const void *b)
@@ -98,17 +107,17 @@ static void ov_exact_key(const struct scene *s, int t, struct ov_key *k)
     k->tri = t;
 }
 
-/* Pass 2: plane key of triangle t; *axis gets the dominant normal axis. */
-static void ov_plane_key(const struct scene *s, int t, const double c[3], double qd,
-                         struct ov_key *k)
+/* The unit normal of triangle t, sign made canonical (its largest
+ * component positive); returns that component's axis. */
+static int ov_normal(const struct scene *s, int t, double n[3])
 {
     const int *v = s->tris[t].v;
-    double a[3], e1[3], e2[3], n[3], len, d = 0;
+    double e1[3], e2[3], len;
     int i, ax = 0;
     for (i = 0; i < 3; i++) {
-        a[i] = (double)v3_get(s->verts[v[0]], i);
-        e1[i] = (double)v3_get(s->verts[v[1]], i) - a[i];
-        e2[i] = (double)v3_get(s->verts[v[2]], i) - a[i];
+        double a = (double)v3_get(s->verts[v[0]], i);
+        e1[i] = (double)v3_get(s->verts[v[1]], i) - a;
+        e2[i] = (double)v3_get(s->verts[v[2]], i) - a;
     }
     n[0] = e1[1] * e2[2] - e1[2] * e2[1];
     n[1] = e1[2] * e2[0] - e1[0] * e2[2];
@@ -117,40 +126,49 @@ static void ov_plane_key(const struct scene *s, int t, const double c[3], double
         if (fabs(n[i]) > fabs(n[ax]))
             ax = i;
     len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * (n[ax] < 0 ? -1 : 1);
+    for (i = 0; i < 3; i++)
+        n[i] /= len;
+    return ax;
+}
+
+/* Pass 2: plane key of triangle t: its cell of normal (width OV_TOL_N)
+ * and offset from the scene's centre c (width tol). */
+static void ov_plane_key(const struct scene *s, int t, const double c[3], double tol,
+                         struct ov_key *k)
+{
+    double n[3], d = 0;
+    int i;
+    ov_normal(s, t, n);
     memset(k, 0, sizeof *k);
     for (i = 0; i < 3; i++) {
-        n[i] /= len;
-        d += n[i] * (a[i] - c[i]);
-        k->k[1 + i] = floor(n[i] * 1048576.0 + 0.5); /* 2^-20 */
+        d += n[i] * ((double)v3_get(s->verts[s->tris[t].v[0]], i) - c[i]);
+        k->k[i] = floor(n[i] / OV_TOL_N + 0.5);
     }
-    k->k[0] = ax;
-    k->k[4] = floor(d / qd + 0.5);
+    k->k[3] = floor(d / tol + 0.5);
     k->tri = t;
 }
 
-/* Do coplanar triangles a and b share area?  Separating axes: the six edge
- * normals; touching (within 1e-9 of the coordinates) is not sharing. */
-static int ov_sat(const struct ov_tri *a, const struct ov_tri *b)
+/* Do coplanar triangles t[0], t[1] (projected) share area?  Separating
+ * axes: the six edge normals; touching (within 1e-9 of the coordinates)
+ * is not sharing. */
+static int ov_sat(double t[2][3][2])
 {
-    const struct ov_tri *t[2];
     double big = 0;
     int i, j, k;
-    t[0] = a;
-    t[1] = b;
     for (i = 0; i < 2; i++)
         for (j = 0; j < 3; j++)
             for (k = 0; k < 2; k++)
-                big = fabs(t[i]->p[j][k]) > big ? fabs(t[i]->p[j][k]) : big;
+                big = fabs(t[i][j][k]) > big ? fabs(t[i][j][k]) : big;
     for (i = 0; i < 2; i++)
         for (j = 0; j < 3; j++) {
-            const double *p = t[i]->p[j], *q = t[i]->p[(j + 1) % 3];
+            const double *p = t[i][j], *q = t[i][(j + 1) % 3];
             double ax = q[1] - p[1], ay = p[0] - q[0], lo[2], hi[2], tol;
             int m;
             tol = 1e-9 * (fabs(ax) + fabs(ay)) * big;
             for (m = 0; m < 2; m++) {
-                lo[m] = hi[m] = ax * t[m]->p[0][0] + ay * t[m]->p[0][1];
+                lo[m] = hi[m] = ax * t[m][0][0] + ay * t[m][0][1];
                 for (k = 1; k < 3; k++) {
-                    double x = ax * t[m]->p[k][0] + ay * t[m]->p[k][1];
+                    double x = ax * t[m][k][0] + ay * t[m][k][1];
                     lo[m] = x < lo[m] ? x : lo[m];
                     hi[m] = x > hi[m] ? x : hi[m];
                 }
@@ -159,6 +177,32 @@ static int ov_sat(const struct ov_tri *a, const struct ov_tri *b)
                 return 0;
         }
     return 1;
+}
+
+/* Are a and b one plane, within float precision (the tolerances above),
+ * and do they share area there (separating axes, projected along a's
+ * largest normal component)? */
+static int ov_pair(const struct ov_tri *a, const struct ov_tri *b, double tol)
+{
+    const struct ov_tri *t[2];
+    double c[3], pr[2][3][2];
+    int i, j, u = a->ax == 0 ? 1 : 0, v = a->ax == 2 ? 1 : 2;
+    c[0] = a->n[1] * b->n[2] - a->n[2] * b->n[1];
+    c[1] = a->n[2] * b->n[0] - a->n[0] * b->n[2];
+    c[2] = a->n[0] * b->n[1] - a->n[1] * b->n[0];
+    if (c[0] * c[0] + c[1] * c[1] + c[2] * c[2] > OV_TOL_N * OV_TOL_N)
+        return 0;
+    t[0] = a;
+    t[1] = b;
+    for (i = 0; i < 2; i++)
+        for (j = 0; j < 3; j++) {
+            const double *q = t[i]->q[j], *n = t[1 - i]->n;
+            if (fabs(n[0] * q[0] + n[1] * q[1] + n[2] * q[2] - t[1 - i]->d) > tol)
+                return 0;
+            pr[i][j][0] = q[u];
+            pr[i][j][1] = q[v];
+        }
+    return ov_sat(pr);
 }
 
 static uint64_t ov_hash(int level, int64_t cx, int64_t cy)
@@ -182,18 +226,23 @@ static int64_t ov_cell_of(double x, double g, double c)
 static void ov_plane_setup(struct ov_work *w, const struct ov_key *keys, int m, double g[2],
                            double *h0, uint64_t *levels)
 {
-    int i, j, k, ax = (int)keys[0].k[0], u = ax == 0 ? 1 : 0, v = ax == 2 ? 1 : 2;
+    double n0[3];
+    int i, j, k, ax = ov_normal(w->s, keys[0].tri, n0), u = ax == 0 ? 1 : 0, v = ax == 2 ? 1 : 2;
     *h0 = -1;
     g[0] = g[1] = 0;
     for (i = 0; i < m; i++) {
         struct ov_tri *t = &w->t[i];
         double ext;
         t->tri = keys[i].tri;
+        t->ax = ov_normal(w->s, t->tri, t->n);
         for (j = 0; j < 3; j++) {
             vec3 p = w->s->verts[w->s->tris[t->tri].v[j]];
-            t->p[j][0] = (double)v3_get(p, u);
-            t->p[j][1] = (double)v3_get(p, v);
+            for (k = 0; k < 3; k++)
+                t->q[j][k] = (double)v3_get(p, k);
+            t->p[j][0] = t->q[j][u];
+            t->p[j][1] = t->q[j][v];
         }
+        t->d = t->n[0] * t->q[0][0] + t->n[1] * t->q[0][1] + t->n[2] * t->q[0][2];
         for (k = 0; k < 2; k++) {
             t->lo[k] = t->hi[k] = t->p[0][k];
             for (j = 1; j < 3; j++) {
@@ -245,7 +294,7 @@ static void ov_meet(struct ov_work *w, int i, uint64_t h, int own, int nc)
         if (j == i || (own && j > i) || (own && w->t[j].level != w->t[i].level))
             continue;
         w->r->tests++;
-        if (ov_sat(&w->t[i], &w->t[j]))
+        if (ov_pair(&w->t[i], &w->t[j], w->tol))
             ov_note(w, w->t[i].tri > w->t[j].tri ? w->t[i].tri : w->t[j].tri,
                     w->t[i].tri > w->t[j].tri ? w->t[j].tri : w->t[i].tri);
     }
@@ -274,6 +323,15 @@ static void ov_plane(struct ov_work *w, const struct ov_key *keys, int m)
             for (k = 0; k < n; k++)
                 ov_meet(w, i, hs[k], L == w->t[i].level, nc);
         }
+}
+
+static int ov_key_cmp4(const struct ov_key *a, const struct ov_key *b)
+{
+    int i;
+    for (i = 0; i < 4; i++)
+        if (a->k[i] != b->k[i])
+            return a->k[i] < b->k[i] ? -1 : 1;
+    return 0;
 }
 
 static int ov_same_plane(const struct ov_key *a, const struct ov_key *b)
@@ -305,22 +363,89 @@ static void ov_exact(struct ov_work *w, struct ov_key *keys, int n)
     }
 }
 
-/* Pass 2: the plane keys of the triangles pass 1 left; returns their count. */
+/* Which of the cells at keys[start[0..nc)] is the cell k[0..3], or -1. */
+static int ov_find_cell(const struct ov_key *keys, const int *start, int nc, const double *k)
+{
+    int lo = 0, hi = nc;
+    while (lo < hi) {
+        int mid = lo + (hi - lo) / 2, i;
+        const double *x = keys[start[mid]].k;
+        for (i = 0; i < 4 && x[i] == k[i]; i++)
+            ;
+        if (i == 4)
+            return mid;
+        if (x[i] < k[i])
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return -1;
+}
+
+static int ov_root(int *up, int i)
+{
+    while (up[i] != i)
+        i = up[i] = up[up[i]];
+    return i;
+}
+
+/* Pass 2, grouping: a plane straddles a cell boundary by rounding, so
+ * cells that are neighbours (+-1 in each of the four) join one group;
+ * ov_pair decides whether two of its triangles are really one plane.
+ * keys (sorted) get k[0] = the group, k[1..] = 0, sorted again. */
+static void ov_group(struct ov_key *keys, int m, int *start, int *up)
+{
+    int i, c, o, nc = 0;
+    for (i = 0; i < m; i++)
+        if (i == 0 || ov_key_cmp4(&keys[i], &keys[start[nc - 1]]))
+            start[nc++] = i;
+    for (c = 0; c < nc; c++)
+        up[c] = c;
+    for (c = 0; c < nc; c++)
+        for (o = 41; o < 81; o++) { /* the 40 neighbours after this cell */
+            double k[4];
+            int j, q = o, f;
+            for (j = 3; j >= 0; j--, q /= 3)
+                k[j] = keys[start[c]].k[j] + (q % 3 - 1);
+            f = ov_find_cell(keys, start, nc, k);
+            if (f >= 0)
+                up[ov_root(up, f)] = ov_root(up, c);
+        }
+    for (c = 0; c < nc; c++) {
+        double root = ov_root(up, c);
+        for (i = start[c]; i < (c + 1 < nc ? start[c + 1] : m); i++) {
+            memset(keys[i].k, 0, sizeof keys[i].k);
+            keys[i].k[0] = root;
+        }
+    }
+    qsort(keys, (size_t)m, sizeof *keys, ov_key_cmp);
+}
+
+/* Pass 2: the plane groups of the triangles pass 1 left; returns their
+ * count, or -1 on out of memory. */
 static int ov_planes(struct ov_work *w, struct ov_key *keys, int n)
 {
     const struct scene *s = w->s;
     vec3 lo, hi;
-    double c[3], qd;
-    int i, m = 0;
+    double c[3], size = 0;
+    int i, m = 0, *start;
     scene_bounds(s, &lo, &hi);
-    c[0] = 0.5 * ((double)lo.x + (double)hi.x);
-    c[1] = 0.5 * ((double)lo.y + (double)hi.y);
-    c[2] = 0.5 * ((double)lo.z + (double)hi.z);
-    qd = ldexp((double)v3_max_comp(v3_sub(hi, lo)), -30);
+    for (i = 0; i < 3; i++) {
+        double a = fabs((double)v3_get(lo, i)), b = fabs((double)v3_get(hi, i));
+        c[i] = 0.5 * ((double)v3_get(lo, i) + (double)v3_get(hi, i));
+        size = a > size ? a : size;
+        size = b > size ? b : size;
+    }
+    w->tol = size > 0 ? OV_TOL_D * size : OV_TOL_D;
     for (i = 0; i < n; i++)
         if (w->mark[i] < 0)
-            ov_plane_key(s, i, c, qd > 0 ? qd : 1, &keys[m++]);
+            ov_plane_key(s, i, c, w->tol, &keys[m++]);
     qsort(keys, (size_t)m, sizeof *keys, ov_key_cmp);
+    start = (int *)malloc((size_t)(2 * m + 1) * sizeof *start);
+    if (!start)
+        return -1;
+    ov_group(keys, m, start, start + m);
+    free(start);
     return m;
 }
 
@@ -344,6 +469,8 @@ int overlap_find(const struct scene *s, struct overlap_result *r, struct err *e)
         w.mark[i] = -1;
     ov_exact(&w, keys, n);
     m = ov_planes(&w, keys, n);
+    if (m < 0)
+        goto oom;
     for (i = 0; i < m; i = j) {
         for (j = i + 1; j < m && ov_same_plane(&keys[i], &keys[j]); j++)
             ;

@@ -11,6 +11,7 @@
  * check decides a bounded number of candidate pairs per triangle, where a
  * pairwise check would decide n^2 / 2.
  */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -20,6 +21,7 @@
 
 #define HEAD "camera 0 0 5  0 0 0  0 1 0  40\nmaterial w diffuse 0.5 0.5 0.5\nuse w\n"
 #define QUAD "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+#define TILTED_N 400
 #define TILTED "v 0 0 0\nv 1 0 0.25\nv 1 1 0.75\nv 0 1 0.5\n"
 
 /* Load `text` as tests/faces/t.scene; the "repeated face" warning or NULL. */
@@ -90,6 +92,89 @@ static void test_meshes(void)
     want_none("cube beside a floor", HEAD "include clean.obj\n");
 }
 
+/* A uniform number in [-1, 1) from the generator state *h. */
+static double rnd(unsigned *h)
+{
+    *h = *h * 1103515245u + 12345u;
+    return (double)(*h >> 8 & 0xffff) / 32768 - 1;
+}
+
+/* A quad in a random tilted plane through a random point, both within
+ * `scale` of the origin, its corners rounded to `real`; `shift` moves the
+ * second quad (in-plane by `along` of its size, off-plane by `off` of the
+ * scale).  Tris 0, 1 are the first quad along diagonal 0-2, tris 2, 3 the
+ * second along 1-3. */
+static void tilted(struct scene *s, unsigned *h, double scale, double along, double off)
+{
+    double n[3], u[3], w[3], c[3], len, r = 0.5 * scale;
+    int i, k, q;
+    do {
+        for (i = 0; i < 3; i++)
+            n[i] = rnd(h);
+        len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    } while (len < 0.5 || fabs(n[0]) < 0.2 * len || fabs(n[1]) < 0.2 * len ||
+             fabs(n[2]) < 0.2 * len);
+    for (i = 0; i < 3; i++) {
+        n[i] /= len;
+        c[i] = 0.5 * scale * rnd(h);
+    }
+    u[0] = n[1], u[1] = -n[0], u[2] = 0; /* in the plane: n x z, then n x u */
+    len = sqrt(u[0] * u[0] + u[1] * u[1]);
+    u[0] /= len, u[1] /= len;
+    w[0] = n[1] * u[2] - n[2] * u[1], w[1] = n[2] * u[0] - n[0] * u[2];
+    w[2] = n[0] * u[1] - n[1] * u[0];
+    scene_init(s);
+    for (q = 0; q < 2; q++)
+        for (k = 0; k < 4; k++) {
+            double a = (k == 1 || k == 2 ? 1 : -1) * r * (0.6 + 0.3 * rnd(h));
+            double b = (k >= 2 ? 1 : -1) * r * (0.6 + 0.3 * rnd(h)), p[3];
+            for (i = 0; i < 3; i++)
+                p[i] = c[i] + a * u[i] + b * w[i] + q * (along * 2 * r * u[i] + off * scale * n[i]);
+            scene_add_vert(s, v3((real)p[0], (real)p[1], (real)p[2]), NULL);
+        }
+    scene_add_tri(s, 0, 1, 2, 0, NULL);
+    scene_add_tri(s, 0, 2, 3, 0, NULL);
+    scene_add_tri(s, 5, 6, 7, 0, NULL);
+    scene_add_tri(s, 5, 7, 4, 0, NULL);
+}
+
+/* Random tilted planes: the corners rounded to float leave the four not
+ * quite coplanar, so the check must hold the plane within float
+ * precision.  The same quad along both diagonals: 2 overlaps, every time
+ * (TILTED_N planes per scale: enough that some straddle a boundary of the
+ * plane grouping's cells); the second quad moved in the plane by 1.5
+ * times its size (disjoint) or 1e-3 of the scale off it (parallel): none. */
+static void test_tilted(void)
+{
+    static const double scales[2] = {1, 1000};
+    struct scene s;
+    struct overlap_result r;
+    struct err e;
+    unsigned h = 2027;
+    int k, i, found[3];
+    for (k = 0; k < 2; k++) {
+        found[0] = found[1] = found[2] = 0;
+        for (i = 0; i < TILTED_N; i++) {
+            tilted(&s, &h, scales[k], 0, 0);
+            found[0] += overlap_find(&s, &r, &e) == 0 && r.count == 2 && r.first == 2 &&
+                        r.exact == 0;
+            scene_free(&s);
+            tilted(&s, &h, scales[k], 1.5, 0);
+            found[1] += overlap_find(&s, &r, &e) == 0 && r.count > 0;
+            scene_free(&s);
+            tilted(&s, &h, scales[k], 0, 1e-3);
+            found[2] += overlap_find(&s, &r, &e) == 0 && r.count > 0;
+            scene_free(&s);
+        }
+        TEST_ASSERT(found[0] == TILTED_N, "scale %g: %d of %d tilted quads found", scales[k],
+                    found[0], TILTED_N);
+        TEST_ASSERT(found[1] == 0, "scale %g: %d of %d disjoint ones", scales[k], found[1],
+                    TILTED_N);
+        TEST_ASSERT(found[2] == 0, "scale %g: %d of %d parallel ones", scales[k], found[2],
+                    TILTED_N);
+    }
+}
+
 /* n x n quads in the plane z = 0, their corners moved off the integers by
  * up to 0.3 (so the shared edges' projections round), and optionally one
  * quad again. */
@@ -145,6 +230,7 @@ static void test_cost(void)
 int main(void)
 {
     test_meshes();
+    test_tilted();
 #ifndef OVERLAP_MESHES_ONLY
     test_cost();
 #endif
