@@ -3,15 +3,17 @@
  * Three passes over the triangles, each a sort:
  *   1. exact repeats: key = the three positions sorted (any order, either
  *      winding); a run of equal keys repeats its first (lowest) triangle;
- *   2. planes: key = (dominant axis of the normal, the unit normal with
- *      that component made positive, the offset from the scene's centre),
- *      rounded; a run of equal keys is one plane, triangles in index order;
- *   3. per plane, the hierarchical grid: level L has cells h0 * 2^L wide,
- *      h0 the smallest bounding box in the plane; a triangle is entered
- *      (hashed: level, cell) in the <= 4 cells of its level and queries the
- *      cells of its box at every level >= its own present in the plane.
- *      A hash collision only adds a candidate; the separating-axis test
- *      decides every pair.
+ *   2. planes: key = cell of (the unit normal, its largest component made
+ *      positive; the offset from the scene's centre), cells as wide as the
+ *      tolerances; neighbouring cells join one group (ov_group);
+ *   3. per group: the corners at one position, sorted by angle, decide
+ *      the pairs that share a corner (ov_corners); then the hierarchical
+ *      grid: level L has cells h0 * 2^L wide, h0 the smallest bounding box
+ *      in the group; a triangle is entered (hashed: level, cell; with its
+ *      hub corner) in the <= 4 cells of its level and queries the cells of
+ *      its box at every level >= its own present, but not the entries of
+ *      its own hub.  A hash collision only adds a candidate; ov_pair
+ *      (coplanar within the tolerances, then separating axes) decides.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -22,11 +24,10 @@
 
 #define OVERLAP_LEVELS 62
 /* Coplanar within float precision.  A float vertex is its intended point
- * rounded by at most 2^-24 of the scene's largest coordinate M per
- * component, so within sqrt(3) 2^-24 M of the intended plane: the offset
- * tolerance 2^-18 M is 37 times that.  A triangle's normal then turns by
- * about that error over its width, 2^-23 M / w: the normal tolerance 2^-14
- * holds triangles wider than 2^-9 M. */
+ * rounded by at most 2^-24 of the scene's largest coordinate M per axis,
+ * so within sqrt(3) 2^-24 M of the intended plane: the offset tolerance
+ * 2^-18 M is 37 times that.  A normal turns by about that over the
+ * triangle's width w, 2^-23 M / w: 2^-14 holds w > 2^-9 M. */
 #define OV_TOL_D 0x1p-18
 #define OV_TOL_N 0x1p-14
 
@@ -37,12 +38,17 @@ struct ov_key {       /* passes 1 and 2 */
 
 struct ov_tri {       /* a triangle of one plane: in the plane's projection, in 3D */
     double p[3][2], lo[2], hi[2], q[3][3], n[3], d;
-    int tri, level, ax;
+    int tri, level, ax, hub, deg; /* hub: the corner most faces share, deg: how many */
+};
+
+struct ov_wedge {     /* a triangle's corner: position, angles start..start+span */
+    double x, y, start, span;
+    int at, k;
 };
 
 struct ov_cell {
     uint64_t h;
-    int at;           /* index into the plane's ov_tri array */
+    int hub, at;      /* the triangle's hub; its index into ov_tri */
 };
 
 struct ov_work {
@@ -51,6 +57,7 @@ struct ov_work {
     int *mark;        /* mark[t]: an earlier triangle t overlaps, or -1 */
     struct ov_tri *t;
     struct ov_cell *cell;
+    struct ov_wedge *wedge;
     double tol;       /* the offset tolerance: OV_TOL_D of the largest coordinate */
 };
 
@@ -64,11 +71,23 @@ static int ov_key_cmp(const void *a, const void *b)
     return (x->tri > y->tri) - (x->tri < y->tri);
 }
 
+static int ov_wedge_cmp(const void *a, const void *b)
+{
+    const struct ov_wedge *x = (const struct ov_wedge *)a, *y = (const struct ov_wedge *)b;
+    if (x->x != y->x || x->y != y->y)
+        return x->x != y->x ? (x->x < y->x ? -1 : 1) : (x->y < y->y ? -1 : 1);
+    if (x->start != y->start)
+        return x->start < y->start ? -1 : 1;
+    return x->at != y->at ? (x->at < y->at ? -1 : 1) : (x->k > y->k) - (x->k < y->k);
+}
+
 static int ov_cell_cmp(const void *a, const void *b)
 {
     const struct ov_cell *x = (const struct ov_cell *)a, *y = (const struct ov_cell *)b;
     if (x->h != y->h)
         return x->h < y->h ? -1 : 1;
+    if (x->hub != y->hub)
+        return x->hub < y->hub ? -1 : 1;
     return (x->at > y->at) - (x->at < y->at);
 }
 
@@ -278,25 +297,81 @@ static int ov_cells(const struct ov_tri *t, int L, const double g[2], double h0,
     return n;
 }
 
-/* Triangle i against the entries of cell h (sorted cells[0..nc)). */
-static void ov_meet(struct ov_work *w, int i, uint64_t h, int own, int nc)
+/* Triangles i and j: one candidate pair decided. */
+static void ov_test(struct ov_work *w, int i, int j)
 {
-    int lo = 0, hi = nc, j;
+    int a = w->t[i].tri, b = w->t[j].tri;
+    w->r->tests++;
+    if (ov_pair(&w->t[i], &w->t[j], w->tol))
+        ov_note(w, a > b ? a : b, a > b ? b : a);
+}
+
+/* Pass 3, shared corners.  Faces that share a corner c overlap exactly
+ * when their angles at c do (each lies in its angle at c), so the corners
+ * at one position, sorted by angle, give these pairs in one sweep: a fan
+ * of n faces about c costs n, not n^2 / 2.  The grid skips them. */
+static void ov_corners(struct ov_work *w, int m)
+{
+    struct ov_wedge *v = w->wedge;
+    const double two_pi = 6.283185307179586;
+    int i, j, k, q;
+    for (i = 0; i < 3 * m; i++) {
+        const double *c = w->t[i / 3].p[i % 3], *a = w->t[i / 3].p[(i + 1) % 3];
+        const double *b = w->t[i / 3].p[(i + 2) % 3];
+        double s = atan2(a[1] - c[1], a[0] - c[0]), d = atan2(b[1] - c[1], b[0] - c[0]) - s;
+        d += d < 0 ? two_pi : 0;
+        v[i].x = c[0], v[i].y = c[1], v[i].at = i / 3, v[i].k = i % 3;
+        w->t[i / 3].deg = 0;
+        v[i].start = d > 0.5 * two_pi ? s + d - two_pi : s;
+        v[i].span = d > 0.5 * two_pi ? two_pi - d : d;
+        v[i].start += v[i].start < -0.5 * two_pi ? two_pi : 0;
+    }
+    qsort(v, (size_t)(3 * m), sizeof *v, ov_wedge_cmp);
+    for (i = 0; i < 3 * m; i = j) {
+        for (j = i + 1; j < 3 * m && v[j].x == v[i].x && v[j].y == v[i].y; j++)
+            ;
+        for (k = i; k < j; k++) {
+            struct ov_tri *t = &w->t[v[k].at];
+            if (t->deg < j - i || (t->deg == j - i && t->hub > i))
+                t->hub = i, t->deg = j - i;
+        }
+        for (k = i; k < j; k++) /* the corners that start within k's angle */
+            for (q = 1; q < j - i; q++) {
+                const struct ov_wedge *l = &v[i + (k - i + q) % (j - i)];
+                double d = l->start - v[k].start;
+                if (d + (d < 0 ? two_pi : 0) > v[k].span + 1e-9)
+                    break;
+                if (l->at != v[k].at)
+                    ov_test(w, v[k].at, l->at);
+            }
+    }
+}
+
+/* The first of the sorted cells[0..nc) at or after (h, hub). */
+static int ov_lower(const struct ov_work *w, int nc, uint64_t h, int hub)
+{
+    int lo = 0, hi = nc;
     while (lo < hi) {
         int mid = lo + (hi - lo) / 2;
-        if (w->cell[mid].h < h)
+        if (w->cell[mid].h < h || (w->cell[mid].h == h && w->cell[mid].hub < hub))
             lo = mid + 1;
         else
             hi = mid;
     }
+    return lo;
+}
+
+/* Triangle i against the entries of cell h, but those of i's hub: they
+ * share that corner, and ov_corners decided them. */
+static void ov_meet(struct ov_work *w, int i, uint64_t h, int own, int nc)
+{
+    int lo = ov_lower(w, nc, h, -1), j, hub = w->t[i].hub;
     for (; lo < nc && w->cell[lo].h == h; lo++) {
         j = w->cell[lo].at;
-        if (j == i || (own && j > i) || (own && w->t[j].level != w->t[i].level))
-            continue;
-        w->r->tests++;
-        if (ov_pair(&w->t[i], &w->t[j], w->tol))
-            ov_note(w, w->t[i].tri > w->t[j].tri ? w->t[i].tri : w->t[j].tri,
-                    w->t[i].tri > w->t[j].tri ? w->t[j].tri : w->t[i].tri);
+        if (w->cell[lo].hub == hub)
+            lo = ov_lower(w, nc, h, hub + 1) - 1;
+        else if (j != i && !(own && (j > i || w->t[j].level != w->t[i].level)))
+            ov_test(w, i, j);
     }
 }
 
@@ -307,10 +382,12 @@ static void ov_plane(struct ov_work *w, const struct ov_key *keys, int m)
     uint64_t levels, hs[4];
     int i, k, L, nc = 0, n;
     ov_plane_setup(w, keys, m, g, &h0, &levels);
+    ov_corners(w, m);
     for (i = 0; i < m; i++) {
         n = ov_cells(&w->t[i], w->t[i].level, g, h0, hs);
         for (k = 0; k < n; k++) {
             w->cell[nc].h = hs[k];
+            w->cell[nc].hub = w->t[i].hub;
             w->cell[nc++].at = i;
         }
     }
@@ -332,15 +409,6 @@ static int ov_key_cmp4(const struct ov_key *a, const struct ov_key *b)
         if (a->k[i] != b->k[i])
             return a->k[i] < b->k[i] ? -1 : 1;
     return 0;
-}
-
-static int ov_same_plane(const struct ov_key *a, const struct ov_key *b)
-{
-    int i;
-    for (i = 0; i < 5; i++)
-        if (a->k[i] != b->k[i])
-            return 0;
-    return 1;
 }
 
 /* Pass 1: every triangle keyed by its sorted positions; a run of equal
@@ -453,7 +521,7 @@ int overlap_find(const struct scene *s, struct overlap_result *r, struct err *e)
 {
     struct ov_work w;
     struct ov_key *keys;
-    int n = s->ntris, m, i, j, big = 0;
+    int n = s->ntris, m, i, j, big = 0, failed = 1;
     memset(r, 0, sizeof *r);
     r->first = r->partner = -1;
     if (n < 2)
@@ -472,18 +540,19 @@ int overlap_find(const struct scene *s, struct overlap_result *r, struct err *e)
     if (m < 0)
         goto oom;
     for (i = 0; i < m; i = j) {
-        for (j = i + 1; j < m && ov_same_plane(&keys[i], &keys[j]); j++)
+        for (j = i + 1; j < m && !ov_key_cmp4(&keys[i], &keys[j]); j++)
             ;
         big = j - i > big ? j - i : big;
     }
     if (big > 1) {
         w.t = (struct ov_tri *)malloc((size_t)big * sizeof *w.t);
         w.cell = (struct ov_cell *)malloc((size_t)big * 4 * sizeof *w.cell);
-        if (!w.t || !w.cell)
+        w.wedge = (struct ov_wedge *)malloc((size_t)big * 3 * sizeof *w.wedge);
+        if (!w.t || !w.cell || !w.wedge)
             goto oom;
     }
     for (i = 0; i < m; i = j) {
-        for (j = i + 1; j < m && ov_same_plane(&keys[i], &keys[j]); j++)
+        for (j = i + 1; j < m && !ov_key_cmp4(&keys[i], &keys[j]); j++)
             ;
         if (j - i > 1)
             ov_plane(&w, keys + i, j - i);
@@ -493,17 +562,16 @@ int overlap_find(const struct scene *s, struct overlap_result *r, struct err *e)
             r->first = i;
             r->partner = w.mark[i];
         }
-    free(w.t);
-    free(w.cell);
-    free(w.mark);
-    free(keys);
-    return 0;
+    failed = 0;
 oom:
     free(w.t);
+    free(w.wedge);
     free(w.cell);
     free(w.mark);
     free(keys);
-    return err_oom(e, NULL, 0, "the overlapping-face check", (size_t)n * (sizeof *keys + 4 * sizeof *w.cell));
+    return failed ? err_oom(e, NULL, 0, "the overlapping-face check",
+                             (size_t)n * (sizeof *keys + 4 * sizeof *w.cell + 3 * sizeof *w.wedge))
+                  : 0;
 }
 
 int overlap_warn(struct scene *s, const char *file, struct err *e)

@@ -175,6 +175,45 @@ static void test_tilted(void)
     }
 }
 
+/* The offset tolerance, 2^-18 of the largest coordinate (here 1): a face
+ * over the triangle (0,0)-(1,0)-(0,1) in z = 0 at `dz` tolerances above
+ * it, and, when `bridge`, two faces 1 and 2 tolerances up, elsewhere in
+ * the plane (the scene's centre is then 1 or 1.5 up: the plane keys of
+ * the faces, rounded offsets from it, are consecutive, so the grouping
+ * joins them). */
+static int stacked(double dz, int bridge)
+{
+    struct scene s;
+    struct overlap_result r;
+    struct err e;
+    real t = (real)ldexp(1, -18);
+    int i;
+    scene_init(&s);
+    for (i = 0; i < 2 + 2 * bridge; i++) {
+        real z = i == 0 ? 0 : i == 1 ? (real)dz * t : (real)(i - 1) * t, x = i < 2 ? 0 : -1;
+        real y = i < 2 ? 0 : i == 2 ? -1 : R(0.5);
+        scene_add_vert(&s, v3(x, y, z), NULL);
+        scene_add_vert(&s, v3(x + (i < 2 ? 1 : R(0.5)), y, z), NULL);
+        scene_add_vert(&s, v3(x, y + (i < 2 ? 1 : R(0.5)), z), NULL);
+        scene_add_tri(&s, 3 * i, 3 * i + 1, 3 * i + 2, 0, NULL);
+    }
+    i = overlap_find(&s, &r, &e) == 0 ? r.count : -1;
+    scene_free(&s);
+    return i;
+}
+
+static void test_tolerance(void)
+{
+    TEST_ASSERT(stacked(0.5, 0) == 1, "half a tolerance apart: %d overlaps, want 1",
+                stacked(0.5, 0));
+    TEST_ASSERT(stacked(0.5, 1) == 1, "half a tolerance apart, in two key cells: %d, want 1",
+                stacked(0.5, 1));
+    TEST_ASSERT(stacked(3, 1) == 0, "3 tolerances apart, one group: %d overlaps, want 0",
+                stacked(3, 1));
+    TEST_ASSERT(stacked(1e-3 / ldexp(1, -18), 0) == 0, "1e-3 apart: %d overlaps, want 0",
+                stacked(1e-3 / ldexp(1, -18), 0));
+}
+
 /* n x n quads in the plane z = 0, their corners moved off the integers by
  * up to 0.3 (so the shared edges' projections round), and optionally one
  * quad again. */
@@ -203,6 +242,37 @@ static void grid(struct scene *s, int n, int again)
         }
 }
 
+/* A fan of n triangles about (0.5, 0.25) in the plane z = 0, radius 1;
+ * `again`: a second fan over it, turned half a step (each of its n
+ * triangles overlaps two of the first); `small`: a small triangle inside
+ * the first one, near the centre, sharing no vertex (overlaps 1); `wide`:
+ * before the fan, one triangle as wide as its first three (all 3 of them
+ * overlap it). */
+static void fan(struct scene *s, int n, int again, int small, int wide)
+{
+    int i, k;
+    scene_init(s);
+    if (wide)
+        scene_add_tri(s, 0, 1, 4, 0, NULL);
+    scene_add_vert(s, v3(R(0.5), R(0.25), 0), NULL);
+    for (k = 0; k <= again; k++)
+        for (i = 0; i < n; i++) {
+            double a = 6.283185307179586 * (i + 0.5 * k) / n;
+            scene_add_vert(s, v3((real)(0.5 + cos(a)), (real)(0.25 + sin(a)), 0), NULL);
+        }
+    for (k = 0; k <= again; k++)
+        for (i = 0; i < n; i++)
+            scene_add_tri(s, 0, 1 + k * n + i, 1 + k * n + (i + 1) % n, 0, NULL);
+    if (small) {
+        double a = 6.283185307179586 * 0.5 / n, r[3] = {0.01, 0.02, 0.02};
+        double b[3] = {0.5 * a, 0.25 * a, 0.75 * a};
+        for (i = 0; i < 3; i++)
+            scene_add_vert(
+                s, v3((real)(0.5 + r[i] * cos(b[i])), (real)(0.25 + r[i] * sin(b[i])), 0), NULL);
+        scene_add_tri(s, s->nverts - 3, s->nverts - 2, s->nverts - 1, 0, NULL);
+    }
+}
+
 /* The cost per triangle does not grow with the mesh: a grid of 4 times the
  * triangles decides at most 1.5 times as many pairs per triangle (a
  * pairwise check: 4 times). */
@@ -221,6 +291,23 @@ static void test_cost(void)
         scene_free(&s);
     }
     TEST_ASSERT(per[1] <= 1.5 * per[0], "pairs decided per triangle: %g, then %g", per[0], per[1]);
+    for (k = 0; k < 2; k++) {
+        fan(&s, 500 << 2 * k, 0, 0, 0);
+        TEST_ASSERT(overlap_find(&s, &r, &e) == 0 && r.count == 0 && r.first == -1,
+                    "fan of %d: %d overlaps, none wanted", s.ntris, r.count);
+        per[k] = (double)r.tests / s.ntris;
+        scene_free(&s);
+    }
+    TEST_ASSERT(per[1] <= 1.5 * per[0], "fans: pairs decided per triangle: %g, then %g", per[0],
+                per[1]);
+    fan(&s, 500, 1, 1, 0);
+    TEST_ASSERT(overlap_find(&s, &r, &e) == 0 && r.count == 501 && r.first == 500,
+                "a fan over a fan, a small face: %d from %d, want 501 from 500", r.count, r.first);
+    scene_free(&s);
+    fan(&s, 500, 0, 0, 1);
+    TEST_ASSERT(overlap_find(&s, &r, &e) == 0 && r.count == 3 && r.first == 1,
+                "a wide face, then a fan: %d from %d, want 3 from 1", r.count, r.first);
+    scene_free(&s);
     grid(&s, 120, 1);
     TEST_ASSERT(overlap_find(&s, &r, &e) == 0 && r.count == 2 && r.first == 2 * 120 * 120,
                 "grid and a quad again: %d from %d", r.count, r.first);
@@ -231,6 +318,7 @@ int main(void)
 {
     test_meshes();
     test_tilted();
+    test_tolerance();
 #ifndef OVERLAP_MESHES_ONLY
     test_cost();
 #endif
