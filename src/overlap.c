@@ -4,8 +4,8 @@
  *   1. exact repeats: key = the three positions sorted (any order, either
  *      winding); a run of equal keys repeats its first (lowest) triangle;
  *   2. planes: key = cell of (the unit normal, its largest component made
- *      positive; the offset from the scene's centre), cells as wide as the
- *      tolerances; neighbouring cells join one group (ov_group);
+ *      positive; the offset from the scene's centre), cells wide enough
+ *      for the tolerances; neighbouring cells join one group (ov_group);
  *   3. per group: the corners at one position, sorted by angle, decide
  *      the pairs that share a corner (ov_corners); then the hierarchical
  *      grid: level L has cells h0 * 2^L wide, h0 the smallest bounding box
@@ -151,7 +151,9 @@ static int ov_normal(const struct scene *s, int t, double n[3])
 }
 
 /* Pass 2: plane key of triangle t: its cell of normal (width OV_TOL_N)
- * and offset from the scene's centre c (width tol). */
+ * and offset from the scene's centre c (width 64 tol, 2^-12 M: faces that
+ * ov_pair finds one plane have normals within 2^-14 and corners within
+ * tol, so their offsets at c, up to 2 sqrt(3) M away, differ by less). */
 static void ov_plane_key(const struct scene *s, int t, const double c[3], double tol,
                          struct ov_key *k)
 {
@@ -163,7 +165,7 @@ static void ov_plane_key(const struct scene *s, int t, const double c[3], double
         d += n[i] * ((double)v3_get(s->verts[s->tris[t].v[0]], i) - c[i]);
         k->k[i] = floor(n[i] / OV_TOL_N + 0.5);
     }
-    k->k[3] = floor(d / tol + 0.5);
+    k->k[3] = floor(d / (64 * tol) + 0.5);
     k->tri = t;
 }
 

@@ -11,16 +11,26 @@
  * edge or a vertex, and parallel faces any distance apart, do not overlap.
  *
  * How: exact repeats by sorting a key of the three sorted positions; the
- * rest grouped by plane (unit normal, sign made canonical, and offset,
- * both rounded: normals to 2^-20, offsets to 2^-30 of the scene's size),
- * then, in each plane, a hierarchical grid: a triangle sits in the cells
- * of the level whose cell is as wide as its bounding box (at most 2x2),
- * and meets the triangles of its own level and of the coarser ones in the
- * cells it covers.  Candidate pairs are decided by separating axes in the
- * plane, with a tolerance of 1e-9 of the coordinates, so a shared edge is
- * not an overlap.  O(n log n) for meshes whose triangles each meet a
- * bounded number of others' bounding boxes.  Planes that straddle a
- * rounding step by less than it (chance about 1e-10 per pair) are missed.
+ * rest grouped by plane within float precision: a float vertex is off its
+ * intended plane by up to about 2^-23 of the scene's largest coordinate
+ * M, so faces are one plane when each's corners lie within 2^-18 M of the
+ * other's plane and their unit normals agree to 2^-14 (sign made
+ * canonical); the keys are cells of the normal (2^-14) and of the offset
+ * from the scene's centre (2^-12 M), neighbouring cells joined, so every
+ * such pair shares a group.
+ * In each group, faces that share a corner are decided by their angles at
+ * it (sorted: a fan of n faces costs n); the rest by a hierarchical grid:
+ * a triangle sits in the cells of the level whose cell is as wide as its
+ * bounding box (at most 2x2), and meets the triangles of its own level and
+ * of the coarser ones in the cells it covers, but not those whose hub (the
+ * corner the most faces share) is its own.  Pairs are decided by
+ * separating axes in the plane, with a tolerance of 1e-9 of the
+ * coordinates, so a shared edge is not an overlap.  O(n log n) for meshes
+ * whose triangles each meet a bounded number of others' bounding boxes
+ * away from their hubs.  Missed: faces narrower than about 2^-9 M, whose
+ * float normals may disagree by more than the normal tolerance, and
+ * planes whose two largest normal components have opposite signs and
+ * equal sizes to about 2^-22 (the canonical sign may then differ).
  *
  * Owns nothing after return.  Thread-safety: re-entrant; reads the scene.
  */

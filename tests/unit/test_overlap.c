@@ -103,10 +103,11 @@ static double rnd(unsigned *h)
  * `scale` of the origin, its corners rounded to `real`; `shift` moves the
  * second quad (in-plane by `along` of its size, off-plane by `off` of the
  * scale).  Tris 0, 1 are the first quad along diagonal 0-2, tris 2, 3 the
- * second along 1-3. */
-static void tilted(struct scene *s, unsigned *h, double scale, double along, double off)
+ * second along 1-3.  `f` < 1: the quad f times as wide, near the corner
+ * (1, 1, 1) scale, and a triangle at the far corner (tri 4). */
+static void tilted(struct scene *s, unsigned *h, double scale, double along, double off, double f)
 {
-    double n[3], u[3], w[3], c[3], len, r = 0.5 * scale;
+    double n[3], u[3], w[3], c[3], len, r = 0.5 * scale * f;
     int i, k, q;
     do {
         for (i = 0; i < 3; i++)
@@ -116,7 +117,7 @@ static void tilted(struct scene *s, unsigned *h, double scale, double along, dou
              fabs(n[2]) < 0.2 * len);
     for (i = 0; i < 3; i++) {
         n[i] /= len;
-        c[i] = 0.5 * scale * rnd(h);
+        c[i] = f < 1 ? scale * (0.8 + 0.1 * rnd(h)) : 0.5 * scale * rnd(h);
     }
     u[0] = n[1], u[1] = -n[0], u[2] = 0; /* in the plane: n x z, then n x u */
     len = sqrt(u[0] * u[0] + u[1] * u[1]);
@@ -136,14 +137,23 @@ static void tilted(struct scene *s, unsigned *h, double scale, double along, dou
     scene_add_tri(s, 0, 2, 3, 0, NULL);
     scene_add_tri(s, 5, 6, 7, 0, NULL);
     scene_add_tri(s, 5, 7, 4, 0, NULL);
+    if (f < 1) {
+        scene_add_vert(s, v3((real)-scale, (real)-scale, (real)-scale), NULL);
+        scene_add_vert(s, v3((real)(-0.9 * scale), (real)-scale, (real)-scale), NULL);
+        scene_add_vert(s, v3((real)-scale, (real)(-0.9 * scale), (real)-scale), NULL);
+        scene_add_tri(s, 8, 9, 10, 0, NULL);
+    }
 }
 
 /* Random tilted planes: the corners rounded to float leave the four not
  * quite coplanar, so the check must hold the plane within float
  * precision.  The same quad along both diagonals: 2 overlaps, every time
  * (TILTED_N planes per scale: enough that some straddle a boundary of the
- * plane grouping's cells); the second quad moved in the plane by 1.5
- * times its size (disjoint) or 1e-3 of the scale off it (parallel): none. */
+ * plane grouping's cells), also for quads 1/64 of the scene wide far from
+ * its centre (their float normals turn by about 2^-17, their planes'
+ * offsets at the centre by about 2^-17 of the scene); the second quad
+ * moved in the plane by 1.5 times its size (disjoint) or 1e-3 of the
+ * scale off it (parallel): none. */
 static void test_tilted(void)
 {
     static const double scales[2] = {1, 1000};
@@ -151,23 +161,28 @@ static void test_tilted(void)
     struct overlap_result r;
     struct err e;
     unsigned h = 2027;
-    int k, i, found[3];
+    int k, i, found[4];
     for (k = 0; k < 2; k++) {
-        found[0] = found[1] = found[2] = 0;
+        found[0] = found[1] = found[2] = found[3] = 0;
         for (i = 0; i < TILTED_N; i++) {
-            tilted(&s, &h, scales[k], 0, 0);
+            tilted(&s, &h, scales[k], 0, 0, 1.0 / 64);
+            found[3] += overlap_find(&s, &r, &e) == 0 && r.count == 2 && r.first == 2;
+            scene_free(&s);
+            tilted(&s, &h, scales[k], 0, 0, 1);
             found[0] += overlap_find(&s, &r, &e) == 0 && r.count == 2 && r.first == 2 &&
                         r.exact == 0;
             scene_free(&s);
-            tilted(&s, &h, scales[k], 1.5, 0);
+            tilted(&s, &h, scales[k], 1.5, 0, 1);
             found[1] += overlap_find(&s, &r, &e) == 0 && r.count > 0;
             scene_free(&s);
-            tilted(&s, &h, scales[k], 0, 1e-3);
+            tilted(&s, &h, scales[k], 0, 1e-3, 1);
             found[2] += overlap_find(&s, &r, &e) == 0 && r.count > 0;
             scene_free(&s);
         }
         TEST_ASSERT(found[0] == TILTED_N, "scale %g: %d of %d tilted quads found", scales[k],
                     found[0], TILTED_N);
+        TEST_ASSERT(found[3] == TILTED_N, "scale %g: %d of %d small tilted quads found",
+                    scales[k], found[3], TILTED_N);
         TEST_ASSERT(found[1] == 0, "scale %g: %d of %d disjoint ones", scales[k], found[1],
                     TILTED_N);
         TEST_ASSERT(found[2] == 0, "scale %g: %d of %d parallel ones", scales[k], found[2],
@@ -177,11 +192,9 @@ static void test_tilted(void)
 
 /* The offset tolerance, 2^-18 of the largest coordinate (here 1): a face
  * over the triangle (0,0)-(1,0)-(0,1) in z = 0 at `dz` tolerances above
- * it, and, when `bridge`, two faces 1 and 2 tolerances up, elsewhere in
- * the plane (the scene's centre is then 1 or 1.5 up: the plane keys of
- * the faces, rounded offsets from it, are consecutive, so the grouping
- * joins them). */
-static int stacked(double dz, int bridge)
+ * it, and, if `hb` > 0, a face elsewhere in the plane at hb, which moves
+ * the scene's centre to hb / 2 (the plane keys are offsets from it). */
+static int stacked(double dz, real hb)
 {
     struct scene s;
     struct overlap_result r;
@@ -189,12 +202,11 @@ static int stacked(double dz, int bridge)
     real t = (real)ldexp(1, -18);
     int i;
     scene_init(&s);
-    for (i = 0; i < 2 + 2 * bridge; i++) {
-        real z = i == 0 ? 0 : i == 1 ? (real)dz * t : (real)(i - 1) * t, x = i < 2 ? 0 : -1;
-        real y = i < 2 ? 0 : i == 2 ? -1 : R(0.5);
-        scene_add_vert(&s, v3(x, y, z), NULL);
-        scene_add_vert(&s, v3(x + (i < 2 ? 1 : R(0.5)), y, z), NULL);
-        scene_add_vert(&s, v3(x, y + (i < 2 ? 1 : R(0.5)), z), NULL);
+    for (i = 0; i < 2 + (hb > 0); i++) {
+        real z = i == 0 ? 0 : i == 1 ? (real)dz * t : hb, x = i < 2 ? 0 : -1;
+        scene_add_vert(&s, v3(x, x, z), NULL);
+        scene_add_vert(&s, v3(x + (i < 2 ? 1 : R(0.5)), x, z), NULL);
+        scene_add_vert(&s, v3(x, x + (i < 2 ? 1 : R(0.5)), z), NULL);
         scene_add_tri(&s, 3 * i, 3 * i + 1, 3 * i + 2, 0, NULL);
     }
     i = overlap_find(&s, &r, &e) == 0 ? r.count : -1;
@@ -202,14 +214,18 @@ static int stacked(double dz, int bridge)
     return i;
 }
 
+/* Half a tolerance apart: one plane, also when the two straddle a key
+ * cell's boundary (cells 2^-12 wide: the bridge at 2^-12 + 2^-21 puts
+ * the face in z = 0 at -0.5 - 2^-10 cells, the other at -0.5 + 2^-7 -
+ * 2^-10); 3 tolerances (one key cell) and 1e-3 apart: not. */
 static void test_tolerance(void)
 {
+    real hb = (real)(ldexp(1, -12) + ldexp(1, -21));
     TEST_ASSERT(stacked(0.5, 0) == 1, "half a tolerance apart: %d overlaps, want 1",
                 stacked(0.5, 0));
-    TEST_ASSERT(stacked(0.5, 1) == 1, "half a tolerance apart, in two key cells: %d, want 1",
-                stacked(0.5, 1));
-    TEST_ASSERT(stacked(3, 1) == 0, "3 tolerances apart, one group: %d overlaps, want 0",
-                stacked(3, 1));
+    TEST_ASSERT(stacked(0.5, hb) == 1, "half a tolerance apart, in two key cells: %d, want 1",
+                stacked(0.5, hb));
+    TEST_ASSERT(stacked(3, 0) == 0, "3 tolerances apart: %d overlaps, want 0", stacked(3, 0));
     TEST_ASSERT(stacked(1e-3 / ldexp(1, -18), 0) == 0, "1e-3 apart: %d overlaps, want 0",
                 stacked(1e-3 / ldexp(1, -18), 0));
 }
