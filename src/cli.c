@@ -54,9 +54,14 @@ static const char usage_text[] =
     "  --photons-emit M      ... or at M emitted photons, whichever first (default 400000)\n"
     "  --photon-aim on|off   (hybrid) aim photons at the specular objects (default on)\n"
     "  --shading-normals on|off  smooth shading from the meshes' OBJ vn (default on);\n"
-    "                        off: every triangle flat, as if the files had no vn\n"
+    "                        off: every triangle flat, as if the files had no vn\n";
+/* Split in two: ISO C99 promises string literals of 4095 characters only. */
+static const char usage_more[] =
     "  --alpha A             SPPM radius reduction, Eq. 1/2, in (0,1) (default 0.7)\n"
     "  --radius K            initial gather radius in pixel footprints (default 2)\n"
+    "  --radius-schedule progressive|global  the radius per pixel by Eq. 1/2 (default),\n"
+    "                        or by pass number alone [Knaus & Zwicker 2011], passes\n"
+    "                        independent, as slices need (docs/farm.md)\n"
     "  --max-depth N         safety cap on path vertices (default 1024; Russian roulette\n"
     "                        ends paths long before, so this is not a bias knob in practice)\n"
     "  --rr-depth N          Russian roulette from this bounce on (default 3)\n"
@@ -75,7 +80,7 @@ static int bad_usage(const char *fmt, const char *arg)
 {
     fprintf(stderr, "mcpm: ");
     fprintf(stderr, fmt, arg);
-    fprintf(stderr, "\n%s", usage_text);
+    fprintf(stderr, "\n%s%s", usage_text, usage_more);
     return 2;
 }
 
@@ -115,9 +120,10 @@ static const char *opt_wants(const char *opt)
 static int bad_value(const char *opt, const char *val, const char *problem, const char *allowed)
 {
     if (val)
-        fprintf(stderr, "mcpm: %s '%s': %s (%s)\n%s", opt, val, problem, allowed, usage_text);
+        fprintf(stderr, "mcpm: %s '%s': %s (%s)\n%s%s", opt, val, problem, allowed, usage_text,
+                usage_more);
     else
-        fprintf(stderr, "mcpm: %s: %s (%s)\n%s", opt, problem, allowed, usage_text);
+        fprintf(stderr, "mcpm: %s: %s (%s)\n%s%s", opt, problem, allowed, usage_text, usage_more);
     return 2;
 }
 
@@ -501,7 +507,7 @@ int cli_parse(struct cli *c, int argc, char **argv)
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int rc;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            printf("%s", usage_text);
+            printf("%s%s", usage_text, usage_more);
             return 0;
         } else if (strcmp(a, "--version") == 0) {
             printf("mcpm %s (real=%s, threads=%s)\n", MCPM_VERSION, REAL_NAME,
