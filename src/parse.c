@@ -485,10 +485,12 @@ int parse_check_light(const struct scene *s, const char *name, struct err *e)
 {
     const char *base = strrchr(name, '/') ? strrchr(name, '/') + 1 : name;
     int i;
-    if (s->npoints > 0)
-        return 0;
-    for (i = 0; i < scene_nprims(s); i++)
-        if (!v3_is_zero(s->mats[scene_prim_mat(s, i)].emission))
+    for (i = 0; i < s->npoints; i++) /* a point light of intensity 0 lights nothing */
+        if (!v3_is_zero(s->points[i].intensity))
+            return 0;
+    for (i = 0; i < scene_nprims(s); i++) /* nor does emission on a face of no area */
+        if (!v3_is_zero(s->mats[scene_prim_mat(s, i)].emission) &&
+            (i >= s->ntris || scene_tri_area(s, i) > 0))
             return 0;
     return err_set(e, name, 0,
                    "no light in the scene (nothing emits: the image would be black); add one in "

@@ -37,9 +37,10 @@ int parse_scene_file(const char *path, struct scene *s, struct err *e);
  * base for relative include paths (its directory). */
 int parse_scene_string(const char *text, const char *name, struct scene *s, struct err *e);
 
-/* A scene a render can show: something emits (a material with emission
- * on a primitive, or a point light).  0, or -1 with a message at (name,
- * 0) that says how to add a light. */
+/* A scene a render can show: something emits (a material with non-zero
+ * emission on a sphere or a face of non-zero area, or a point light of
+ * non-zero intensity).  0, or -1 with a message at (name, 0) that says how
+ * to add a light. */
 int parse_check_light(const struct scene *s, const char *name, struct err *e);
 
 #endif

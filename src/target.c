@@ -7,6 +7,7 @@
  * on and the current point, and solves for E.
  */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "target.h"
@@ -158,6 +159,15 @@ double target_eta(const struct target *t)
     if (!(b < 0))
         return -1;
     return fmax(exp((log(t->error) - a) / b) - t->seconds, 0);
+}
+
+void target_eta_text(const struct target *t, char *buf, size_t n)
+{
+    double eta = target_eta(t);
+    if (eta >= 0)
+        snprintf(buf, n, "ETA %.1fs", eta);
+    else
+        snprintf(buf, n, "ETA ?");
 }
 
 const char *target_why_text(enum target_why w)

@@ -45,7 +45,8 @@ enum target_why {
     TARGET_TINY,          /* region under TARGET_MIN_EDGE pixels on a side */
     TARGET_FEW_ITERATIONS,
     TARGET_NO_PHOTONS,    /* photons ran, none found yet */
-    TARGET_RARE_PATHS     /* untrusted pixels hold most of the variance */
+    TARGET_RARE_PATHS,    /* untrusted pixels hold most of the variance */
+    TARGET_DARK           /* the region's mean is 0: no light reached it */
 };
 
 enum target_stop { TARGET_RUNNING = 0, TARGET_BY_TARGET, TARGET_BY_TIME, TARGET_BY_ITERATIONS };
@@ -97,6 +98,9 @@ double target_estimate(const struct img *image, const struct img *variance, int 
  * the last estimate: -1 when it cannot be said (too few points, a slope
  * that does not fall). */
 double target_eta(const struct target *t);
+
+/* The ETA for the progress line, into buf: `ETA 1.5s`, or `ETA ?`. */
+void target_eta_text(const struct target *t, char *buf, size_t n);
 
 /* Record the reason the render ended (the time or iteration cap), unless
  * it stopped by its target; the last estimate becomes a checkpoint. */

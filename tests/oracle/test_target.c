@@ -200,9 +200,9 @@ static void stop_rule(const char *scene, int size, double E)
 /* The refusals (target.h), on images made up to sit just on either side
  * of each rule: a flat 64x64 image of value 1 whose variance gives an
  * estimate of 0.05 against E 0.1. */
-static int refused(int size, int iterations, int photons_ran, double found, double marked)
+static int made_up(struct target *t, int size, float value, int iterations, int photons_ran,
+                   double found, double marked)
 {
-    struct target t;
     struct img im, v;
     struct err e;
     struct target_evidence ev;
@@ -212,18 +212,62 @@ static int refused(int size, int iterations, int photons_ran, double found, doub
     ev.photons_ran = photons_ran;
     ev.photons_found = found;
     if (img_alloc(&im, size, size, &e) || img_alloc(&v, size, size, &e) ||
-        target_init(&t, 0.1, 0, 0, 0, 0, size, size, &e))
+        target_init(t, 0.1, 0, 0, 0, 0, size, size, &e))
         return -1;
     for (i = 0; i < n; i++) {
-        im.rgb[i] = 1;
+        im.rgb[i] = value;
         /* the first `marked` share of the values negated: bars_variance's mark */
-        v.rgb[i] = (float)((double)i < marked * (double)n ? -0.0025 : 0.0025);
+        v.rgb[i] = (float)((double)i < marked * (double)n ? -0.0025 : 0.0025) * value * value;
     }
-    stop = target_update(&t, &im, &v, &ev, 1.0);
-    TEST_NEAR(t.estimate, 0.05, 1e-6, "the made-up estimate");
+    stop = target_update(t, &im, &v, &ev, 1.0);
     img_free(&im);
     img_free(&v);
-    return !stop;
+    return stop;
+}
+
+static int refused(int size, int iterations, int photons_ran, double found, double marked)
+{
+    struct target t;
+    int stop = made_up(&t, size, 1, iterations, photons_ran, found, marked);
+    TEST_NEAR(t.estimate, 0.05, 1e-6, "the made-up estimate");
+    return stop < 0 ? -1 : !stop;
+}
+
+/* A region no light reaches (mean 0): from the 8th iteration on, a reason
+ * the CLI ends or warns on (its estimate never falls), not before. */
+static void dark(void)
+{
+    struct target t;
+    char text[128];
+    int stop = made_up(&t, 64, 0, 7, 0, 0, 0);
+    TEST_ASSERT(stop == 0 && t.why == TARGET_FEW_ITERATIONS && !t.withheld,
+                "dark, 7 iterations: why %d, withheld %d", (int)t.why, t.withheld);
+    stop = made_up(&t, 64, 0, 8, 0, 0, 0);
+    TEST_ASSERT(stop == 0 && t.why == TARGET_DARK && t.withheld == 1 &&
+                    t.withheld_why == TARGET_DARK,
+                "dark, 8 iterations: stop %d, why %d, withheld %d", stop, (int)t.why, t.withheld);
+    target_eta_text(&t, text, sizeof text);
+    TEST_ASSERT(strcmp(text, "ETA ? (withheld: no light)") == 0, "dark: \"%s\"", text);
+}
+
+/* The ETA while the stop is withheld is not known (not 0: the estimate is
+ * below E but may not stop); when the stop is trusted it is 0. */
+static void eta_withheld(void)
+{
+    struct target t;
+    char text[128];
+    made_up(&t, 64, 1, 8, 1, 0, 0); /* 0.05 <= 0.1, no photon found */
+    target_eta_text(&t, text, sizeof text);
+    TEST_ASSERT(target_eta(&t) == -1 && strcmp(text, "ETA ? (withheld: no photons yet)") == 0,
+                "withheld: ETA %g, \"%s\"", target_eta(&t), text);
+    made_up(&t, 31, 1, 8, 1, 1, 0);
+    target_eta_text(&t, text, sizeof text);
+    TEST_ASSERT(target_eta(&t) == -1 && strcmp(text, "ETA ? (withheld: region too small)") == 0,
+                "tiny: ETA %g, \"%s\"", target_eta(&t), text);
+    TEST_ASSERT(made_up(&t, 64, 1, 8, 1, 1, 0) == 1, "trusted: stops");
+    target_eta_text(&t, text, sizeof text);
+    TEST_ASSERT(target_eta(&t) == 0 && strcmp(text, "ETA 0.0s") == 0, "trusted: ETA %g, \"%s\"",
+                target_eta(&t), text);
 }
 
 static void refusals(void)
@@ -300,6 +344,74 @@ static void cli_refusals(void)
              "0,0,16,64 --iterations 2 -o %s/refused.pfm scenes/cornell.scene 2>/dev/null", bin,
              tmp ? tmp : "/tmp");
     TEST_ASSERT(system(cmd) == 0, "a tiny region with a cap: a warning, and the render");
+}
+
+/* Run `cmd` with stderr to MCPM_TMP/target.err: the exit status (-1 if
+ * it did not exit), stderr in err. */
+static int run_err(const char *cmd, char *err, size_t n)
+{
+    const char *tmp = getenv("MCPM_TMP") ? getenv("MCPM_TMP") : "/tmp";
+    char full[2048], path[512];
+    size_t k = 0;
+    FILE *f;
+    int st;
+    snprintf(path, sizeof path, "%s/target.err", tmp);
+    snprintf(full, sizeof full, "%s 2>%s", cmd, path);
+    st = system(full);
+    err[0] = '\0';
+    if ((f = fopen(path, "rb")) != NULL) {
+        k = fread(err, 1, n - 1, f);
+        fclose(f);
+    }
+    err[k] = '\0';
+    return st != -1 && WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int count(const char *text, const char *word)
+{
+    int n = 0;
+    for (; (text = strstr(text, word)) != NULL; text++)
+        n++;
+    return n;
+}
+
+/* A region no light reaches (the sky of floor_lamp.scene) can never meet
+ * E: with no cap, bad input (exit 2, no image left); with one, a warning
+ * once and the render to its cap.  The lit half is no such region.
+ * `timeout` bounds the run where the refusal is missing. */
+static void cli_dark(void)
+{
+    const char *bin = getenv("MCPM_BIN"), *tmp = getenv("MCPM_TMP") ? getenv("MCPM_TMP") : "/tmp";
+    const char *limit = system("timeout 1 true 2>/dev/null") == 0 ? "timeout 120 " : "";
+    char cmd[1024], out[512], err[4096];
+    FILE *f;
+    int rc;
+    if (!bin)
+        return;
+    snprintf(out, sizeof out, "%s/dark_region.pfm", tmp);
+    remove(out);
+    snprintf(cmd, sizeof cmd, "%s%s --quiet --threads 2 --target-error 0.1 --target-region "
+             "0,0,64,32 -o %s tests/objscene/floor_lamp.scene", limit, bin, out);
+    rc = run_err(cmd, err, sizeof err);
+    f = fopen(out, "rb");
+    TEST_ASSERT(rc == 2 && strstr(err, "receives no light") && !f,
+                "dark region, no cap: exit %d, image %s, \"%.300s\"", rc, f ? "left" : "none", err);
+    if (f)
+        fclose(f);
+    snprintf(cmd, sizeof cmd, "%s%s --quiet --threads 2 --target-error 0.1 --target-region "
+             "0,0,64,32 --iterations 12 --stats %s.txt -o %s tests/objscene/floor_lamp.scene",
+             limit, bin, out, out);
+    rc = run_err(cmd, err, sizeof err);
+    TEST_ASSERT(rc == 0 && count(err, "receives no light") == 1,
+                "dark region, --iterations 12: exit %d, warned %d times: \"%.300s\"", rc,
+                count(err, "receives no light"), err);
+    snprintf(cmd, sizeof cmd, "grep -q '^error.withheld_why=.*no light' %s.txt", out);
+    TEST_ASSERT(system(cmd) == 0, "--stats: error.withheld_why names the missing light");
+    snprintf(cmd, sizeof cmd, "%s%s --quiet --threads 2 --target-error 0.1 --target-region "
+             "0,32,64,64 --iterations 12 -o %s tests/objscene/floor_lamp.scene", limit, bin, out);
+    rc = run_err(cmd, err, sizeof err);
+    TEST_ASSERT(rc == 0 && !strstr(err, "no light"), "the lit half: exit %d, \"%.300s\"", rc,
+                err);
 }
 
 /* balance_decide's rule on numbers worked by hand: photon rays per PT ray
@@ -389,7 +501,10 @@ int main(void)
     stop_rule("cornell", size, full ? 0.06 : 0.15);
     stop_rule("shapes", size, full ? 0.08 : 0.25);
     refusals();
+    dark();
+    eta_withheld();
     cli_stop();
+    cli_dark();
     cli_refusals();
     balance_rule();
     balance_determinism("cornell", quick ? 32 : 64, 32);
