@@ -186,16 +186,16 @@ static double progress_share(const struct cli *c, const struct render *r, double
 
 static void progress(const struct cli *c, const struct render *r, double elapsed)
 {
-    double frac = progress_share(c, r, elapsed), eta = target_eta(&r->target);
+    double frac = progress_share(c, r, elapsed);
     int i, bar = 30, fill = (int)(frac * bar);
+    char eta[96];
     fprintf(stderr, "\r[");
     for (i = 0; i < bar; i++)
         fputc(i < fill ? '#' : ' ', stderr);
     fprintf(stderr, "] %3d%%  iteration %d  %.1fs", (int)(frac * 100), r->counters.iterations, elapsed);
-    if (c->ro.target_error > 0 && eta >= 0)
-        fprintf(stderr, "  error %.3g -> %g  ETA %.1fs ", r->target.estimate, c->ro.target_error, eta);
-    else if (c->ro.target_error > 0)
-        fprintf(stderr, "  error %.3g -> %g  ETA ? ", r->target.estimate, c->ro.target_error);
+    target_eta_text(&r->target, eta, sizeof eta);
+    if (c->ro.target_error > 0)
+        fprintf(stderr, "  error %.3g -> %g  %s ", r->target.estimate, c->ro.target_error, eta);
     else
         fprintf(stderr, "  ETA %.1fs ", frac > 0 ? elapsed * (1 - frac) / frac : 0);
     fflush(stderr);
@@ -216,7 +216,7 @@ static int checkpoint(const struct cli *c, const struct render *r)
  * (target.h), so the render goes on. */
 static void note_withheld(const struct render *r, int *said)
 {
-    if (*said || !r->target.withheld)
+    if (*said || !r->target.withheld || r->target.withheld_why == TARGET_DARK) /* check_dark's */
         return;
     fprintf(stderr, "%smcpm: note: estimated error %.3g <= %g at iteration %d, not stopping: %s\n",
             sys_stderr_is_terminal() ? "\n" : "", r->target.estimate, r->target.error,
@@ -224,15 +224,33 @@ static void note_withheld(const struct render *r, int *said)
     *said = 1;
 }
 
+/* A region no light reached (target.h) never meets the target: with no
+ * cap that is bad input (2, nothing written); with one, a warning once
+ * and the render goes on to its cap.  0 to go on. */
+static int check_dark(const struct cli *c, const struct render *r, int *warned)
+{
+    int capped = c->iterations || c->time_limit > 0;
+    if (r->target.why != TARGET_DARK || *warned)
+        return 0;
+    fprintf(stderr, "%smcpm: %s--target-error: the region %d,%d,%d,%d receives no light (its mean "
+                    "is 0 after %d iterations): it will not stop the render%s\n",
+            !c->quiet && sys_stderr_is_terminal() ? "\n" : "", capped ? "warning: " : "",
+            r->target.x0, r->target.y0, r->target.x1, r->target.y1, r->target.iterations,
+            capped ? "" : "; choose a lit region, or give --time or --iterations");
+    *warned = 1;
+    return capped ? 0 : 2;
+}
+
 /* Iterate until the target error, the iteration count or the time is
  * reached, or a signal came.  At least one iteration always completes
  * (unless a resumed checkpoint holds them all), so an interrupted render
- * still leaves a real image. */
+ * still leaves a real image.  0, 1 on an error, 2 for a target no light
+ * lets it reach (check_dark). */
 static int render_loop(const struct cli *c, struct render *r, double t0)
 {
     struct err e;
     double last_preview = t0, last_ckpt = t0;
-    int show = !c->quiet && sys_stderr_is_terminal(), said = c->quiet;
+    int show = !c->quiet && sys_stderr_is_terminal(), said = c->quiet, dark = 0;
     err_clear(&e);
     while (r->target.stopped_by != TARGET_BY_TARGET &&
            (!c->iterations || r->counters.iterations < c->iterations)) {
@@ -244,6 +262,8 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
         now = sched_seconds();
         if (show)
             progress(c, r, now - t0);
+        if (check_dark(c, r, &dark))
+            return 2;
         note_withheld(r, &said);
         if (r->target.stopped_by == TARGET_BY_TARGET || sys_interrupted())
             break;

@@ -35,8 +35,9 @@ int target_init(struct target *t, double error, int x0, int y0, int x1, int y1, 
     return 0;
 }
 
-double target_estimate(const struct img *image, const struct img *variance, int x0, int y0,
-                       int x1, int y1, double *untrusted_share)
+/* The estimate, and the region's mean in *mean (0: no light reached it). */
+static double estimate(const struct img *image, const struct img *variance, int x0, int y0,
+                       int x1, int y1, double *untrusted_share, double *mean)
 {
     double sv = 0, sm = 0, su = 0, n = 3.0 * (double)(x1 - x0) * (double)(y1 - y0);
     int x, y, c;
@@ -53,9 +54,17 @@ double target_estimate(const struct img *image, const struct img *variance, int 
         }
     if (untrusted_share)
         *untrusted_share = sv > 0 && isfinite(sv) ? su / sv : 0;
+    *mean = sm / n;
     if (!isfinite(sv) || !(sm > 0))
         return (double)INFINITY;
     return sqrt(sv / n) / (sm / n);
+}
+
+double target_estimate(const struct img *image, const struct img *variance, int x0, int y0,
+                       int x1, int y1, double *untrusted_share)
+{
+    double mean;
+    return estimate(image, variance, x0, y0, x1, y1, untrusted_share, &mean);
 }
 
 static int power_of_two(int n)
@@ -75,8 +84,11 @@ static void checkpoint(struct target *t)
     }
 }
 
-/* Why the estimate of this iteration may not stop the render. */
-static enum target_why judge(const struct target *t, const struct target_evidence *ev)
+/* Why the estimate of this iteration may not stop the render.  A photon
+ * pass that found nothing yet comes before a dark region: the light the
+ * region may receive by photons has not been looked for yet. */
+static enum target_why judge(const struct target *t, const struct target_evidence *ev,
+                             double mean)
 {
     if (t->x1 - t->x0 < TARGET_MIN_EDGE || t->y1 - t->y0 < TARGET_MIN_EDGE)
         return TARGET_TINY;
@@ -84,6 +96,8 @@ static enum target_why judge(const struct target *t, const struct target_evidenc
         return TARGET_FEW_ITERATIONS;
     if (ev->photons_ran && !(ev->photons_found > 0))
         return TARGET_NO_PHOTONS;
+    if (!(mean > 0))
+        return TARGET_DARK;
     if (t->untrusted_share > TARGET_UNTRUSTED_SHARE)
         return TARGET_RARE_PATHS;
     return TARGET_TRUSTED;
@@ -92,14 +106,16 @@ static enum target_why judge(const struct target *t, const struct target_evidenc
 int target_update(struct target *t, const struct img *image, const struct img *variance,
                   const struct target_evidence *ev, double seconds)
 {
-    t->estimate = target_estimate(image, variance, t->x0, t->y0, t->x1, t->y1,
-                                  &t->untrusted_share);
+    double mean;
+    t->estimate = estimate(image, variance, t->x0, t->y0, t->x1, t->y1, &t->untrusted_share,
+                           &mean);
     t->iterations = ev->iterations;
     t->seconds = seconds;
-    t->why = judge(t, ev);
+    t->why = judge(t, ev, mean);
     if (power_of_two(ev->iterations))
         checkpoint(t);
-    if (!(t->error > 0) || !(t->estimate <= t->error))
+    /* a dark region's estimate (+Inf) never reaches E: withheld all the same */
+    if (!(t->error > 0) || (!(t->estimate <= t->error) && t->why != TARGET_DARK))
         return 0;
     if (t->why != TARGET_TRUSTED) {
         if (t->why != TARGET_FEW_ITERATIONS) { /* a floor, not a doubt about this estimate */
@@ -135,10 +151,10 @@ double target_eta(const struct target *t)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, b, a;
     int i;
-    if (!(t->error > 0) || !isfinite(t->estimate) || !(t->seconds > 0))
-        return -1;
-    if (t->estimate <= t->error)
-        return 0;
+    if (!(t->error > 0) || !isfinite(t->estimate) || !(t->seconds > 0) || t->why == TARGET_TINY)
+        return -1; /* a tiny region never stops the render */
+    if (t->estimate <= t->error) /* withheld: not known when a trusted one comes */
+        return t->why == TARGET_TRUSTED ? 0 : -1;
     for (i = 0; i <= t->nck; i++) {
         int last = i == t->nck;
         double x, y;
@@ -163,9 +179,16 @@ double target_eta(const struct target *t)
 
 void target_eta_text(const struct target *t, char *buf, size_t n)
 {
+    static const char *const why[] = {"", "region too small", "", "no photons yet", "rare paths",
+                                      "no light"};
     double eta = target_eta(t);
+    int withheld = t->why != TARGET_TRUSTED && t->why != TARGET_FEW_ITERATIONS &&
+                   (t->estimate <= t->error || t->why == TARGET_TINY || t->why == TARGET_DARK);
     if (eta >= 0)
         snprintf(buf, n, "ETA %.1fs", eta);
+    else if (withheld)
+        snprintf(buf, n, "ETA ? (withheld: %s)",
+                 (unsigned)t->why < sizeof why / sizeof why[0] ? why[t->why] : "?");
     else
         snprintf(buf, n, "ETA ?");
 }
@@ -178,6 +201,7 @@ const char *target_why_text(enum target_why w)
     case TARGET_FEW_ITERATIONS: return "fewer than 8 iterations";
     case TARGET_NO_PHOTONS: return "no photon found yet";
     case TARGET_RARE_PATHS: return "most of the variance is in pixels whose error bar rests on rare bright paths";
+    case TARGET_DARK: return "the region receives no light (its mean is 0)";
     }
     return "?";
 }

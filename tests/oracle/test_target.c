@@ -351,7 +351,7 @@ static void cli_refusals(void)
 static int run_err(const char *cmd, char *err, size_t n)
 {
     const char *tmp = getenv("MCPM_TMP") ? getenv("MCPM_TMP") : "/tmp";
-    char full[2048], path[512];
+    char full[4096], path[512];
     size_t k = 0;
     FILE *f;
     int st;
@@ -382,8 +382,8 @@ static int count(const char *text, const char *word)
 static void cli_dark(void)
 {
     const char *bin = getenv("MCPM_BIN"), *tmp = getenv("MCPM_TMP") ? getenv("MCPM_TMP") : "/tmp";
-    const char *limit = system("timeout 1 true 2>/dev/null") == 0 ? "timeout 120 " : "";
-    char cmd[1024], out[512], err[4096];
+    const char *limit = system("timeout 1 true 2>/dev/null") == 0 ? "timeout 60 " : "";
+    char cmd[2048], out[256], err[4096];
     FILE *f;
     int rc;
     if (!bin)
