@@ -524,8 +524,9 @@ def frame_camera(sc):
 
 
 def check_light(sc, path):
-    """src/parse.c parse_check_light: something must emit."""
-    if sc.points or any(any(sc.materials[n].emission) for n in sc.tris if sc.tris[n]) or \
+    """src/parse.c parse_check_light: something must emit (a point light of
+    intensity 0 0 0 emits nothing; degenerate faces are never stored)."""
+    if any(any(i) for _, i in sc.points) or any(any(sc.materials[n].emission) for n in sc.tris if sc.tris[n]) or \
             any(any(sc.materials[n].emission) for _, _, n in sc.spheres):
         return
     raise SceneError(path, 0, "no light in the scene (nothing emits: the image would be black); "
