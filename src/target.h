@@ -16,7 +16,11 @@
  *     (v = 0 where nothing arrived: an error bar kappa cannot lift);
  *   - the pixels marked untrusted hold more than TARGET_UNTRUSTED_SHARE of
  *     the region's variance (PT's rare bright paths: the estimate rests
- *     on single paths).
+ *     on single paths);
+ *   - from TARGET_MIN_ITERATIONS on, a region whose mean is 0: no light
+ *     reached it, its estimate (+Inf) never falls to E, so the CLI ends
+ *     or warns (main.c) rather than run forever.
+ * While withheld, the ETA is not known (-1), not 0.
  * The estimate is recorded at checkpoints, iterations 1, 2, 4, 8, ...
  * (and the last), which the ETA's fit reads.
  *
@@ -67,7 +71,7 @@ struct target {
     double untrusted_share;     /* of the region's variance, in marked pixels */
     enum target_why why;        /* why the last estimate could not stop it */
     enum target_stop stopped_by;
-    int withheld;               /* iterations whose estimate <= E was not trusted */
+    int withheld;               /* iterations whose estimate <= E was not trusted, or dark */
     enum target_why withheld_why; /* the last such reason */
     int nck;
     int ck_iteration[TARGET_MAX_CHECKPOINTS];
@@ -95,11 +99,13 @@ double target_estimate(const struct img *image, const struct img *variance, int 
 
 /* Seconds still needed to reach E, from the slope of log estimate on log
  * seconds fitted over the checkpoints from TARGET_MIN_ITERATIONS on and
- * the last estimate: -1 when it cannot be said (too few points, a slope
- * that does not fall). */
+ * the last estimate: 0 once a trusted estimate is at most E, -1 when it
+ * cannot be said (too few points, a slope that does not fall, the stop
+ * withheld, a region too small to stop on). */
 double target_eta(const struct target *t);
 
-/* The ETA for the progress line, into buf: `ETA 1.5s`, or `ETA ?`. */
+/* The ETA for the progress line, into buf: `ETA 1.5s`, `ETA ?`, or
+ * `ETA ? (withheld: REASON)` where the stop is withheld. */
 void target_eta_text(const struct target *t, char *buf, size_t n);
 
 /* Record the reason the render ended (the time or iteration cap), unless

@@ -14,6 +14,9 @@
  * 2. The stop: told E, a render stops at the first iteration whose
  *    estimate is at most E (not before, not after), and its true error
  *    then is at most TRACK x E.
+ * 2b. A region no light reaches (mean 0) is a refusal from the 8th
+ *    iteration on: the CLI exits 2 without a cap (no image), warns once
+ *    with one; the ETA while the stop is withheld is `?`, not 0.
  * 3. Determinism: --balance auto decides from counted rays and the error
  *    bars' sums, so 1 and 2 threads give the same decisions and the same
  *    image bits; and the decisions do move the budget on these scenes.
