@@ -65,9 +65,12 @@ static int fresh_tree(const char *tree, int full)
              tree, tree, tree);
     if (shell(cmd) != 0)
         return -1;
-    /* A make above this one passes its switches and jobserver in MAKEFLAGS. */
+    /* A make above this one passes its switches in MAKEFLAGS and, for the
+     * ones given on its command line, in the environment too: the fresh
+     * tree is the plain build of a fresh clone. */
     snprintf(cmd, sizeof cmd,
-             "cd '%s' && unset MAKEFLAGS MFLAGS MAKELEVEL && make -j2 %s mcpm tools >prep.log 2>&1",
+             "cd '%s' && unset MAKEFLAGS MFLAGS MAKELEVEL BUILD REAL SAN THREADS PLATFORM OPT && "
+             "make -j2 BUILD=build %s mcpm tools >prep.log 2>&1",
              tree, full ? "" : "OPT=-O0");
     snprintf(log, sizeof log, "%s/prep.log", tree);
     if (shell(cmd) != 0) {

@@ -385,7 +385,7 @@ static int count(const char *text, const char *word)
 static void cli_dark(void)
 {
     const char *bin = getenv("MCPM_BIN"), *tmp = getenv("MCPM_TMP") ? getenv("MCPM_TMP") : "/tmp";
-    const char *limit = system("timeout 1 true 2>/dev/null") == 0 ? "timeout 60 " : "";
+    const char *limit = system("timeout 1 true 2>/dev/null") == 0 ? "timeout 20 " : "";
     char cmd[2048], out[256], err[4096];
     FILE *f;
     int rc;
