@@ -8,13 +8,20 @@
  * (BYTES).  ckpt_read verifies the whole layout once, recording where each
  * field starts, so ckpt_get only looks fields up.
  */
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "ckpt.h"
 #include "io.h"
 
-#define CKPT_READ_MAX ((size_t)1 << 40) /* a 16384^2 render with every sum fits */
+/* A 16384^2 render with every sum fits in 2^40 bytes; where size_t is
+ * narrower (32-bit ports) the most it can hold is the limit. */
+#if SIZE_MAX / 2 >= 0xFFFFFFFFFFu
+#define CKPT_READ_MAX ((size_t)1 << 40)
+#else
+#define CKPT_READ_MAX (SIZE_MAX / 2)
+#endif
 #define CKPT_FIXED 48                   /* bytes before the options text */
 
 uint64_t ckpt_hash(uint64_t h, const void *p, size_t n)

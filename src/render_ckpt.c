@@ -145,9 +145,6 @@ static void target_rows(struct render *r, struct state_row *t, int *n)
 {
     struct target *g = &r->target;
     size_t nc = TARGET_MAX_CHECKPOINTS, side = (size_t)((char *)&g->y0 - (char *)&g->x0);
-    typedef char enums_are_ints[sizeof g->why == sizeof(int) &&
-                                sizeof g->stopped_by == sizeof(int) ? 1 : -1];
-    (void)sizeof(enums_are_ints);
     add_row(t, n, "target.error", CKPT_F64, &g->error, 1, OP_SAME);
     add_member(t, n, "target.region", CKPT_INT, &g->x0, 4, side); /* x0, y0, x1, y1 */
     add_row(t, n, "target.estimate", CKPT_F64, &g->estimate, 1, OP_SAME);

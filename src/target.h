@@ -69,10 +69,10 @@ struct target {
     int iterations;             /* at the last update */
     double seconds;             /* at the last update (the ETA's) */
     double untrusted_share;     /* of the region's variance, in marked pixels */
-    enum target_why why;        /* why the last estimate could not stop it */
-    enum target_stop stopped_by;
+    int why;                    /* enum target_why: why the last estimate could not stop it */
+    int stopped_by;             /* enum target_stop */
     int withheld;               /* iterations whose estimate <= E was not trusted, or dark */
-    enum target_why withheld_why; /* the last such reason */
+    int withheld_why;           /* enum target_why: the last such reason */
     int nck;
     int ck_iteration[TARGET_MAX_CHECKPOINTS];
     double ck_estimate[TARGET_MAX_CHECKPOINTS], ck_seconds[TARGET_MAX_CHECKPOINTS];
