@@ -202,7 +202,7 @@ static void progress(const struct cli *c, const struct render *r, double elapsed
 }
 
 /* The checkpoint, if asked for; 0, or prints and -1. */
-static int checkpoint(const struct cli *c, const struct render *r)
+static int save_checkpoint(const struct cli *c, const struct render *r)
 {
     struct err e;
     err_clear(&e);
@@ -281,7 +281,7 @@ static int render_loop(const struct cli *c, struct render *r, double t0)
             last_preview = now;
         }
         if (c->checkpoint && now - last_ckpt >= c->checkpoint_every) {
-            if (checkpoint(c, r))
+            if (save_checkpoint(c, r))
                 return 1;
             last_ckpt = now;
         }
@@ -402,7 +402,7 @@ int main(int argc, char **argv)
     rc = render_loop(&c, &r, t0);
     if (pt_imprecise_warning(&r.counters.pt, e.msg, sizeof e.msg))
         fprintf(stderr, "mcpm: warning: %s\n", e.msg);
-    if (rc == 0 && (write_outputs(&c, &r, sched_seconds() - t0) || checkpoint(&c, &r)))
+    if (rc == 0 && (write_outputs(&c, &r, sched_seconds() - t0) || save_checkpoint(&c, &r)))
         rc = 1;
     if (rc == 0 && sys_interrupted())
         rc = 130;
