@@ -2,7 +2,7 @@
 # tools/cluster/check.sh -- `make cluster-check`: slurm.sh on a real
 # one-node Slurm cluster started here, then compared (docs/farm.md).
 #
-# Writes a minimal slurm.conf into a fresh folder under /tmp, starts
+# Writes a minimal slurm.conf into a fresh temporary folder (mktemp), starts
 # munged, slurmctld and slurmd (as root, on ports 16817/16818, node
 # "mcpmcheck" on localhost), submits four slices and the merge with
 # tools/cluster/slurm.sh, waits for the merge job, and checks that
@@ -20,12 +20,14 @@ set -u
 cd "$(dirname "$0")/../.." || exit 2
 root=$(pwd)
 for t in munged slurmctld slurmd sbatch scontrol sinfo; do
-    command -v $t >/dev/null 2>&1 || PATH=$PATH:/usr/sbin
-    command -v $t >/dev/null 2>&1 || { echo "cluster-check: $t missing (apt-get install -y slurm-wlm munge)"; exit 2; }
+    command -v $t >/dev/null 2>&1 || {
+        echo "cluster-check: $t not on PATH (apt-get install -y slurm-wlm munge; the daemons are in sbin)"
+        exit 2
+    }
 done
 [ "$(id -u)" = 0 ] || { echo "cluster-check: needs root (it starts slurmd)"; exit 2; }
-d=$(mktemp -d /tmp/mcpm-slurm.XXXXXX)
-mkdir -p "$d/state" "$d/spool" "$d/work"
+d=$(mktemp -d -t mcpm-slurm.XXXXXX)
+mkdir -p "$d/state" "$d/spool" "$d/run"
 chmod 755 "$d"
 cpus=$(nproc)
 cat >"$d/slurm.conf" <<CONF
@@ -77,8 +79,8 @@ until sinfo -h -o %T 2>/dev/null | grep -q idle; do
 done
 echo "cluster-check: $(sinfo -h -o '%P %D %T %C') ($(sinfo -V))"
 t0=$(date +%s)
-ids=$(MCPM=$root/build/mcpm MERGE=$root/build/merge sh tools/cluster/slurm.sh -v "$d/work/var.pfm" \
-    4 12 "$d/work" "$d/work/merged.pfm" "$root/scenes/cornell.scene" --size 32x32 --threads 1) ||
+ids=$(MCPM=$root/build/mcpm MERGE=$root/build/merge sh tools/cluster/slurm.sh -v "$d/run/var.pfm" \
+    4 12 "$d/run" "$d/run/merged.pfm" "$root/scenes/cornell.scene" --size 32x32 --threads 1) ||
     { echo "cluster-check: sbatch failed"; exit 1; }
 merge_id=${ids#* }
 echo "cluster-check: submitted array and merge: $ids"
@@ -98,16 +100,16 @@ ok() { echo "ok   $1"; passed=$((passed + 1)); }
 bad() { echo "FAIL $1"; failed=$((failed + 1)); }
 [ "$state" = COMPLETED ] && ok "the array and the merge job completed" || bad "merge job state '$state'"
 build/mcpm "$root/scenes/cornell.scene" --quiet --size 32x32 --threads 2 --radius-schedule global \
-    --iterations 12 -o "$d/work/one.pfm"
-if build/merge -o "$d/work/here.pfm" --expect "$d/work/one.pfm" "$d"/work/slice-*.ckpt; then
+    --iterations 12 -o "$d/run/one.pfm"
+if build/merge -o "$d/run/here.pfm" --expect "$d/run/one.pfm" "$d"/run/slice-*.ckpt; then
     ok "the slices' union is within one float ulp of one run"
 else
     bad "the slices' union differs from one run"
 fi
-cmp -s "$d/work/here.pfm" "$d/work/merged.pfm" && ok "the merge job's image = build/merge here" ||
+cmp -s "$d/run/here.pfm" "$d/run/merged.pfm" && ok "the merge job's image = build/merge here" ||
     bad "the merge job's image differs from build/merge here"
-[ -s "$d/work/var.pfm" ] && ok "the merge job wrote the variance" || bad "no variance"
-ls "$d/work"/mcpm-slice-*.out >/dev/null 2>&1 && ok "four array tasks ran ($(ls "$d/work"/mcpm-slice-*.out | wc -l) logs)" ||
+[ -s "$d/run/var.pfm" ] && ok "the merge job wrote the variance" || bad "no variance"
+ls "$d/run"/mcpm-slice-*.out >/dev/null 2>&1 && ok "four array tasks ran ($(ls "$d/run"/mcpm-slice-*.out | wc -l) logs)" ||
     bad "no array task logs"
 stop
 trap - EXIT
