@@ -2,7 +2,7 @@
  * for pt, hybrid and sppm at equal wall time [paper Fig. 3 and Table 2].
  *
  *   convergence [--size WxH] [--seconds S] [--runs R] [--threads N]
- *               [--ref FILE.pfm | --ref-iterations N] [--algos a,b,c]
+ *               [--ref FILE.pfm | --ref-iterations N] [--algos pt,sppm,hybrid,auto]
  *               [--photon-scale K] [--photon-aim on|off] [--balance auto] [--clock cpu]
  *               [--spp K] [--checkpoints N]
  *               [--seed-base B] [--csv FILE] [--save PREFIX] SCENE
@@ -29,8 +29,9 @@
  * tables; --save PREFIX writes the first run's final image of each
  * algorithm to PREFIX-ALGO.pfm, the equal-time images of docs/results.md.
  * --spp sets the eye samples per iteration (the balance sweep of
- * tools/results/results.sh), --balance auto lets the render choose the photon
- * budget (balance.h), --seed-base the first seed (default 1000), --clock
+ * tools/results/results.sh), --balance auto lets every hybrid run choose its
+ * balance (balance.h), and the algorithm `auto` in --algos is the hybrid
+ * under --balance auto run beside the others (the fourth line of Fig. 3), --seed-base the first seed (default 1000), --clock
  * cpu places the checkpoints in the process's CPU seconds instead of wall
  * seconds (a machine shared with other jobs gives each run a different
  * share of its cores; the CSV's seconds column is then CPU seconds too).
@@ -123,6 +124,15 @@ static int photon_aim = 1; /* --photon-aim on|off: the hybrid's aimed photons (a
 static int balance_opt = 0; /* --balance auto */
 static int cpu_clock = 0;   /* --clock cpu: checkpoints in this process's CPU seconds */
 
+/* The runs: the three algorithms, indexed by enum render_algo, and `auto`,
+ * the hybrid under --balance auto (balance.h), as a fourth. */
+#define NRUN_ALGO 4
+#define RUN_AUTO 3
+static const char *run_name(int a)
+{
+    return a == RUN_AUTO ? "auto" : render_algo_name((enum render_algo)a);
+}
+
 /* ref box-filtered to w x h when it is an integer multiple of it; 0, or
  * -1 when it is not. */
 static int fit_reference(struct img *ref, int w, int h)
@@ -149,7 +159,7 @@ static int fit_reference(struct img *ref, int w, int h)
     return 0;
 }
 
-static int timed_run(const struct scene *s, enum render_algo a, int threads, uint64_t seed,
+static int timed_run(const struct scene *s, int a, int threads, uint64_t seed,
                      const double *ck, int nck, const struct img *ref, const char *save,
                      struct run_result *out)
 {
@@ -159,13 +169,13 @@ static int timed_run(const struct scene *s, enum render_algo a, int threads, uin
     double t0, c0;
     int k = 0;
     render_opts_default(&o);
-    o.algo = a;
+    o.algo = a == RUN_AUTO ? RENDER_HYBRID : (enum render_algo)a;
     o.threads = threads;
     o.seed = seed;
     if (spp_opt > 0)
         o.spp = spp_opt;
     o.photon_aim = photon_aim;
-    o.balance = balance_opt;
+    o.balance = balance_opt || a == RUN_AUTO;
     o.photons_deposit = (long)(o.photons_deposit * photon_scale + 0.5);
     o.photons_emit = (long)(o.photons_emit * photon_scale + 0.5);
     if (o.photons_deposit < 1)
@@ -214,7 +224,7 @@ static void write_csv(FILE *f, const char *scene, const char *algo, const struct
                         ref_mean > 0 ? rr[r].err[k] / ref_mean : 0, rr[r].cpu[k]);
 }
 
-static struct run_result all_rr[3][MAX_RUNS]; /* [enum render_algo][run] */
+static struct run_result all_rr[NRUN_ALGO][MAX_RUNS]; /* [enum render_algo or RUN_AUTO][run] */
 
 /* Every run, the algorithms interleaved (seed 1 of each, then seed 2 of
  * each, ...), so that a load that drifts during the minutes this takes on
@@ -226,15 +236,15 @@ static void run_all(const struct scene *s, const char *algos, int threads, uint6
     char savebuf[512];
     int r, a;
     for (r = 0; r < runs; r++)
-        for (a = 0; a < 3; a++) {
-            const char *name = render_algo_name((enum render_algo)a);
+        for (a = 0; a < NRUN_ALGO; a++) {
+            const char *name = run_name(a);
             struct run_result *rr = &all_rr[a][r];
             if (!strstr(algos, name))
                 continue;
             memset(rr, 0, sizeof *rr);
             if (save && r == 0)
                 snprintf(savebuf, sizeof savebuf, "%s-%s.pfm", save, name);
-            timed_run(s, (enum render_algo)a, threads, seed_base + (uint64_t)r, ck, nck, ref,
+            timed_run(s, a, threads, seed_base + (uint64_t)r, ck, nck, ref,
                       save && r == 0 ? savebuf : NULL, rr);
             /* A progress line per run: tools/results/results.sh runs for tens of minutes. */
             fprintf(stderr, "convergence: %s %s seed %lu: %d iterations, rel. RMSE %.4g, "
@@ -337,7 +347,7 @@ static int load_reference(struct conv_args *a, const struct scene *s, struct img
 
 /* One algorithm's rows (median over the runs at each checkpoint) and its
  * stage seconds; returns the median error at the last checkpoint. */
-static double report_algo(const struct conv_args *a, enum render_algo algo, const double *ck,
+static double report_algo(const struct conv_args *a, int algo, const double *ck,
                           const struct img *ref)
 {
     struct run_result *rr = all_rr[algo];
@@ -350,7 +360,7 @@ static double report_algo(const struct conv_args *a, enum render_algo algo, cons
             iv[r] = rr[r].iters[k];
         }
         m = median(ev, a->runs);
-        printf("  %-7s %9.3f %11.0f %12.6g %10.4f\n", render_algo_name(algo), ck[k],
+        printf("  %-7s %9.3f %11.0f %12.6g %10.4f\n", run_name(algo), ck[k],
                median(iv, a->runs), m, mean > 0 ? m / mean : 0);
         last = m;
     }
@@ -360,7 +370,7 @@ static double report_algo(const struct conv_args *a, enum render_algo algo, cons
         ga += rr[r].counters.seconds_gather;
     }
     printf("# %s stages (mean of runs): pt %.2fs, photon trace %.2fs, gather %.2fs\n",
-           render_algo_name(algo), pt / a->runs, ph / a->runs, ga / a->runs);
+           run_name(algo), pt / a->runs, ph / a->runs, ga / a->runs);
     return last;
 }
 
@@ -383,22 +393,22 @@ static void report(const struct conv_args *a, const double *ck, const struct img
                    FILE *csvf)
 {
     const char *base = strrchr(a->scene, '/');
-    double final_err[3] = {0, 0, 0};
-    int k;
-    for (k = 0; k < 3; k++) {
-        enum render_algo algo = (enum render_algo)k;
-        if (!strstr(a->algos, render_algo_name(algo)))
+    double final_err[NRUN_ALGO] = {0, 0, 0, 0};
+    int k, h;
+    for (k = 0; k < NRUN_ALGO; k++) {
+        if (!strstr(a->algos, run_name(k)))
             continue;
         if (csvf)
-            write_csv(csvf, base ? base + 1 : a->scene, render_algo_name(algo), all_rr[k],
-                      a->runs, a->nck, a->seed_base, img_mean(ref));
-        final_err[k] = report_algo(a, algo, ck, ref);
+            write_csv(csvf, base ? base + 1 : a->scene, run_name(k), all_rr[k], a->runs, a->nck,
+                      a->seed_base, img_mean(ref));
+        final_err[k] = report_algo(a, k, ck, ref);
     }
-    /* final_err is indexed by enum render_algo: [0] hybrid, [1] pt, [2] sppm */
-    if (final_err[0] > 0 && final_err[1] > 0)
-        printf("equal-time rmse ratio hybrid/pt   = %.3f\n", final_err[0] / final_err[1]);
-    if (final_err[0] > 0 && final_err[2] > 0)
-        printf("equal-time rmse ratio hybrid/sppm = %.3f\n", final_err[0] / final_err[2]);
+    /* final_err: [0] hybrid, [1] pt, [2] sppm (enum render_algo), [3] auto */
+    for (h = 0; h < NRUN_ALGO; h += RUN_AUTO)
+        for (k = 1; k <= 2; k++)
+            if (final_err[h] > 0 && final_err[k] > 0)
+                printf("equal-time rmse ratio %s/%s = %.3f\n", run_name(h), run_name(k),
+                       final_err[h] / final_err[k]);
 }
 
 int main(int argc, char **argv)

@@ -22,9 +22,12 @@
 #define TOOL "plot" /* the name its messages start with */
 
 #define MAX_CURVES 64
-#define NALGO 3
-static const char *const algo_names[NALGO] = {"pt", "sppm", "hybrid"};
-static const char *const algo_colours[NALGO] = {"#1f77b4", "#2ca02c", "#d62728"};
+/* The CSV's algorithms; `auto` is the hybrid under --balance auto. */
+#define NALGO 4
+#define AUTO 3
+static const char *const algo_names[NALGO] = {"pt", "sppm", "hybrid", "auto"};
+static const char *const algo_labels[NALGO] = {"pt", "sppm", "hybrid", "hybrid, --balance auto"};
+static const char *const algo_colours[NALGO] = {"#1f77b4", "#2ca02c", "#d62728", "#9467bd"};
 
 struct curve {
     char algo[16];
@@ -153,7 +156,7 @@ static int write_svg(const char *path, const char *scene, const struct curve *m,
     for (a = 0; a < NALGO; a++) {
         if (!m[a].n)
             continue;
-        p.s[p.nseries] = (struct rl_series){algo_names[a], algo_colours[a], 0, m[a].n, {0}, {0}};
+        p.s[p.nseries] = (struct rl_series){algo_labels[a], algo_colours[a], 0, m[a].n, {0}, {0}};
         memcpy(p.s[p.nseries].x, m[a].t, sizeof m[a].t);
         memcpy(p.s[p.nseries++].y, m[a].e, sizeof m[a].e);
     }
@@ -279,19 +282,20 @@ static void ttt_cell(FILE *f, struct ttt r, double t_last)
 static void speedup_cell(FILE *f, double best, int best_bound, struct ttt h, double t_last)
 {
     if (h.med == RL_INF)
-        fprintf(f, " – |\n");
+        fprintf(f, " – |");
     else if (best == RL_INF)
-        fprintf(f, " > %.2g |\n", t_last / h.med);
+        fprintf(f, " > %.2g |", t_last / h.med);
     else if (h.med_bound && best_bound)
-        fprintf(f, " – |\n");
+        fprintf(f, " – |");
     else
-        fprintf(f, " %s%.2f |\n", h.med_bound ? "≥ " : best_bound ? "≤ " : "", best / h.med);
+        fprintf(f, " %s%.2f |", h.med_bound ? "≥ " : best_bound ? "≤ " : "", best / h.med);
 }
 
 /* One row per target of the ladder that lies at least twice above the
  * reference's noise floor: seconds for pt, sppm, hybrid (`> t`: not
- * reached in that algorithm's own run of t seconds) and the hybrid's
- * speed-up over the faster of pt and sppm. */
+ * reached in that algorithm's own run of t seconds), the hybrid's
+ * speed-up over the faster of pt and sppm, and, when the CSV has auto
+ * runs, auto's seconds and speed-up. */
 static void ttt_rows(FILE *f, const char *scene, const struct curves *cs, const struct curve *m,
                      double floor_, const double *targets, int nt)
 {
@@ -308,10 +312,16 @@ static void ttt_rows(FILE *f, const char *scene, const struct curves *cs, const 
         fprintf(f, "| %s | %g |", scene, targets[i]);
         for (a = 0; a < NALGO; a++) {
             r[a] = time_to(cs, algo_names[a], targets[i]);
-            ttt_cell(f, r[a], t_last[a]);
+            if (a != AUTO)
+                ttt_cell(f, r[a], t_last[a]);
         }
         b = r[1].med < r[0].med;
         speedup_cell(f, r[b].med, r[b].med_bound, r[2], t_base);
+        if (m[AUTO].n) {
+            ttt_cell(f, r[AUTO], t_last[AUTO]);
+            speedup_cell(f, r[b].med, r[b].med_bound, r[AUTO], t_base);
+        }
+        fprintf(f, "\n");
     }
 }
 
@@ -320,7 +330,8 @@ static void ttt_rows(FILE *f, const char *scene, const struct curves *cs, const 
  * hybrid, hybrid / better baseline measured, with the noise removed, in
  * the best and in the worst case (rl_equal_time), and the verdict, which
  * tools/results/results_doc.sh reads from this row, so the table and the text
- * under it cannot disagree. */
+ * under it cannot disagree; then, when the CSV has auto runs, auto's
+ * error, auto / better measured and noise removed, and auto / hybrid. */
 static void final_row(FILE *f, const char *scene, const struct curve *m, double floor_, double bias)
 {
     static const char *const verdict[4] = {"yes", "yes as measured, not beyond doubt",
@@ -333,8 +344,18 @@ static void final_row(FILE *f, const char *scene, const struct curve *m, double 
         e[a] = m[a].n ? m[a].e[m[a].n - 1] : RL_INF;
     r = rl_equal_time(e, floor_, bias);
     fprintf(f, "| %s | %.3g | %.4f | %.4f | %.4f | %.4f | %.4f | %s | %.3f | %.3f | %.3f | %.3f "
-               "| %s |\n", scene, m[2].n ? m[2].t[m[2].n - 1] : 0.0, e[0], e[1], e[2], floor_, bias,
+               "| %s |", scene, m[2].n ? m[2].t[m[2].n - 1] : 0.0, e[0], e[1], e[2], floor_, bias,
             algo_names[r.better], r.ratio, r.clean, r.best, r.worst, verdict[r.verdict]);
+    if (m[AUTO].n) { /* auto's error, its ratio to the same better baseline, noise removed */
+        double ea[3];
+        struct rl_equal ra;
+        ea[0] = e[0];
+        ea[1] = e[1];
+        ea[2] = e[AUTO];
+        ra = rl_equal_time(ea, floor_, bias);
+        fprintf(f, " %.4f | %.3f | %.3f | %.3f |", e[AUTO], ra.ratio, ra.clean, e[AUTO] / e[2]);
+    }
+    fprintf(f, "\n");
 }
 
 static FILE *append(const char *path)

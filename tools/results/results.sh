@@ -5,16 +5,16 @@
 # For each paper scene at 256x256, against its committed reference in
 # scenes/ref/ (tools/results/refs.sh, made only if missing, or again with
 # RESULTS_REFS=rebuild):
-#   1. build/convergence runs pt, sppm and the hybrid RESULTS_RUNS times
-#      (different seeds) for RESULTS_SECONDS each, with the paper's photons
-#      per pixel, and appends the relative RMSE at checkpoints to
-#      docs/results/SCENE.csv;
+#   1. build/convergence runs pt, sppm, the hybrid and the hybrid under
+#      --balance auto (`auto`) RESULTS_RUNS times (different seeds) for
+#      RESULTS_SECONDS each, from the paper's photons per pixel, and appends
+#      the relative RMSE at checkpoints to docs/results/SCENE.csv;
 #   2. build/plot curves draws docs/results/SCENE.svg (the paper's Fig. 3)
 #      and adds the scene's rows to the slope, time-to-target and
 #      equal-time tables;
 #   3. build/pictures images writes the equal-time crops and error maps (PNG);
-#   4. the balance sweep runs the hybrid once per (spp, photons) pair for
-#      RESULTS_SWEEP_SECONDS.
+#   4. the balance sweep runs the hybrid once per (spp, photons) pair, and
+#      once under --balance auto, for RESULTS_SWEEP_SECONDS.
 # RESULTS_QUICK=1 shortens every run (6 s runs, 3 s sweep): a few minutes,
 # to check the pipeline; its numbers are labelled as such.
 set -e
@@ -84,10 +84,10 @@ curves() {
         exit 1
     fi
     rm -f "$OUT/$1.csv"
-    say "$1: pt, sppm, hybrid x $RUNS seeds x $T s"
+    say "$1: pt, sppm, hybrid, auto x $RUNS seeds x $T s"
     "$BUILD/convergence" --size $SIZE --seconds "$T" --runs "$RUNS" --checkpoints $NCK \
         --photon-scale $PSCALE --ref "scenes/ref/$1.pfm" --csv "$OUT/$1.csv" \
-        --save "$W/$1" --algos pt,sppm,hybrid "scenes/$1.scene" > "$W/$1-convergence.txt"
+        --save "$W/$1" --algos pt,sppm,hybrid,auto "scenes/$1.scene" > "$W/$1-convergence.txt"
     "$BUILD/plot" curves "$OUT/$1.csv" --scene "$1" --floor "$floor" --bias "$bias" --svg "$OUT/$1.svg" \
         --slopes "$W/slopes.md" --ttt "$W/ttt.md" --final "$W/final.md"
 }
@@ -101,21 +101,29 @@ pictures() {
         pt="$W/$1-pt.pfm" sppm="$W/$1-sppm.pfm" hybrid="$W/$1-hybrid.pfm" > "$W/$1-regions.md"
 }
 
-# sweep SCENE: the hybrid's error after SWEEP_T seconds for each balance.
+# sweep_cell SCENE SPP PSCALE ALGO: one run of SWEEP_T seconds, a line of
+# BUILD/results/SCENE-sweep.txt (ALGO auto: --balance auto from that cell).
+sweep_cell() {
+    c="$W/sweep-$1-$2-$3-$4.csv"
+    rm -f "$c"
+    "$BUILD/convergence" --size $SIZE --seconds "$SWEEP_T" --runs 1 --checkpoints 4 \
+        --spp "$2" --photon-scale "$3" --ref "scenes/ref/$1.pfm" --csv "$c" \
+        --algos "$4" --seed-base 2000 "scenes/$1.scene" > /dev/null
+    "$BUILD/plot" final "$c" --algo "$4" > "$W/f.txt"
+    printf '%s %s %s %s %s %s\n' "$2" "$3" "$(get rel_rmse "$W/f.txt")" \
+        "$(get iterations "$W/f.txt")" "$(get seconds "$W/f.txt")" "$4" >> "$W/$1-sweep.txt"
+}
+
+# sweep SCENE: the hybrid's error after SWEEP_T seconds for each balance,
+# then --balance auto starting from the paper's (2 spp, PSCALE).
 sweep() {
     : > "$W/$1-sweep.txt"
     for k in $SWEEP_SPP; do
         for p in $SWEEP_PSCALE; do
-            c="$W/sweep-$1-$k-$p.csv"
-            rm -f "$c"
-            "$BUILD/convergence" --size $SIZE --seconds "$SWEEP_T" --runs 1 --checkpoints 4 \
-                --spp "$k" --photon-scale "$p" --ref "scenes/ref/$1.pfm" --csv "$c" \
-                --algos hybrid --seed-base 2000 "scenes/$1.scene" > /dev/null
-            "$BUILD/plot" final "$c" --algo hybrid > "$W/f.txt"
-            printf '%s %s %s %s %s\n' "$k" "$p" "$(get rel_rmse "$W/f.txt")" \
-                "$(get iterations "$W/f.txt")" "$(get seconds "$W/f.txt")" >> "$W/$1-sweep.txt"
+            sweep_cell "$1" "$k" "$p" hybrid
         done
     done
+    sweep_cell "$1" 2 "$PSCALE" auto
 }
 
 # The CPU the runs got: the children's user + system seconds (the shell's
@@ -139,7 +147,7 @@ main() {
     for s in $SCENES; do
         curves "$s"
         pictures "$s"
-        say "$s: balance sweep, 9 x $SWEEP_T s"
+        say "$s: balance sweep, 10 x $SWEEP_T s"
         sweep "$s"
     done
     "$BUILD/pictures" colorbar "$OUT/colorbar.svg"

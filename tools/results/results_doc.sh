@@ -43,9 +43,11 @@ ttt() {
     printf 'median'"'"'s) was already there at its first checkpoint, so t is a bound.\n'
     printf 'Targets below twice the reference'"'"'s own noise are left out (the reference\n'
     printf 'cannot resolve them). Speed-up = seconds of the faster of pt and sppm /\n'
-    printf 'seconds of the hybrid.\n\n'
-    printf '| scene | target | pt (s) | sppm (s) | hybrid (s) | hybrid speed-up |\n'
-    printf '|---|---|---|---|---|---|\n'
+    printf 'seconds of the hybrid. *auto* is the hybrid under `--balance auto`\n'
+    printf '(src/balance.h), which starts from the same balance and chooses its own\n'
+    printf 'from the iteration %s on.\n\n' 8
+    printf '| scene | target | pt (s) | sppm (s) | hybrid (s) | hybrid speed-up | auto (s) | auto speed-up |\n'
+    printf '|---|---|---|---|---|---|---|---|\n'
     cat "$W/ttt.md"
     printf '\n'
 }
@@ -70,6 +72,12 @@ verdicts() {
         else
             printf "- **%s: not met**, hybrid / %s = %s (%s with the reference noise removed), and %s even in the best case the reference allows: the miss is the hybrid'"'"'s, not the reference'"'"'s.\n", s, best, r, c, lo
     }' "$W/final.md"
+    # auto's line per scene: its ratio to the better baseline and to the
+    # fixed balance, from the same row's last four cells
+    awk -F'|' 'NF >= 19 {
+        for (i = 2; i <= NF; i++) gsub(/^ +| +$/, "", $i)
+        printf "- **%s under `--balance auto`**: auto / %s = %s (%s with the reference noise removed), auto / hybrid = %s.\n", $2, $9, $16, $17, $18
+    }' "$W/final.md"
 }
 
 equal_time() {
@@ -87,8 +95,11 @@ equal_time() {
     printf '+ b) (the triangle inequality on the bias bounds every run'"'"'s true error\n'
     printf 'by x - b and x + b; tools/results/results_lib.h, rl_equal_time). Where the\n'
     printf 'hybrid'"'"'s error is below twice the reference noise they are not computed.\n\n'
-    printf '| scene | seconds | pt | sppm | hybrid | reference noise | shared bias bound | better | measured | noise removed | best case | worst case | target met |\n'
-    printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
+    printf 'The last four columns are auto'"'"'s (the hybrid under `--balance auto`):\n'
+    printf 'its error, its ratio to the same better baseline as measured and with the\n'
+    printf 'reference noise removed, and auto / hybrid (below 1: auto'"'"'s balance won).\n\n'
+    printf '| scene | seconds | pt | sppm | hybrid | reference noise | shared bias bound | better | measured | noise removed | best case | worst case | target met | auto | auto / better | auto, noise removed | auto / hybrid |\n'
+    printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
     cat "$W/final.md"
     printf '\n'
     verdicts
@@ -98,8 +109,9 @@ equal_time() {
 fig3() {
     printf '## The paper'"'"'s Fig. 3: relative RMSE against time\n\n'
     printf 'Median over the seeds per checkpoint; the dashed line is the reference'"'"'s\n'
-    printf 'own noise. Raw numbers: `docs/results/SCENE.csv`, one line per run and\n'
-    printf 'checkpoint (the seconds are those actually elapsed).\n\n'
+    printf 'own noise; the fourth line is the hybrid under `--balance auto`. Raw\n'
+    printf 'numbers: `docs/results/SCENE.csv`, one line per run and checkpoint (the\n'
+    printf 'seconds are those actually elapsed).\n\n'
     for s in $SCENES; do
         printf '![%s](results/%s.svg)\n\n' "$s" "$s"
     done
@@ -157,9 +169,11 @@ rects_names() {
     esac
 }
 
-# The sweep table of one scene: spp down, photons across, best in bold.
+# The sweep table of one scene: spp down, photons across, best in bold;
+# then the --balance auto run's line.
 sweep_table() {
     awk -v spps="$SWEEP_SPP" -v ps="$SWEEP_PSCALE" '
+        $6 == "auto" { auto = sprintf("%.4f (%d it., %.3g s), starting from %s spp and %d stored / %d emitted", $3, $4, $5, $1, 50000 * $2 + 0.5, 400000 * $2 + 0.5); next }
         { e[$1 " " $2] = $3; it[$1 " " $2] = $4; sec[$1 " " $2] = $5
           if (best == "" || $3 < best) { best = $3; bk = $1 " " $2 } }
         END {
@@ -179,6 +193,7 @@ sweep_table() {
                 }
                 printf "\n"
             }
+            if (auto != "") printf "\n`--balance auto`: %s.\n", auto
         }' "$W/$1-sweep.txt"
 }
 
