@@ -28,6 +28,7 @@
 #                        here (root; apt-get install slurm-wlm munge; ~1 min)
 #   make target-full     --target-error's test at 256x256 (minutes)
 #   make balance-sweep   --balance auto against the fixed balances (90 min; SWEEP_*)
+#   make noise-split     where the hybrid's noise lives (docs/results.md; NOISE_*)
 #   make embree-bench    mcpm's BVH against Embree in one process (needs
 #                        libembree-dev; not part of all or test; a few minutes)
 #
@@ -231,6 +232,12 @@ results: all
 target-full: all
 	@mkdir -p $(BUILD)/tmp
 	MCPM_TARGET_FULL=1 MCPM_BIN=$(BUILD)/mcpm MCPM_TMP=$(BUILD)/tmp $(BUILD)/test_target
+
+# Where the hybrid's noise lives, per class of pixels, and what a lever on
+# one class could give at most (tools/results/noise_split.sh; ~8 min).
+.PHONY: noise-split
+noise-split: all
+	sh tools/results/noise_split.sh $(BUILD)
 
 # --balance auto against the fixed balances (tools/results/balance_sweep.sh; the
 # full measurement is 90 minutes of both cores: SWEEP_* make it smaller).

@@ -1,0 +1,53 @@
+#!/bin/sh
+# tools/results/noise_split.sh -- where the hybrid's noise lives, and what a
+# lever acting on one part of the image could give at most
+# (make noise-split; docs/results.md, "Where the hybrid's error lives"):
+#   sh tools/results/noise_split.sh [BUILD]
+#
+# For each scene: the hybrid twice, NOISE_ITERATIONS iterations at
+# NOISE_SIZE^2 with seeds 1 and 2 (768 iterations are about the 60 s of
+# docs/results.md on 2 cores), and one short pt render whose AOVs classify
+# the pixels: the light seen directly (path E L) over the whole pixel or on
+# its edge (E L below 98 % of the brightest pixel's, above 0.1 %), the light seen in a mirror or through glass (E S+ L), caustic
+# (the caustic subspace's share of the pixel at least 10 %), and the rest.
+# build/noise_split estimates each render's variance per pixel from the
+# two seeds' difference and prints, per class, its share of the pixels and
+# of the noise and the relative RMSE that would be left without it.  The
+# runs are counted iterations, not seconds, so a busy machine changes the
+# time they take, not their numbers.  NOISE_ALGO=pt or sppm splits that
+# algorithm's noise instead.
+set -e
+BUILD=${1:-build}
+SIZE=${NOISE_SIZE:-256}
+IT=${NOISE_ITERATIONS:-768}
+SCENES=${NOISE_SCENES:-cornell shapes ring}
+ALGO=${NOISE_ALGO:-hybrid}
+W="$BUILD/noise"
+mkdir -p "$W"
+get() { sed -n "s/^$1=//p" "$2"; }
+
+printf 'Noise of %s at %sx%s, %s iterations, from seeds 1 and 2 (build/noise_split):\n\n' \
+    "$ALGO" "$SIZE" "$SIZE" "$IT"
+printf '| scene | noise (rel. RMSE) | class | pixels | share of the noise | rel. RMSE without it |\n'
+printf '|---|---|---|---|---|---|\n'
+for s in $SCENES; do
+    for seed in 1 2; do
+        "$BUILD/mcpm" --quiet --algo "$ALGO" --size "${SIZE}x$SIZE" --iterations "$IT" --seed "$seed" \
+            -o "$W/$s-$seed.pfm" "scenes/$s.scene"
+    done
+    "$BUILD/mcpm" --quiet --algo pt --size "${SIZE}x$SIZE" --iterations 16 --aov "$W/$s-el.pfm=EL" \
+        --aov "$W/$s-sl.pfm=ES+L" --aov "$W/$s-ca.pfm=caustic" -o "$W/$s-pt.pfm" "scenes/$s.scene"
+    pt="$W/$s-pt.pfm"
+    ref=
+    [ -f "scenes/ref/$s.pfm" ] && ref="--ref scenes/ref/$s.pfm"
+    # shellcheck disable=SC2086
+    "$BUILD/noise_split" "$W/$s-1.pfm" "$W/$s-2.pfm" $ref \
+        --class "light_edge=$W/$s-el.pfm,max,0.001,0.98" --class "light=$W/$s-el.pfm,max,0.98,inf" \
+        --class "light_via_specular=$W/$s-sl.pfm,$pt,0.02,inf" \
+        --class "caustic=$W/$s-ca.pfm,$pt,0.1,inf" > "$W/$s.txt"
+    total=$(get noise_rel_rmse "$W/$s.txt")
+    for c in light_edge light light_via_specular caustic other; do
+        printf '| %s | %s | %s | %s | %s | %s |\n' "$s" "$total" "$c" "$(get "$c.pixels" "$W/$s.txt")" \
+            "$(get "$c.noise" "$W/$s.txt")" "$(get "$c.without" "$W/$s.txt")"
+    done
+done
