@@ -1,6 +1,6 @@
-/* balance.h -- --balance auto: the photon budget of the next iteration,
- * chosen from the estimated variance of each part of the image and the
- * rays each part costs.
+/* balance.h -- --balance auto: the eye samples per pixel and the photon
+ * budget of the next iterations, chosen from the estimated variance of
+ * each part of the image and the rays each part costs.
  *
  * Not the paper: it fixes 2 eye samples per pixel and 50,000 stored /
  * 400,000 emitted photons per iteration and names automatic balancing as
@@ -10,21 +10,32 @@
  * total of rays that is least when R_ph / R_pt = sqrt(b / a), with a and
  * b read off the render so far (a = V_pt R_pt, b = V_ph R_ph).  At
  * iterations 8, 16, 32, ... (a power of two each, so a decision rests on
- * twice the evidence of the one before), the photon budget is scaled so
- * that the next iterations spend photon rays and PT rays in that ratio,
- * from the rays the iterations since the last decision counted per part.
+ * twice the evidence of the one before), the pair (spp, photon scale) is
+ * chosen so that the next iterations spend photon rays and PT rays in
+ * that ratio, from the rays the iterations since the last decision
+ * counted per part: photon rays per PT ray go as scale / spp.  The scale
+ * does the work while it stays within its floors; where the ratio needs
+ * a scale beyond one, spp moves instead, in factors of 2: halved (towards
+ * BALANCE_SPP_MIN) when more photons per PT ray are wanted than the
+ * largest scale gives, doubled (up to balance_spp_max) when fewer are
+ * wanted than the smallest scale gives.  A scene whose caustics are
+ * nearly noiseless thus spends its rays on eye samples, and one whose
+ * PT part is nearly noiseless on photons, beyond the 32-fold range of the
+ * scale alone.
  *
  * Cost is counted rays, never seconds: every input is an exact count or
  * an error-bar sum that is the same for any thread count, so the
  * decisions, and with them the image, are bit-identical for any --threads
  * and on every platform that renders the same image.
  *
- * The eye samples per pixel stay --spp every iteration: the PT pass's
- * positions in its (0,2)-sequence and the error bars' PT estimator rest on
- * one spp per render (pt.h, bars.h), and the photon budget alone reaches
- * any ratio between the two parts.  Floors: PT keeps its --spp samples in
- * every iteration, and the photon budget stays within BALANCE_SCALE_MIN
- * and BALANCE_SCALE_MAX times the fixed one (--photons-deposit and
+ * What a changing spp asks of the rest: the PT pass walks each replicate's
+ * (0,2)-sequence on from the samples it has taken (pt.h, pt_pass.seq),
+ * the image divides by the samples taken, not iterations times --spp,
+ * and the error bars weight each iteration by its samples (bars.h).  With
+ * spp at --spp throughout every one of them is the fixed balance's.
+ * Floors: PT keeps at least BALANCE_SPP_MIN sample per pixel in every
+ * iteration, and the photon budget stays within BALANCE_SCALE_MIN and
+ * BALANCE_SCALE_MAX times the fixed one (--photons-deposit and
  * --photons-emit), in steps of sqrt(2), so neither part is starved.
  *
  * The whole state is one small plain struct (no pointers), for a resumed
@@ -43,11 +54,14 @@
 #define BALANCE_SCALE_MIN 0.25
 #define BALANCE_SCALE_MAX 8.0
 #define BALANCE_MAX_DECISIONS 40
+#define BALANCE_SPP_MIN 1
+#define BALANCE_SPP_FACTOR 16  /* spp at most 16 times --spp (and 65536, --spp's own cap) */
 
 /* What one decision read and chose. */
 struct balance_decision {
     int iteration;           /* iterations done when it was taken */
     int step;                /* the scale chosen, 2^(step/2) */
+    int spp;                 /* the eye samples per pixel chosen */
     double v_pt, v_ph;       /* the parts' variance summed over pixels and channels */
     double rays_pt, rays_ph; /* the rays spent on each part so far */
 };
@@ -55,7 +69,9 @@ struct balance_decision {
 struct balance {
     int on;
     long deposit, emit;      /* the fixed budget, scale 1 */
+    int spp_base;            /* --spp */
     int step;                /* the current scale, 2^(step/2) */
+    int spp;                 /* the current eye samples per pixel */
     double last_pt, last_ph; /* the rays of each part at the last decision */
     int ndec;
     struct balance_decision dec[BALANCE_MAX_DECISIONS];
@@ -68,21 +84,26 @@ struct balance_evidence {
     double rays_pt, rays_ph; /* totals so far: PT rays, photon-pass rays */
 };
 
-void balance_init(struct balance *b, int on, long deposit, long emit);
+void balance_init(struct balance *b, int on, long deposit, long emit, int spp);
 
 /* Is a decision due after `iterations` iterations? */
 int balance_due(const struct balance *b, int iterations);
 
-/* Decide the scale for the iterations to come (call when balance_due). */
+/* Decide spp and the scale for the iterations to come (call when
+ * balance_due). */
 void balance_decide(struct balance *b, const struct balance_evidence *ev);
 
 /* The photon budget of the next pass at the current scale (at least 1). */
 long balance_deposit(const struct balance *b);
 long balance_emit(const struct balance *b);
 double balance_scale(const struct balance *b);
+/* The eye samples per pixel of the next pass, and their cap. */
+int balance_spp(const struct balance *b);
+int balance_spp_max(const struct balance *b);
 
-/* The decisions as `ITERATION:SCALE:PT_SHARE`, space separated (stats):
- * PT_SHARE is the PT part's share of the variance the decision read. */
+/* The decisions as `ITERATION:SCALE:PT_SHARE:SPP`, space separated
+ * (stats): PT_SHARE is the PT part's share of the variance the decision
+ * read, SPP the eye samples per pixel it chose. */
 void balance_write_decisions(const struct balance *b, FILE *f);
 
 #endif

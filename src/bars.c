@@ -1,8 +1,8 @@
 /* bars.c -- see bars.h.
  *
  * Layout: every array is indexed by pixel, 3 doubles a pixel (one per
- * channel) except ext (6: the largest iteration sums, then the smallest)
- * and work (BARS_WORK: the steady part summed over the channels, v_rep,
+ * channel) except ext (BARS_EXT: the largest iteration means, the
+ * smallest, then the weight of each: bars.h) and work (BARS_WORK: the steady part summed over the channels, v_rep,
  * the three spikes).  The hooks add into the sums only; bars_variance
  * reads them in two parallel passes over bands of BARS_ROWS rows, the
  * second (the window) reading what the first wrote around the pixel. */
@@ -19,10 +19,11 @@ int bars_init(struct bars *b, size_t np, int photons, struct err *e)
     b->np = np;
     b->sum2 = calloc(3 * np + 1, sizeof(double));
     b->rep = calloc(3 * np + 1, sizeof(double));
-    b->ext = calloc(6 * np + 1, sizeof(double));
+    b->ext = calloc(BARS_EXT * np + 1, sizeof(double));
     b->work = calloc(BARS_WORK * np + 1, sizeof(double));
     if (!b->sum2 || !b->rep || !b->ext || !b->work)
-        return err_oom(e, NULL, 0, "the error bars", ((12 + BARS_WORK) * np + 4) * sizeof(double));
+        return err_oom(e, NULL, 0, "the error bars",
+                       ((6 + BARS_EXT + BARS_WORK) * np + 4) * sizeof(double));
     if (photons) {
         b->z2 = calloc(3 * np + 1, sizeof(double));
         b->nz = calloc(3 * np + 1, sizeof(double));
@@ -47,29 +48,35 @@ void bars_free(struct bars *b)
 
 size_t bars_memory_bytes(const struct bars *b)
 {
-    size_t pt = b->sum2 ? ((12 + BARS_WORK) * b->np + 4) * sizeof(double) : 0;
+    size_t pt = b->sum2 ? ((6 + BARS_EXT + BARS_WORK) * b->np + 4) * sizeof(double) : 0;
     return pt + (b->z2 ? 3 * (3 * b->np + 1) * sizeof(double) : 0);
 }
 
-/* The largest (ext[0]) and smallest (ext[3]) iteration sum so far: the
- * error bars tell rare bright paths from steady noise by them. */
-static void ext_update(double *ext, double d, int first)
+/* The largest (ext[0]) and smallest (ext[3]) iteration mean x so far,
+ * with their weights w (ext[6], ext[9]): the error bars tell rare bright
+ * paths from steady noise by them. */
+static void ext_update(double *ext, double x, double w, int first)
 {
-    if (first || d > ext[0])
-        ext[0] = d;
-    if (first || d < ext[3])
-        ext[3] = d;
+    if (first || x > ext[0]) {
+        ext[0] = x;
+        ext[6] = w;
+    }
+    if (first || x < ext[3]) {
+        ext[3] = x;
+        ext[9] = w;
+    }
 }
 
-void bars_add_pt(void *ctx, int iteration, size_t pix, const double d[3])
+void bars_add_pt(void *ctx, int iteration, int spp, size_t pix, const double d[3])
 {
     struct bars *b = ctx;
+    double w = (double)spp / (double)b->spp_ref; /* 1 at --spp: the sums are today's */
     int k;
-    for (k = 0; k < 3; k++) { /* this iteration's sum, squared: its spread gives the error bar */
-        b->sum2[3 * pix + k] += d[k] * d[k];
+    for (k = 0; k < 3; k++) { /* d^2 / w: the weighted spread gives the error bar (bars.h) */
+        b->sum2[3 * pix + k] += d[k] * d[k] / w;
         if (iteration % PT_REPLICATES == 0) /* replicate 0's own sum: the other is sum minus it */
             b->rep[3 * pix + k] += d[k];
-        ext_update(b->ext + 6 * pix + k, d[k], iteration == b->first_iteration);
+        ext_update(b->ext + BARS_EXT * pix + k, d[k] / w, w, iteration == b->first_iteration);
     }
 }
 
@@ -131,24 +138,30 @@ struct bars_job {
     const double *pt_sum;
     const struct sppm_state *ppm;
     const struct bars *b;
-    int n, spp;
+    int n;
+    double ne, ne0, ne1; /* the samples, all and per replicate, over spp_ref */
 };
 
 /* One channel of the PT part of v_iid, split in two: the spread of the
  * iterations without the one farthest from their mean (*vord), and what
- * that one iteration adds (*spike).  Leaving out a point at distance e
- * from the mean of n lowers the sum of squares by e^2 n / (n - 1), and
- * the farthest point has e^2 >= SS / n, so *spike >= 0.  Steady noise
- * puts a small share in the spike; a rare bright path, seen in one
- * iteration, puts nearly all of it there.  With n = 2 there is no split. */
-static void spike_split(double sum, double sum2, const double *ext, int n, int spp, double *vord,
-                     double *spike)
+ * that one iteration adds (*spike).  In units of spp_ref samples:
+ * iteration i of weight w_i has mean x_i = d_i / w_i, the n iterations
+ * weigh W = ne together, and their weighted sum of squares about the
+ * mean m is ss = sum2 - sum^2 / W.  Leaving out a point of weight w at
+ * distance e from m lowers ss by e^2 w W / (W - w) (e^2 n / (n - 1) at
+ * equal weights); the farthest point has w e^2 >= ss / n for some
+ * weights only, so *spike is clamped at 0.  Steady noise puts a small
+ * share in the spike; a rare bright path, seen in one iteration, puts
+ * nearly all of it there.  With n = 2 there is no split. */
+static void spike_split(double sum, double sum2, const double *ext, const struct bars_job *j,
+                        double *vord, double *spike)
 {
-    double dn = (double)n, m = sum / dn, ss = sum2 - sum * sum / dn;
-    double e = ext[0] - m > m - ext[3] ? ext[0] - m : m - ext[3];
-    double scale = (double)spp * (double)spp * dn, rest = ss - e * e * dn / (dn - 1);
+    double dn = (double)j->n, W = j->ne, m = sum / W, ss = sum2 - sum * sum / W;
+    int hi = ext[0] - m > m - ext[3];
+    double e = hi ? ext[0] - m : m - ext[3], w = hi ? ext[6] : ext[9];
+    double sr = (double)j->b->spp_ref, scale = sr * sr * W, rest = ss - e * e * w * W / (W - w);
     double viid = (ss > 0 ? ss : 0) / (scale * (dn - 1));
-    *vord = n < 3 ? viid : (rest > 0 ? rest : 0) / (scale * (dn - 2));
+    *vord = j->n < 3 ? viid : (rest > 0 ? rest : 0) / (scale * (dn - 2));
     *vord = *vord < viid ? *vord : viid;
     *spike = viid - *vord;
 }
@@ -157,24 +170,24 @@ static void spike_split(double sum, double sum2, const double *ext, int n, int s
  * steady part vord (with the photons' bars_photon_variance) and its largest
  * iteration's spike (spike_split), and v_rep summed over the channels.
  * Each part's replicate difference is weighted by its own shares,
- * sqrt(w_0 w_1) for PT (iterations) and sqrt(u_0 u_1) for the photons
- * (photons emitted, which is how the image weights them): with unequal
- * shares, E[w_0 w_1 (PT_0 - PT_1)^2] = Var(w_0 PT_0 + w_1 PT_1) when
- * Var(PT_r) ~ 1 / n_r, and the same for the photon part.  For odd n it
- * is slightly too large where the positions are stratified (Var(PT_r)
- * falls faster than 1 / n_r). */
+ * sqrt(w_0 w_1) for PT (eye samples, S_r / S) and sqrt(u_0 u_1) for the
+ * photons (photons emitted, which is how the image weights them): with
+ * unequal shares, E[w_0 w_1 (PT_0 - PT_1)^2] = Var(w_0 PT_0 + w_1 PT_1)
+ * when Var(PT_r) ~ 1 / S_r, and the same for the photon part.  Where the
+ * shares differ it is slightly too large where the positions are
+ * stratified (Var(PT_r) falls faster than 1 / S_r). */
 static void pixel_bars(const struct bars_job *j, size_t i, double vord[3], double spike[3],
                        double *vrep)
 {
     const double *sum = j->pt_sum;
     const struct bars *b = j->b;
-    double dn = (double)j->n, n0 = (double)((j->n + 1) / 2), n1 = (double)(j->n / 2);
-    double d[3], wpt = sqrt(n0 * n1) / dn;
-    int c, spp = j->spp;
+    double n0 = j->ne0, n1 = j->ne1, sr = (double)b->spp_ref;
+    double d[3], wpt = sqrt(n0 * n1) / j->ne;
+    int c;
     for (c = 0; c < 3; c++) {
         size_t k = 3 * i + (size_t)c;
-        spike_split(sum[k], b->sum2[k], b->ext + 6 * i + c, j->n, spp, &vord[c], &spike[c]);
-        d[c] = wpt * (b->rep[k] / (spp * n0) - (sum[k] - b->rep[k]) / (spp * n1));
+        spike_split(sum[k], b->sum2[k], b->ext + BARS_EXT * i + c, j, &vord[c], &spike[c]);
+        d[c] = wpt * (b->rep[k] / (sr * n0) - (sum[k] - b->rep[k]) / (sr * n1));
     }
     if (j->ppm) {
         double vc[3], c0[3], c1[3], u0 = bars_photon_replicates(b, j->ppm, i, c0, c1);
@@ -274,8 +287,9 @@ static void bars_run_bands(struct bars_job *j, int phase, struct sched *pool)
     sched_for(pool, (j->out->h + BARS_ROWS - 1) / BARS_ROWS, bars_band_job, j);
 }
 
-long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n, int spp,
-                   const struct sppm_state *ppm, struct sched *pool)
+long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
+                   const double samples[PT_REPLICATES], const struct sppm_state *ppm,
+                   struct sched *pool)
 {
     struct bars_job j;
     size_t i, np = (size_t)out->w * (size_t)out->h;
@@ -291,7 +305,9 @@ long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
     j.ppm = ppm;
     j.b = b;
     j.n = n;
-    j.spp = spp;
+    j.ne0 = samples[0] / (double)b->spp_ref;
+    j.ne1 = samples[1] / (double)b->spp_ref;
+    j.ne = (samples[0] + samples[1]) / (double)b->spp_ref;
     bars_run_bands(&j, 1, pool);
     bars_run_bands(&j, 2, pool);
     for (i = 0; i < np; i++)
@@ -299,10 +315,12 @@ long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
     return b->untrusted;
 }
 
-void bars_parts(const struct bars *b, const double *pt_sum, int n, int spp,
-                const struct sppm_state *ppm, double *v_pt, double *v_ph)
+void bars_parts(const struct bars *b, const double *pt_sum, int n,
+                const double samples[PT_REPLICATES], const struct sppm_state *ppm, double *v_pt,
+                double *v_ph)
 {
-    double dn = (double)n, scale = (double)spp * (double)spp * dn * (dn - 1);
+    double sr = (double)b->spp_ref, dn = (samples[0] + samples[1]) / sr;
+    double scale = sr * sr * dn * ((double)n - 1);
     size_t i, k;
     *v_pt = *v_ph = 0;
     if (n < 2)

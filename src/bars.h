@@ -37,16 +37,20 @@
 #include "sppm.h"
 #include "sched.h"
 
-/* The sums, per pixel.  PT: sum2 (3 per pixel), over iterations, the
- * square of the pixel's own sum in that iteration; rep (3), its sum over
- * replicate 0's iterations (PT_REPLICATES: iterations 0, 2, 4, ...); ext
- * (6), the largest and the smallest of its iteration sums.  Photons
+/* The sums, per pixel.  PT: iteration i's own sum d_i of s_i samples
+ * weighs w_i = s_i / spp_ref (1 at --spp; --balance auto changes s_i
+ * between iterations, balance.h).  sum2 (3 per pixel), over iterations,
+ * d_i^2 / w_i; rep (3), the sum of d_i over replicate 0's iterations
+ * (PT_REPLICATES: iterations 0, 2, 4, ...); ext (BARS_EXT), the largest
+ * and the smallest of its iteration means d_i / w_i, then their weights
+ * w_i.  The samples per replicate are the caller's (bars_variance).  Photons
  * (when bars_init was asked for them): per pixel z = Phi_i / (pi R_i^2)
  * of each pass i, the sums of z^2 and n_i z (3 each), and over the
  * passes the sum of n_i^2 and their count; zrep (3), the sum of z over
  * replicate 0's passes, and the photons those passes emitted.  work:
  * BARS_WORK per pixel for bars_variance, which also sets `untrusted`. */
 #define BARS_WORK 5
+#define BARS_EXT 12
 struct bars {
     double *sum2, *rep, *ext;
     double *z2, *nz, *zrep;
@@ -54,6 +58,7 @@ struct bars {
     int passes;
     int pass_rep0;       /* the pass counted last is replicate 0's */
     int first_iteration; /* the render's first iteration (a slice's A): ext starts there */
+    int spp_ref;         /* the unit of the weights: --spp (set with first_iteration) */
     double *work;
     size_t np;
     long untrusted; /* pixels marked untrusted by the last bars_variance */
@@ -66,8 +71,8 @@ void bars_free(struct bars *b);
 size_t bars_memory_bytes(const struct bars *b);
 
 /* The PT pass's hook (pt.h, struct pt_bars_hook; ctx is a struct bars):
- * pixel pix's own sum d[3] of iteration `iteration`. */
-void bars_add_pt(void *ctx, int iteration, size_t pix, const double d[3]);
+ * pixel pix's own sum d[3] of the spp samples of iteration `iteration`. */
+void bars_add_pt(void *ctx, int iteration, int spp, size_t pix, const double d[3]);
 
 /* The photon pass of iteration `iteration`, `emitted` photons, is about
  * to be gathered: count it (call once per pass, before sppm_run). */
@@ -100,16 +105,18 @@ double bars_photon_replicates(const struct bars *b, const struct sppm_state *spp
                               double c0[3], double c1[3]);
 
 /* Per-pixel variance of compose_image's estimate into out (n iterations
- * of spp samples; +Inf with fewer than 2).  Two estimates are combined
- * (docs/error-bars.md):
+ * of samples[r] samples per pixel in replicate r's, S = samples[0] +
+ * samples[1] in all; +Inf with fewer than 2 iterations).  Two estimates
+ * are combined (docs/error-bars.md):
  * - v_iid, smooth but too large where the samples are stratified: PT
- *   part (sum2 - sum^2 / n) / (spp^2 n (n - 1)), the sample variance of
- *   the iterations' means over n, plus the caustic part
- *   bars_photon_variance;
+ *   part (sum_i d_i^2 / s_i - sum^2 / S) / ((n - 1) S), unbiased for
+ *   the variance sigma^2 / S of the mean of S samples whatever spp each
+ *   iteration took (at one spp: (sum2 - sum^2 / n) / (spp^2 n (n - 1))),
+ *   plus the caustic part bars_photon_variance;
  * - v_rep, right on average but with one degree of freedom: the two
  *   replicates (each a whole estimate: its PT mean plus its photon
- *   passes, bars_photon_replicates) are independent, so with w_r = n_r / n
- *   the iterations' shares and u_r = N_r / N_e the photons',
+ *   passes, bars_photon_replicates) are independent, so with w_r = S_r / S
+ *   the samples' shares and u_r = N_r / N_e the photons',
  *   E[(sqrt(w_0 w_1) (PT_0 - PT_1) + sqrt(u_0 u_1) (c_0 - c_1))^2] is the
  *   image's variance (exactly for equal shares; pixel_bars).
  * v_iid's PT part is split into its steady part, the spread without the
@@ -131,8 +138,9 @@ double bars_photon_replicates(const struct bars *b, const struct sppm_state *spp
 #define BARS_WINDOW 5
 #define BARS_SIMILAR 2.0
 #define BARS_UNTRUSTED 0.5
-long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n, int spp,
-                   const struct sppm_state *ppm, struct sched *pool);
+long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
+                   const double samples[PT_REPLICATES], const struct sppm_state *ppm,
+                   struct sched *pool);
 
 /* The image's variance split into its two parts, for --balance auto
  * (balance.h): *v_pt the PT part's v_iid, *v_ph the photon part's
@@ -141,7 +149,8 @@ long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
  * known adds nothing).  Neither has kappa: it is the shape of v_iid that
  * the balance compares, not its level.  Sequential, in pixel order: the
  * same sums for any thread count. */
-void bars_parts(const struct bars *b, const double *pt_sum, int n, int spp,
-                const struct sppm_state *ppm, double *v_pt, double *v_ph);
+void bars_parts(const struct bars *b, const double *pt_sum, int n,
+                const double samples[PT_REPLICATES], const struct sppm_state *ppm, double *v_pt,
+                double *v_ph);
 
 #endif

@@ -328,8 +328,8 @@ static void radius_samples(const struct pt_pass *pp, int x, int y, size_t pix,
 
 /* Which of the pixel's spp samples records this iteration's hitpoint: a
  * uniform random one.  A fixed sample would be biased: sample k's sub-pixel
- * positions n = iteration * spp + k of the (0,2)-sequence stay in a fixed
- * part of the pixel when spp > 1 (n is always even for spp = 2), so the
+ * positions n = seq + k of the (0,2)-sequence stay in a fixed part of
+ * the pixel when spp > 1 (n is always even for spp = 2), so the
  * photon estimate would converge to the average over that part only.
  * Drawn uniformly, the hitpoint's position is distributed like the whole
  * sequence, i.e. uniformly over the pixel, as PT's samples are. */
@@ -358,7 +358,7 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         for (k = 0; k < 3; k++)
             before[k] = pp->sum[3 * pix + k];
     for (k = 0; k < pp->spp; k++) {
-        uint64_t n = (uint64_t)(iteration / PT_REPLICATES) * (uint64_t)pp->spp + (uint64_t)k;
+        uint64_t n = pp->seq[rep] + (uint64_t)k; /* pt.h: this replicate's next points */
         struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)iteration,
                                 (uint64_t)pix * (uint64_t)pp->spp + (uint64_t)k);
         real u, v;
@@ -369,7 +369,7 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         double d[3];
         for (k = 0; k < 3; k++)
             d[k] = pp->sum[3 * pix + k] - before[k];
-        pp->bars.add(pp->bars.ctx, iteration, pix, d);
+        pp->bars.add(pp->bars.ctx, iteration, pp->spp, pix, d);
     }
 }
 

@@ -23,7 +23,8 @@
  * the initial photon radius, radius.h) [paper §3.3].
  *
  * Determinism: sample k of pixel p in iteration i uses
- * rng_make(seed, RNG_STREAM_EYE, i, p * spp + k) only; the hitpoint's
+ * rng_make(seed, RNG_STREAM_EYE, i, p * spp + k) only (spp: iteration i's,
+ * and k < spp, so the key is unique per (i, p, k)); the hitpoint's
  * sample is drawn from rng_make(seed, RNG_STREAM_HITPOINT, i, p).  Each tile is written
  * by one worker; counters are per worker and summed in worker order.
  */
@@ -41,8 +42,12 @@
 
 /* The sub-pixel positions of the iterations come from PT_REPLICATES
  * independently scrambled copies of the (0,2)-sequence, used in turn:
- * iteration i takes point (i / PT_REPLICATES) * spp + k of copy
- * i % PT_REPLICATES.  One copy would stratify better across iterations,
+ * sample k of iteration i takes point seq[r] + k of copy r = i %
+ * PT_REPLICATES, where seq[r] counts the samples that copy has given the
+ * iterations before (pt_pass.seq, kept by the caller).  Each copy is
+ * thus walked without gaps or repeats whatever spp each iteration takes
+ * (--balance auto changes it between iterations: balance.h); with one
+ * spp throughout, seq[r] = (i / PT_REPLICATES) * spp.  One copy would stratify better across iterations,
  * but its iterations would be negatively correlated and no error bar
  * could be computed from the image's own samples; independent copies
  * (the replicates of randomised quasi-Monte Carlo [L'Ecuyer & Lemieux
@@ -81,9 +86,10 @@ int pt_imprecise_warning(const struct pt_counters *c, char *msg, size_t n);
 
 /* The error bars' hook (--variance; render sets it to bars_add_pt): called
  * once per pixel per iteration, by the worker that traced the pixel, with
- * the pixel's own sum d[3] of the iteration's kept contributions. */
+ * the pixel's own sum d[3] of the iteration's kept contributions and the
+ * spp samples it sums (the error bars weight each iteration by them). */
 struct pt_bars_hook {
-    void (*add)(void *ctx, int iteration, size_t pix, const double d[3]);
+    void (*add)(void *ctx, int iteration, int spp, size_t pix, const double d[3]);
     void *ctx;
 };
 
@@ -99,7 +105,8 @@ struct pt_pass {
     const struct pathexpr *ends_direct;        /* E(S|D)*DS+L  (Table 1 counter) */
     const struct pathexpr *ends_indirect;      /* E(S|D)*DS+DL (Table 1 counter) */
     uint64_t seed;
-    int spp;
+    int spp;                     /* this iteration's eye samples per pixel */
+    uint64_t seq[PT_REPLICATES]; /* samples each replicate took before it (above) */
     int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
     int rr_depth;  /* Russian roulette from this depth on */
     int tile;      /* tile edge in pixels */
@@ -117,7 +124,8 @@ struct pt_pass {
 };
 
 /* Run the PT pass of iteration `iteration` (0-based) over the whole image
- * on the pool.  Adds into sum and aov_sum, overwrites hit[], fills in
+ * on the pool, spp samples a pixel from points seq[] on (the caller sets
+ * both before each pass).  Adds into sum and aov_sum, overwrites hit[], fills in
  * r0_dist[] (R_0's samples at iteration r0_iteration) and adds into the counters.  The pass is set up once per render and
  * only read here. */
 void pt_run(const struct pt_pass *pp, int iteration, struct sched *pool);

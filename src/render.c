@@ -149,6 +149,7 @@ static int alloc_buffers(struct render *r, struct err *e)
     if (r->bars_on && bars_init(&r->bars, np, photons, e))
         return -1;
     r->bars.first_iteration = r->opt.first_iteration;
+    r->bars.spp_ref = r->opt.spp;
     total += bars_memory_bytes(&r->bars);
     if ((r->opt.variance || r->opt.target_error > 0) && img_alloc(&r->variance, r->w, r->h, e))
         return -1;
@@ -245,7 +246,7 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     r->h = s->height;
     r->bars_on = o->variance || o->target_error > 0 || o->balance;
     photon_map_init(&r->pm);
-    balance_init(&r->bal, o->balance, o->photons_deposit, o->photons_emit);
+    balance_init(&r->bal, o->balance, o->photons_deposit, o->photons_emit, o->spp);
     if (target_init(&r->target, o->target_error, o->target_region[0], o->target_region[1],
                     o->target_region[2], o->target_region[3], r->w, r->h, e))
         return -1;
@@ -271,10 +272,22 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
     return 0;
 }
 
+/* The PT pass at this iteration's spp (balance.h), each replicate's
+ * sequence walked on from the samples it has taken (pt.h): those of this
+ * render's sums, after those of the iterations before its first (a
+ * slice's A; --spp each: a slice has the fixed balance, cli.c). */
 static void phase_pt(struct render *r, int iteration)
 {
-    pt_run(&r->pt, iteration, r->pool);
+    struct pt_pass *pp = &r->pt;
+    int k, a = r->opt.first_iteration, rep = iteration % PT_REPLICATES;
+    pp->spp = balance_spp(&r->bal);
+    for (k = 0; k < PT_REPLICATES; k++) {
+        uint64_t before = (uint64_t)((a + PT_REPLICATES - 1 - k) / PT_REPLICATES);
+        pp->seq[k] = before * (uint64_t)r->opt.spp + (uint64_t)r->counters.samples[k];
+    }
+    pt_run(pp, iteration, r->pool);
     pt_counters_collect(&r->counters.pt, r->pt_cnt, r->opt.threads);
+    r->counters.samples[rep] += (double)pp->spp;
 }
 
 static int phase_photons(struct render *r, int iteration, struct err *e)
@@ -302,12 +315,13 @@ static int phase_gather(struct render *r, int iteration, struct err *e)
 
 void render_compose(struct render *r)
 {
-    double n = (double)r->counters.iterations * (double)r->opt.spp;
+    const double *spr = r->counters.samples;
+    double n = spr[0] + spr[1]; /* eye samples per pixel in the sums */
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
     int i;
     compose_image(&r->image, r->sum, n, ppm, r->pool);
     if (r->variance.rgb)
-        bars_variance(&r->variance, r->sum, &r->bars, r->counters.iterations, r->opt.spp, ppm, r->pool);
+        bars_variance(&r->variance, r->sum, &r->bars, r->counters.iterations, spr, ppm, r->pool);
     for (i = 0; i < r->opt.naov; i++)
         compose_image(&r->aov_image[i], r->aov_sum[i], n, r->aov_photons[i] ? ppm : NULL,
                       r->pool);
@@ -320,8 +334,9 @@ static void track_memory(struct render *r)
         r->counters.memory_peak_bytes = m;
 }
 
-/* --balance auto (balance.h): the photon budget of the passes to come,
- * from the parts' variance and the rays each part has counted. */
+/* --balance auto (balance.h): the spp and photon budget of the passes to
+ * come, from the parts' variance and the rays each part has counted
+ * (phase_pt reads the spp). */
 static void phase_balance(struct render *r)
 {
     const struct pt_counters *c = &r->counters.pt;
@@ -329,7 +344,7 @@ static void phase_balance(struct render *r)
                                   c->rays_bounce + c->rays_shadow), (double)r->counters.rays_photon_kept};
     if (!r->an.run_photons || !balance_due(&r->bal, ev.iterations))
         return;
-    bars_parts(&r->bars, r->sum, ev.iterations, r->opt.spp, &r->ppm, &ev.v_pt, &ev.v_ph);
+    bars_parts(&r->bars, r->sum, ev.iterations, r->counters.samples, &r->ppm, &ev.v_pt, &ev.v_ph);
     balance_decide(&r->bal, &ev);
     r->photons.deposit_max = balance_deposit(&r->bal);
     r->photons.emit_max = balance_emit(&r->bal);

@@ -20,7 +20,7 @@
 /* How a field of two consecutive slices combines into their union's. */
 enum row_op {
     OP_ADD,  /* sums and counts */
-    OP_EXT,  /* bars.ext: 3 largest then 3 smallest per pixel */
+    OP_EXT,  /* bars.ext: 3 largest, 3 smallest, then their weights, per pixel */
     OP_PX,   /* sppm.px: N and tau add, R^2 is 1 (global) in either */
     OP_SAME, /* what render_init decided: the first slice's */
     OP_LAST  /* the last pass's: the later slice's */
@@ -87,6 +87,7 @@ static void counter_rows(struct render *r, struct state_row *t, int *n)
 {
     struct stats_counters *s = &r->counters;
     add_row(t, n, "st.iterations", CKPT_INT, &s->iterations, 1, OP_ADD);
+    add_row(t, n, "st.samples", CKPT_F64, s->samples, PT_REPLICATES, OP_ADD);
     add_row(t, n, "st.seconds_pt", CKPT_F64, &s->seconds_pt, 1, OP_ADD);
     add_row(t, n, "st.seconds_photon_trace", CKPT_F64, &s->seconds_photon_trace, 1, OP_ADD);
     add_row(t, n, "st.seconds_gather", CKPT_F64, &s->seconds_gather, 1, OP_ADD);
@@ -105,7 +106,7 @@ static void bars_rows(struct render *r, struct state_row *t, int *n, size_t np)
     struct bars *b = &r->bars;
     add_row(t, n, "bars.sum2", CKPT_F64, b->sum2, 3 * np, OP_ADD);
     add_row(t, n, "bars.rep", CKPT_F64, b->rep, 3 * np, OP_ADD);
-    add_row(t, n, "bars.ext", CKPT_F64, b->ext, 6 * np, OP_EXT);
+    add_row(t, n, "bars.ext", CKPT_F64, b->ext, BARS_EXT * np, OP_EXT);
     add_row(t, n, "bars.passes", CKPT_INT, &b->passes, 1, OP_ADD);
     if (!b->z2)
         return;
@@ -126,12 +127,15 @@ static void balance_rows(struct render *r, struct state_row *t, int *n)
     add_row(t, n, "bal.on", CKPT_INT, &b->on, 1, OP_SAME);
     add_row(t, n, "bal.deposit", CKPT_LONG, &b->deposit, 1, OP_SAME);
     add_row(t, n, "bal.emit", CKPT_LONG, &b->emit, 1, OP_SAME);
+    add_row(t, n, "bal.spp_base", CKPT_INT, &b->spp_base, 1, OP_SAME);
     add_row(t, n, "bal.step", CKPT_INT, &b->step, 1, OP_SAME);
+    add_row(t, n, "bal.spp", CKPT_INT, &b->spp, 1, OP_SAME);
     add_row(t, n, "bal.last_pt", CKPT_F64, &b->last_pt, 1, OP_SAME);
     add_row(t, n, "bal.last_ph", CKPT_F64, &b->last_ph, 1, OP_SAME);
     add_row(t, n, "bal.ndec", CKPT_INT, &b->ndec, 1, OP_SAME);
     add_member(t, n, "bal.dec.iteration", CKPT_INT, &b->dec[0].iteration, nd, sd);
     add_member(t, n, "bal.dec.step", CKPT_INT, &b->dec[0].step, nd, sd);
+    add_member(t, n, "bal.dec.spp", CKPT_INT, &b->dec[0].spp, nd, sd);
     add_member(t, n, "bal.dec.v_pt", CKPT_F64, &b->dec[0].v_pt, nd, sd);
     add_member(t, n, "bal.dec.v_ph", CKPT_F64, &b->dec[0].v_ph, nd, sd);
     add_member(t, n, "bal.dec.rays_pt", CKPT_F64, &b->dec[0].rays_pt, nd, sd);
@@ -357,12 +361,30 @@ static int skeleton(struct render *r, const struct ckpt_file *cf, int threads, s
                         img_alloc(&r->variance, r->w, r->h, e))))
         return -1;
     r->bars.first_iteration = (int)cf->head.first;
+    r->bars.spp_ref = r->opt.spp;
     return img_alloc(&r->image, r->w, r->h, e);
+}
+
+/* bars.ext: the extremes of the union, each with its own weight. */
+static void combine_ext(double *dd, const double *sd, size_t n)
+{
+    size_t k;
+    for (k = 0; k < n; k++) {
+        size_t c = k % BARS_EXT;
+        if ((c < 3 && sd[k] > dd[k]) || (c >= 3 && c < 6 && sd[k] < dd[k])) {
+            dd[k] = sd[k];
+            dd[k + 6] = sd[k + 6];
+        }
+    }
 }
 
 static void combine(const struct state_row *d, const struct state_row *s)
 {
     size_t k;
+    if (d->op == OP_EXT) {
+        combine_ext((double *)d->f.p, (const double *)s->f.p, d->f.n);
+        return;
+    }
     for (k = 0; k < d->f.n; k++) {
         double *dd = (double *)d->f.p, *sd = (double *)s->f.p;
         if (d->op == OP_LAST) {
@@ -375,10 +397,8 @@ static void combine(const struct state_row *d, const struct state_row *s)
         case CKPT_LONG: ((long *)d->f.p)[k] += ((long *)s->f.p)[k]; break;
         case CKPT_BYTES: break;
         case CKPT_F64:
-            if ((d->op == OP_EXT && k % 6 < 3) || (d->op == OP_PX && k % 5 == 1))
+            if (d->op == OP_PX && k % 5 == 1)
                 dd[k] = sd[k] > dd[k] ? sd[k] : dd[k];
-            else if (d->op == OP_EXT)
-                dd[k] = sd[k] < dd[k] ? sd[k] : dd[k];
             else
                 dd[k] += sd[k];
             break;

@@ -48,6 +48,7 @@ struct derived {
     const char *stopped_by, *withheld_why; /* target_stop_name, target_why_text */
     const char *balance;          /* "auto" */
     double scale_min, scale_max;  /* the photon budget's floor and cap (balance.h) */
+    int spp_min, spp_max;         /* the eye samples' floor and cap (balance.h) */
 };
 
 struct row {
@@ -140,6 +141,8 @@ static const struct row stats_rows[] = {
     BAD("balance", K_STR, balance),
     BAD("balance.scale_min", K_OPT, scale_min),
     BAD("balance.scale_max", K_OPT, scale_max),
+    BAD("balance.spp_min", K_INT, spp_min),
+    BAD("balance.spp_max", K_INT, spp_max),
     BAL("balance.decisions", K_DECISIONS, ndec),
     DER("real", K_STR, real),
 };
@@ -182,6 +185,8 @@ static void derive(const struct stats_input *in, struct derived *d)
     d->balance = "auto";
     d->scale_min = BALANCE_SCALE_MIN;
     d->scale_max = BALANCE_SCALE_MAX;
+    d->spp_min = BALANCE_SPP_MIN;
+    d->spp_max = in->balance ? balance_spp_max(in->balance) : 0;
 }
 
 /* One `key=value` line; p points at the row's value (for the two list

@@ -27,6 +27,8 @@
 /* The render's running totals (the driver adds into them each iteration). */
 struct stats_counters {
     int iterations;
+    double samples[PT_REPLICATES]; /* eye samples per pixel in the sums, per replicate
+                                      (pt.h; the image divides by their total) */
     double seconds_pt, seconds_photon_trace, seconds_gather, seconds_reconstruct;
     struct pt_counters pt;        /* the PT passes' totals */
     struct sppm_counters gather;   /* the gathers' totals */

@@ -424,7 +424,7 @@ static void balance_rule(void)
 {
     struct balance b;
     struct balance_evidence ev = {8, 1, 4, 100, 100};
-    balance_init(&b, 1, 1000, 8000);
+    balance_init(&b, 1, 1000, 8000, 2);
     balance_decide(&b, &ev); /* want 2 photon rays per PT ray, spent 1: scale 2 */
     TEST_ASSERT(b.step == 2 && balance_emit(&b) == 16000 && balance_deposit(&b) == 2000,
                 "scale 2: step %d emit %ld", b.step, balance_emit(&b));

@@ -155,7 +155,7 @@ static void target_and_balance(struct stats_input *in, char *buf, size_t n)
     t.stopped_by = TARGET_BY_TARGET;
     t.withheld = 3;
     t.withheld_why = TARGET_NO_PHOTONS;
-    balance_init(&b, 1, 1000, 8000);
+    balance_init(&b, 1, 1000, 8000, 2);
     b.ndec = 2;
     b.dec[0].iteration = 8;
     b.dec[0].step = -1;
@@ -163,13 +163,16 @@ static void target_and_balance(struct stats_input *in, char *buf, size_t n)
     b.dec[1].step = 2;
     b.dec[1].v_pt = 3;
     b.dec[1].v_ph = 1;
+    b.dec[0].spp = 2;
+    b.dec[1].spp = 4;
     in->target = &t;
     in->balance = &b;
     snprintf(want, sizeof want, "%s%s%s%s", expect_head, expect_var,
              "error.target=0.01\nerror.region=8,16,40,48\nerror.estimate=0.0098765\n"
              "error.checkpoints=1:inf 37:0.0098765\nerror.stopped_by=target\nerror.withheld=3\n"
              "error.withheld_why=no photon found yet\nbalance=auto\nbalance.scale_min=0.25\n"
-             "balance.scale_max=8\nbalance.decisions=8:0.7071:0.000 16:2:0.750\n",
+             "balance.scale_max=8\nbalance.spp_min=1\nbalance.spp_max=32\n"
+             "balance.decisions=8:0.7071:0.000:2 16:2:0.750:4\n",
              expect_tail);
     TEST_ASSERT(write_to(in, buf, n) == 0, "write");
     TEST_ASSERT(strcmp(buf, want) == 0, "the file with a target and the balance:\n%s", buf);
