@@ -339,6 +339,11 @@ static int hitpoint_sample(const struct pt_pass *pp, int iteration, size_t pix)
     return (int)(rng_bits(&r) % (uint64_t)pp->spp);
 }
 
+uint64_t pt_sample_index(const struct pt_pass *pp, int iteration, int k)
+{
+    return pp->seq[iteration % PT_REPLICATES] + (uint64_t)k;
+}
+
 void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_counters *c)
 {
     int k, w = pp->cam->w, khit = 0;
@@ -358,7 +363,7 @@ void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_c
         for (k = 0; k < 3; k++)
             before[k] = pp->sum[3 * pix + k];
     for (k = 0; k < pp->spp; k++) {
-        uint64_t n = pp->seq[rep] + (uint64_t)k; /* pt.h: this replicate's next points */
+        uint64_t n = pt_sample_index(pp, iteration, k);
         struct rng r = rng_make(pp->seed, RNG_STREAM_EYE, (uint64_t)iteration,
                                 (uint64_t)pix * (uint64_t)pp->spp + (uint64_t)k);
         real u, v;

@@ -139,6 +139,10 @@ void pt_counters_collect(struct pt_counters *total, struct pt_counters *worker, 
  * for every pdf (0 when pa is 0 or NaN, 1 when pb is 0). */
 real pt_mis_power(real pa, real pb);
 
+/* The point of the (0,2)-sequence's copy iteration % PT_REPLICATES that
+ * sample k of the iteration takes: seq[copy] + k (above). */
+uint64_t pt_sample_index(const struct pt_pass *pp, int iteration, int k);
+
 /* Trace the `spp` samples of one pixel (exposed for tests and tools). */
 void pt_pixel(const struct pt_pass *pp, int iteration, int x, int y, struct pt_counters *c);
 

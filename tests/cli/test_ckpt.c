@@ -188,8 +188,27 @@ static void stat_line(const char *name, const char *key, char *out, size_t n)
     fclose(f);
 }
 
+/* Did a decision `ITERATION:SCALE:PT_SHARE:SPP` of the list choose an
+ * spp other than 2? */
+static int spp_moved(const char *list)
+{
+    const char *p = list;
+    while ((p = strchr(p, ':')) != NULL) {
+        const char *q = strchr(p + 1, ':'), *r = q ? strchr(q + 1, ':') : NULL;
+        if (!r)
+            return 0;
+        if (atoi(r + 1) != 2)
+            return 1;
+        p = strchr(r, ' ');
+        if (!p)
+            return 0;
+    }
+    return 0;
+}
+
 /* The state that steers the iterations to come: --balance auto decides
- * the photon budget after 8 and 16 iterations (balance.h), so a render
+ * spp and the photon budget after 8 and 16 iterations (balance.h; on this
+ * small box the PT part's variance is nearly all, so spp moves), so a render
  * stopped at 10 and resumed to 20 resumes past one decision and takes the
  * next; --target-error keeps the estimates behind its error.* keys.  The
  * stats are compared at one thread (the photon pass's rays.* count each
@@ -216,6 +235,8 @@ static void test_steered(void)
         stat_line("sresumed.stats", key[i], line[1], sizeof line[1]);
         TEST_ASSERT(strchr(line[0], ' ') && strcmp(line[0], line[1]) == 0,
                     "%s: '%s' and, resumed, '%s'", how[i], line[0], line[1]);
+        if (i == 0) /* the decisions moved spp off --spp 2: resumed past a change of spp */
+            TEST_ASSERT(spp_moved(line[0]), "%s: spp never left 2 in '%s'", how[i], line[0]);
     }
 }
 
