@@ -458,7 +458,7 @@ static void balance_determinism(const char *scene, int size, int iters)
     struct scene s[2];
     struct render r[2];
     struct err e;
-    int t, i, moved = 0;
+    int t, i, moved = 0, off = 0;
     for (t = 0; t < 2; t++) {
         opts(&o, size, t + 1);
         o.balance = 1;
@@ -469,8 +469,17 @@ static void balance_determinism(const char *scene, int size, int iters)
         for (i = 0; i < iters; i++)
             render_iterate(&r[t], &e);
     }
-    for (i = 0; i < r[0].bal.ndec; i++)
-        moved += r[0].bal.dec[i].step != 0;
+    for (i = 0; i < r[0].bal.ndec; i++) {
+        const struct balance_decision *d = &r[0].bal.dec[i];
+        int before = i ? d[-1].spp : 2; /* --spp */
+        moved += d->step != 0;
+        /* spp moves only where the scale would leave its floors: a factor
+         * of 2 is two steps, so it ends within one step of the floor */
+        off += (d->spp > before && d->step > BALANCE_STEP_MIN + 1) ||
+               (d->spp < before && d->step < BALANCE_STEP_MAX - 1);
+    }
+    TEST_ASSERT(off == 0, "%s: %d decisions moved spp with the scale inside its floors", scene,
+                off);
     printf("# balance %s %dx%d, %d iterations: %d decisions, last scale %g\n", scene, size, size,
            iters, r[0].bal.ndec, balance_scale(&r[0].bal));
     TEST_ASSERT(r[0].bal.ndec >= 2 && moved > 0, "%s: %d decisions, %d moved", scene,
