@@ -17,6 +17,7 @@ int bars_init(struct bars *b, size_t np, int photons, struct err *e)
 {
     memset(b, 0, sizeof *b);
     b->np = np;
+    b->spp_ref = 1; /* any unit is right; --spp keeps one spp's sums exact (bars.h) */
     b->sum2 = calloc(3 * np + 1, sizeof(double));
     b->rep = calloc(3 * np + 1, sizeof(double));
     b->ext = calloc(BARS_EXT * np + 1, sizeof(double));

@@ -58,7 +58,7 @@ struct bars {
     int passes;
     int pass_rep0;       /* the pass counted last is replicate 0's */
     int first_iteration; /* the render's first iteration (a slice's A): ext starts there */
-    int spp_ref;         /* the unit of the weights: --spp (set with first_iteration) */
+    int spp_ref;         /* the unit of the weights: --spp (bars_init sets 1; render --spp) */
     double *work;
     size_t np;
     long untrusted; /* pixels marked untrusted by the last bars_variance */
