@@ -55,26 +55,40 @@ static real adjoint(struct bsdf_normals n, vec3 wo, vec3 wi, enum bsdf_mode mode
     return den > 0 ? num / den : 0;
 }
 
-static int sample_glass(const struct scene_material *m, struct bsdf_normals n, vec3 wo, real u0,
-                        enum bsdf_mode mode, struct bsdf_sample *s)
+/* The dielectric at wo: the normal on wo's side (*nn), cos(wo, *nn) and
+ * the indices of wo's and the other side; returns F, or -1 when wo lies
+ * below the shading normal (shading_ok). */
+static real glass_frame(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 *nn,
+                        real *cos_o, real *eta_o, real *eta_t)
 {
-    real cos_o = v3_dot(wo, n.ns), eta_o = 1, eta_t = m->ior, F;
-    vec3 nn = n.ns;
+    *cos_o = v3_dot(wo, n.ns);
+    *eta_o = 1;
+    *eta_t = m->ior;
+    *nn = n.ns;
     if (v3_dot(wo, n.ng) < 0) { /* wo is inside the glass: ng decides */
-        eta_o = m->ior;
-        eta_t = 1;
-        cos_o = -cos_o;
-        nn = v3_neg(n.ns);
+        *eta_o = m->ior;
+        *eta_t = 1;
+        *cos_o = -*cos_o;
+        *nn = v3_neg(n.ns);
     }
-    if (n.smooth && !(cos_o > 0))
-        return 0; /* wo below the shading normal: shading_ok */
-    F = bsdf_fresnel(cos_o, eta_o, eta_t);
+    if (n.smooth && !(*cos_o > 0))
+        return -1;
+    return bsdf_fresnel(*cos_o, *eta_o, *eta_t);
+}
+
+/* One lobe of the dielectric (reflect or refract), its weight without
+ * the Fresnel factor: the weight of a choice made with probability F or
+ * 1 - F, which divides out [docs/algorithm.md, "Pitfalls"]. */
+static int glass_lobe(const struct scene_material *m, struct bsdf_normals n, vec3 wo, int refl,
+                      vec3 nn, real cos_o, real eta_o, real eta_t, enum bsdf_mode mode,
+                      struct bsdf_sample *s)
+{
     s->delta = 1;
     s->pdf = 0;
     s->eta2 = 1;
-    if (u0 < F) {
+    if (refl) {
         s->wi = reflect(wo, nn);
-        s->weight = v3(1, 1, 1); /* F / P(reflect) = 1; reflection is untinted */
+        s->weight = v3(1, 1, 1); /* reflection is untinted */
     } else {
         real ratio = eta_o / eta_t;
         real sin2_t = ratio * ratio * (1 - cos_o * cos_o);
@@ -89,11 +103,40 @@ static int sample_glass(const struct scene_material *m, struct bsdf_normals n, v
     }
     if (n.smooth) { /* reflected on wo's side of ng, refracted across it */
         int crossed = (v3_dot(s->wi, n.ng) > 0) != (v3_dot(wo, n.ng) > 0);
-        if (!shading_ok(n, s->wi) || crossed != (u0 >= F))
+        if (!shading_ok(n, s->wi) || crossed != !refl)
             return 0;
         s->weight = v3_scale(s->weight, adjoint(n, wo, s->wi, mode));
     }
     return !v3_is_zero(s->weight);
+}
+
+static int sample_glass(const struct scene_material *m, struct bsdf_normals n, vec3 wo, real u0,
+                        enum bsdf_mode mode, struct bsdf_sample *s)
+{
+    real cos_o, eta_o, eta_t, F;
+    vec3 nn;
+    F = glass_frame(m, n, wo, &nn, &cos_o, &eta_o, &eta_t);
+    return F >= 0 && glass_lobe(m, n, wo, u0 < F, nn, cos_o, eta_o, eta_t, mode, s);
+}
+
+real bsdf_glass_reflectance(const struct scene_material *m, struct bsdf_normals n, vec3 wo)
+{
+    real cos_o, eta_o, eta_t;
+    vec3 nn;
+    return glass_frame(m, n, wo, &nn, &cos_o, &eta_o, &eta_t);
+}
+
+int bsdf_glass_branch(const struct scene_material *m, struct bsdf_normals n, vec3 wo, int refl,
+                      enum bsdf_mode mode, struct bsdf_sample *s, real *prob)
+{
+    real cos_o, eta_o, eta_t, F;
+    vec3 nn;
+    F = glass_frame(m, n, wo, &nn, &cos_o, &eta_o, &eta_t);
+    *prob = F < 0 ? 0 : refl ? F : 1 - F;
+    if (!(*prob > 0) || !glass_lobe(m, n, wo, refl, nn, cos_o, eta_o, eta_t, mode, s))
+        return 0;
+    s->weight = v3_scale(s->weight, *prob);
+    return 1;
 }
 
 int bsdf_sample(const struct scene_material *m, struct bsdf_normals n, vec3 wo, real u0, real u1,

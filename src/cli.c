@@ -53,6 +53,8 @@ static const char usage_text[] =
     "  --photons-deposit N   photon pass stops at N stored photons (default 50000)\n"
     "  --photons-emit M      ... or at M emitted photons, whichever first (default 400000)\n"
     "  --photon-aim on|off   (hybrid) aim photons at the specular objects (default on)\n"
+    "  --fresnel-split on|off  an eye path's first glass vertex takes both its reflection\n"
+    "                        and its refraction, each weighted by Fresnel (default on)\n"
     "  --shading-normals on|off  smooth shading from the meshes' OBJ vn (default on);\n"
     "                        off: every triangle flat, as if the files had no vn\n";
 /* Split in two: ISO C99 promises string literals of 4095 characters only. */
@@ -99,6 +101,7 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
+                                       {"--fresnel-split", "on or off"},
                                        {"--aov", OPT_AOV_WANTS},
                                        {"--checkpoint", "a file name"},
                                        {"--resume", "a checkpoint file"},
@@ -446,6 +449,10 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
         if (strcmp(v, "on") && strcmp(v, "off"))
             return bad_value(a, v, "neither on nor off", opt_wants(a));
         c->ro.photon_aim = strcmp(v, "on") == 0;
+    } else if (strcmp(a, "--fresnel-split") == 0) {
+        if (strcmp(v, "on") && strcmp(v, "off"))
+            return bad_value(a, v, "neither on nor off", opt_wants(a));
+        c->ro.fresnel_split = strcmp(v, "on") == 0;
     } else if (strcmp(a, "--balance") == 0) {
         if (strcmp(v, "fixed") && strcmp(v, "auto"))
             return bad_value(a, v, "neither fixed nor auto", opt_wants(a));

@@ -36,26 +36,54 @@ int path_next(const struct scene *s, const struct bvh *b, const struct path *pa,
     return 1;
 }
 
-int path_scatter(struct path *pa, const struct path_vertex *v, struct rng *r)
+/* Take the sample bs at v: its weight, roulette (with u3) on what the
+ * path will still carry, and the next ray; 0 when the path ends. */
+static int path_take(struct path *pa, const struct path_vertex *v, const struct bsdf_sample *bs,
+                     real u3)
 {
-    struct bsdf_sample bs;
-    real u0 = rng_uniform(r), u1 = rng_uniform(r), u2 = rng_uniform(r), u3 = rng_uniform(r);
     int k = pa->depth - pa->rr_depth;
-    if (!bsdf_sample(v->m, v->sh, v->wo, u0, u1, u2, pa->mode, &bs))
-        return 0;
-    pa->beta = v3_mul(pa->beta, bs.weight);
-    pa->eta2 *= bs.eta2;
+    pa->beta = v3_mul(pa->beta, bs->weight);
+    pa->eta2 *= bs->eta2;
     pa->depth++;
     /* roulette on what the path will still carry: without the eta^2
      * factors, which cancel on the way out of the glass (bsdf.h) */
     if (k >= 0 && !bsdf_roulette(v3_max_comp(pa->beta) / pa->eta2, k, u3, &pa->beta))
         return 0;
-    pa->delta = bs.delta;
-    pa->pdf = bs.pdf;
+    pa->delta = bs->delta;
+    pa->pdf = bs->pdf;
     /* leave the surface on the side of the new direction, by the hit's
      * own error bound [Pharr et al. 2016, §3.9.5] */
-    pa->ray.o = v3_offset_origin(v->p, v->perr, v3_dot(v->n, bs.wi) > 0 ? v->n : v3_neg(v->n));
-    pa->ray.d = bs.wi;
+    pa->ray.o = v3_offset_origin(v->p, v->perr, v3_dot(v->n, bs->wi) > 0 ? v->n : v3_neg(v->n));
+    pa->ray.d = bs->wi;
     pa->reach = v3_max_abs(v3_sub(pa->ray.o, v->p));
     return 1;
+}
+
+int path_scatter(struct path *pa, const struct path_vertex *v, struct rng *r)
+{
+    struct bsdf_sample bs;
+    real u0 = rng_uniform(r), u1 = rng_uniform(r), u2 = rng_uniform(r), u3 = rng_uniform(r);
+    if (!bsdf_sample(v->m, v->sh, v->wo, u0, u1, u2, pa->mode, &bs))
+        return 0;
+    return path_take(pa, v, &bs, u3);
+}
+
+int path_split(struct path *pa, struct path *other, const struct path_vertex *v, struct rng *r,
+               struct rng *r_other, real *prob)
+{
+    struct bsdf_sample bs;
+    real u0 = rng_uniform(r), u1 = rng_uniform(r), u2 = rng_uniform(r), u3 = rng_uniform(r);
+    real F = bsdf_glass_reflectance(v->m, v->sh, v->wo), p_other;
+    int refl = u0 < F, live = 0; /* the branch path_scatter would have chosen */
+    (void)u1;
+    (void)u2;
+    *prob = 0;
+    if (F < 0)
+        return 0;
+    *other = *pa;
+    if (bsdf_glass_branch(v->m, v->sh, v->wo, !refl, pa->mode, &bs, &p_other))
+        live |= path_take(other, v, &bs, rng_uniform(r_other)) ? 2 : 0;
+    if (bsdf_glass_branch(v->m, v->sh, v->wo, refl, pa->mode, &bs, prob))
+        live |= path_take(pa, v, &bs, u3) ? 1 : 0;
+    return live;
 }

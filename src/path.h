@@ -88,4 +88,15 @@ int path_next(const struct scene *s, const struct bvh *b, const struct path *pa,
  * ends (an absorbing or black BSDF, or the roulette). */
 int path_scatter(struct path *pa, const struct path_vertex *v, struct rng *r);
 
+/* Fresnel splitting at a dielectric vertex v (bsdf_glass_branch): both
+ * lobes instead of one.  pa takes the lobe path_scatter would have chosen
+ * with the same numbers of r, *other (a copy of pa before v) the other,
+ * each weighted by its Fresnel factor, so that the two together carry
+ * what path_scatter carries on average; *other's roulette draws from
+ * r_other.  *prob: the probability with which path_scatter would have
+ * chosen pa's lobe (a hitpoint that follows pa divides by it).  Returns
+ * 1 | 2 for the live ones of pa (1) and *other (2); 0 when neither is. */
+int path_split(struct path *pa, struct path *other, const struct path_vertex *v, struct rng *r,
+               struct rng *r_other, real *prob);
+
 #endif

@@ -236,51 +236,101 @@ static void add_distance(const struct pt_pass *pp, size_t pix, real d)
         pp->r0_fallback[pix] = 1;
 }
 
-/* Trace one eye path through image position (px, py) [paper §3.2];
- * record_hit: this sample gives the pixel's hitpoint.  Along E S* the
- * ray's differentials (diff.h) follow it, for the initial radius. */
-static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, int record_hit,
-                       struct rng *r, struct pt_counters *cnt)
-{
-    struct pt_states states;
+/* One eye path in flight: the path, its automaton states, and what it
+ * still owes the pixel (the hitpoint, R_0's fallback distance). */
+struct pt_eye {
     struct path pa;
-    struct path_vertex v;
+    struct pt_states states;
     struct diff df;
-    int seen_diffuse = 0, need_hit = pp->hit && record_hit, track = pp->r0_dist != NULL;
+    struct rng r;
+    real hit_scale; /* 1 / the probability of the Fresnel lobe kept (splitting) */
+    int seen_diffuse, need_hit, track, may_split;
+};
 
-    path_start(&pa, camera_ray(pp->cam, px, py), BSDF_RADIANCE, pp->rr_depth);
-    if (track)
-        diff_camera(&df, pp->cam, px, py);
-    states_start(pp, &states);
-    cnt->rays_primary++;
-    while (pa.depth < pp->max_depth && path_next(pp->scene, pp->bvh, &pa, &v)) {
-        if (track && !seen_diffuse)
-            diff_transfer(&df, pa.ray.d, &v);
-        cnt->imprecise += (uint64_t)path_imprecise(pa.reach, v.t);
+/* Step 4 at a glass vertex of E S*, the first of the path: Fresnel
+ * splitting (path_split), the other lobe into *other with its own
+ * numbers; it records no hitpoint and no distance.  0 when e ends. */
+static int split_here(struct pt_eye *e, const struct path_vertex *v, struct pt_eye *other,
+                      int *has_other, struct pt_counters *cnt)
+{
+    real prob;
+    int live;
+    e->may_split = 0;
+    *other = *e;
+    other->need_hit = other->track = 0;
+    other->r = rng_make(e->r.key, RNG_STREAM_SPLIT, e->r.dim, 0);
+    live = path_split(&e->pa, &other->pa, v, &e->r, &other->r, &prob);
+    *has_other = (live & 2) != 0;
+    cnt->rays_bounce += (uint64_t)*has_other;
+    if (live & 1)
+        e->hit_scale /= prob;
+    return live & 1;
+}
+
+/* Follow e to its end [paper §3.2]; the first glass vertex of its E S*
+ * chain may split it (pp->fresnel_split), leaving the other lobe in
+ * *other.  Along E S* the ray's differentials (diff.h) follow it, for the
+ * initial radius. */
+static void follow(const struct pt_pass *pp, struct pt_eye *e, size_t pix, struct pt_counters *cnt,
+                   struct pt_eye *other, int *has_other)
+{
+    struct path_vertex v;
+    while (e->pa.depth < pp->max_depth && path_next(pp->scene, pp->bvh, &e->pa, &v)) {
+        if (e->track && !e->seen_diffuse)
+            diff_transfer(&e->df, e->pa.ray.d, &v);
+        cnt->imprecise += (uint64_t)path_imprecise(e->pa.reach, v.t);
         /* 1. emission reached by the last ray: completes prefix + L */
-        contribute(pp, &states, emission_found(pp, &pa, &v), pix, cnt);
+        contribute(pp, &e->states, emission_found(pp, &e->pa, &v), pix, cnt);
         /* 2. the vertex's own letter */
-        states_step(pp, &states, v.letter);
-        if (v.letter == PATH_D && !seen_diffuse) {
-            seen_diffuse = 1;
-            if (need_hit)
-                record_hitpoint(pp, pix, &v, pa.beta);
-            if (track)
-                add_distance(pp, pix, diff_distance(&df, pa.ray.d));
-            need_hit = 0;
+        states_step(pp, &e->states, v.letter);
+        if (v.letter == PATH_D && !e->seen_diffuse) {
+            e->seen_diffuse = 1;
+            if (e->need_hit)
+                record_hitpoint(pp, pix, &v, v3_scale(e->pa.beta, e->hit_scale));
+            if (e->track)
+                add_distance(pp, pix, diff_distance(&e->df, e->pa.ray.d));
+            e->need_hit = 0;
         }
-        if (!need_hit && !states_any_live(pp, &states))
+        if (!e->need_hit && !states_any_live(pp, &e->states))
             break; /* nothing can be kept any more: stopping changes no kept value */
         /* 3. next-event estimation at a diffuse vertex: prefix + D + L */
         if (v.letter == PATH_D && pp->lights->n > 0)
-            contribute(pp, &states, v3_mul(pa.beta, nee(pp, &v, r, cnt)), pix, cnt);
-        /* 4. BSDF sampling, Russian roulette, the next ray */
-        if (!path_scatter(&pa, &v, r))
+            contribute(pp, &e->states, v3_mul(e->pa.beta, nee(pp, &v, &e->r, cnt)), pix, cnt);
+        /* 4. BSDF sampling (or splitting), Russian roulette, the next ray */
+        if (e->may_split && !e->seen_diffuse && v.m->kind == MAT_GLASS) {
+            if (!split_here(e, &v, other, has_other, cnt))
+                break;
+        } else if (!path_scatter(&e->pa, &v, &e->r))
             break;
-        if (track && !seen_diffuse)
-            diff_scatter(&df, pp->scene, &v, pa.ray.d);
+        if (e->track && !e->seen_diffuse)
+            diff_scatter(&e->df, pp->scene, &v, e->pa.ray.d);
         cnt->rays_bounce++;
     }
+}
+
+/* Trace one eye sample through image position (px, py): one path, and
+ * the other lobe of its first glass vertex when it split (pt.h);
+ * record_hit: this sample gives the pixel's hitpoint. */
+static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, int record_hit,
+                       struct rng *r, struct pt_counters *cnt)
+{
+    struct pt_eye e, other;
+    int has_other = 0;
+    path_start(&e.pa, camera_ray(pp->cam, px, py), BSDF_RADIANCE, pp->rr_depth);
+    e.r = *r;
+    e.hit_scale = 1;
+    e.seen_diffuse = 0;
+    e.need_hit = pp->hit && record_hit;
+    e.track = pp->r0_dist != NULL;
+    e.may_split = pp->fresnel_split;
+    if (e.track)
+        diff_camera(&e.df, pp->cam, px, py);
+    states_start(pp, &e.states);
+    cnt->rays_primary++;
+    follow(pp, &e, pix, cnt, &other, &has_other);
+    if (has_other)
+        follow(pp, &other, pix, cnt, NULL, NULL); /* may_split is 0: it splits no more */
+    *r = e.r;
 }
 
 /* R_0's own samples (radius.h): before the first iteration every pixel

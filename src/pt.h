@@ -100,6 +100,7 @@ struct pt_pass {
     const struct pathexpr *ends_indirect;      /* E(S|D)*DS+DL (Table 1 counter) */
     uint64_t seed;
     int spp;
+    int fresnel_split; /* split each eye path at the first glass vertex of E S* (path_split) */
     int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
     int rr_depth;  /* Russian roulette from this depth on */
     int tile;      /* tile edge in pixels */

@@ -35,6 +35,7 @@ void render_opts_default(struct render_opts *o)
     o->max_depth = 1024;
     o->rr_depth = 3;
     o->photon_aim = 1;
+    o->fresnel_split = 1;
     o->pilot_photons = 500000;
 }
 
@@ -192,6 +193,7 @@ static void setup_pt(struct render *r)
     pp->ends_indirect = &r->ends_indirect;
     pp->seed = r->opt.seed;
     pp->spp = r->opt.spp;
+    pp->fresnel_split = r->opt.fresnel_split;
     pp->max_depth = r->opt.max_depth;
     pp->rr_depth = r->opt.rr_depth;
     pp->tile = r->opt.tile;

@@ -210,12 +210,12 @@ void render_ckpt_opts(const struct render *r, char *out, size_t n)
     k = (size_t)snprintf(out, n,
                          "program=mcpm %s\nreal=%s\nalgo=%s\nwidth=%d\nheight=%d\nspp=%d\n"
                          "seed=%llu\npt_paths=%s\nnaov=%d\nphotons_deposit=%ld\n"
-                         "photons_emit=%ld\nphoton_aim=%d\nmax_depth=%d\nrr_depth=%d\n"
+                         "photons_emit=%ld\nphoton_aim=%d\nfresnel_split=%d\nmax_depth=%d\nrr_depth=%d\n"
                          "pilot_photons=%ld\nvariance=%d\nradius_schedule=%s\nbalance=%s\n"
                          "target_region=%d,%d,%d,%d\n",
                          MCPM_VERSION, REAL_NAME, render_algo_name(o->algo), r->w, r->h, o->spp,
                          (unsigned long long)o->seed, o->pt_paths ? o->pt_paths : "", o->naov,
-                         o->photons_deposit, o->photons_emit, o->photon_aim, o->max_depth,
+                         o->photons_deposit, o->photons_emit, o->photon_aim, o->fresnel_split, o->max_depth,
                          o->rr_depth, o->pilot_photons, o->variance,
                          o->radius_global ? "global" : "progressive",
                          o->balance ? "auto" : "fixed", o->target_region[0], o->target_region[1],
@@ -314,6 +314,7 @@ static void opts_from_text(const char *t, struct render_opts *o, int *w, int *h)
     o->photons_deposit = ckpt_opt_long(t, "photons_deposit", 0);
     o->photons_emit = ckpt_opt_long(t, "photons_emit", 0);
     o->photon_aim = (int)ckpt_opt_long(t, "photon_aim", 0);
+    o->fresnel_split = (int)ckpt_opt_long(t, "fresnel_split", 0);
     o->max_depth = (int)ckpt_opt_long(t, "max_depth", 0);
     o->rr_depth = (int)ckpt_opt_long(t, "rr_depth", 0);
     o->pilot_photons = ckpt_opt_long(t, "pilot_photons", 0);

@@ -26,7 +26,9 @@ enum rng_stream {
     RNG_STREAM_TEST = 3,    /* unit tests and tools */
     RNG_STREAM_BENCH = 4,
     RNG_STREAM_HITPOINT = 5, /* a = iteration, b = pixel: which sample records it */
-    RNG_STREAM_RADIUS = 6    /* a = pixel, b = sample: R_0's own samples (pt.c) */
+    RNG_STREAM_RADIUS = 6,   /* a = pixel, b = sample: R_0's own samples (pt.c) */
+    RNG_STREAM_SPLIT = 7     /* seed = an eye sample's key, a = its counter: the other
+                                lobe of a Fresnel split (pt.c) */
 };
 
 struct rng {
