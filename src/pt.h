@@ -107,6 +107,7 @@ struct pt_pass {
     uint64_t seed;
     int spp;                     /* this iteration's eye samples per pixel */
     uint64_t seq[PT_REPLICATES]; /* samples each replicate took before it (above) */
+    int fresnel_split; /* split each eye path at the first glass vertex of E S* (path_split) */
     int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
     int rr_depth;  /* Russian roulette from this depth on */
     int tile;      /* tile edge in pixels */
