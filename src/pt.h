@@ -14,6 +14,14 @@
  * never changes a sampling decision: two runs with complementary filters
  * and the same seed sum to the unfiltered run.
  *
+ * Fresnel splitting (fresnel_split; not the paper): at the first glass
+ * vertex of its E S* chain a path takes both the reflection and the
+ * refraction, each weighted by its Fresnel factor (path_split), instead
+ * of choosing one; the other lobe is traced after the path, with its own
+ * numbers, and records neither the hitpoint nor a distance.  A glass
+ * object's reflection of a light is then no longer a pixel that is bright
+ * a few per cent of the time [docs/algorithm.md, "Who evaluates what"].
+ *
  * It also records, per pixel, the first diffuse vertex of one of the pixel's
  * samples, drawn uniformly per iteration (the SPPM hitpoint, with the
  * throughput of the specular chain before it; the draw keeps the hitpoints
@@ -24,7 +32,8 @@
  *
  * Determinism: sample k of pixel p in iteration i uses
  * rng_make(seed, RNG_STREAM_EYE, i, p * spp + k) only (spp: iteration i's,
- * and k < spp, so the key is unique per (i, p, k)); the hitpoint's
+ * and k < spp, so the key is unique per (i, p, k); a split's other lobe
+ * a key made from that one's, RNG_STREAM_SPLIT); the hitpoint's
  * sample is drawn from rng_make(seed, RNG_STREAM_HITPOINT, i, p).  Each tile is written
  * by one worker; counters are per worker and summed in worker order.
  */
