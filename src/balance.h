@@ -8,7 +8,9 @@
  * part's plus the photon part's (bars.h keeps them apart), and each falls
  * as 1 / (the rays spent on it): V = a / R_pt + b / R_ph.  For a fixed
  * total of rays that is least when R_ph / R_pt = sqrt(b / a), with a and
- * b read off the render so far (a = V_pt R_pt, b = V_ph R_ph).  At
+ * b read off the render so far (a = V_pt R_pt, b = V_ph R_ph; bars_parts
+ * gives each part's level right on its own, the PT part's from the
+ * replicates, which see what the sequence's stratification leaves).  At
  * iterations 8, 16, 32, ... (a power of two each, so a decision rests on
  * twice the evidence of the one before), the pair (spp, photon scale) is
  * chosen so that the next iterations spend photon rays and PT rays in

@@ -320,17 +320,19 @@ void bars_parts(const struct bars *b, const double *pt_sum, int n,
                 const double samples[PT_REPLICATES], const struct sppm_state *ppm, double *v_pt,
                 double *v_ph)
 {
-    double sr = (double)b->spp_ref, dn = (samples[0] + samples[1]) / sr;
-    double scale = sr * sr * dn * ((double)n - 1);
-    size_t i, k;
+    double sr = (double)b->spp_ref, n0 = samples[0] / sr, n1 = samples[1] / sr;
+    double wpt = sqrt(n0 * n1) / (n0 + n1);
+    size_t i;
+    int c;
     *v_pt = *v_ph = 0;
-    if (n < 2)
+    if (n < 2 || !(n0 > 0) || !(n1 > 0))
         return;
     for (i = 0; i < b->np; i++) {
         double vc[3];
-        for (k = 3 * i; k < 3 * i + 3; k++) {
-            double ss = b->sum2[k] - pt_sum[k] * pt_sum[k] / dn;
-            *v_pt += (ss > 0 ? ss : 0) / scale;
+        for (c = 0; c < 3; c++) { /* the PT part's own replicate difference (pixel_bars) */
+            size_t k = 3 * i + (size_t)c;
+            double d = wpt * (b->rep[k] / (sr * n0) - (pt_sum[k] - b->rep[k]) / (sr * n1));
+            *v_pt += d * d;
         }
         if (!ppm || !b->z2)
             continue;

@@ -143,12 +143,19 @@ long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
                    struct sched *pool);
 
 /* The image's variance split into its two parts, for --balance auto
- * (balance.h): *v_pt the PT part's v_iid, *v_ph the photon part's
- * (bars_photon_variance), each summed over every pixel and channel (0
- * with fewer than 2 iterations; a pixel whose photon part is not yet
- * known adds nothing).  Neither has kappa: it is the shape of v_iid that
- * the balance compares, not its level.  Sequential, in pixel order: the
- * same sums for any thread count. */
+ * (balance.h), each summed over every pixel and channel (0 with fewer
+ * than 2 iterations or a replicate without samples; a pixel whose photon
+ * part is not yet known adds nothing).  The balance compares the two
+ * parts' levels, so each must be right on its own.  *v_pt is the PT
+ * part's own term of v_rep (the replicates' difference weighted by their
+ * shares, as pixel_bars forms it): v_iid is not right there wherever the
+ * sequence stratifies the pixel (a light's edge, its reflection in
+ * glass), where it reads several times the variance the image has, and
+ * v_rep, one degree of freedom per pixel, averages out over the image.
+ * *v_ph is the photon part's v_iid (bars_photon_variance): its passes are
+ * independent, so v_iid's level is right there, and it stays smooth
+ * where a caustic covers few pixels and their v_rep would be noise.
+ * Sequential, in pixel order: the same sums for any thread count. */
 void bars_parts(const struct bars *b, const double *pt_sum, int n,
                 const double samples[PT_REPLICATES], const struct sppm_state *ppm, double *v_pt,
                 double *v_ph);

@@ -6,10 +6,11 @@
  *    bars_variance): iteration i sums s_i samples of variance sigma^2 = 1
  *    and mean mu (d_i normal, mean s_i mu, variance s_i), over a spp
  *    schedule that changes; every pixel and channel is an independent
- *    replicate.  The PT part's v_iid must average sigma^2 / S (S = sum
- *    s_i) within 4 of its own standard errors, sqrt(2 / (n - 1)) sigma^2
- *    / S over the sqrt of the replicates (chi-square with n - 1 degrees
- *    of freedom); the unweighted formula of a render with one spp,
+ *    replicate.  The PT part the balance reads (bars_parts: the
+ *    replicates' difference, one degree of freedom per pixel and
+ *    channel) must average sigma^2 / S (S = sum s_i) within 4 of its own
+ *    standard errors, sqrt(2) sigma^2 / S over the sqrt of the pixels and
+ *    channels; the unweighted formula of a render with one spp,
  *    (sum d^2 - (sum d)^2 / n) / (spp^2 n (n - 1)), must not (the check
  *    that this test can fail).  bars_variance, whose level is v_rep's
  *    (the replicates' difference weighted by their sample shares), must
@@ -128,11 +129,11 @@ static void estimator(const char *name, int (*f)(int), int n)
     b.spp_ref = 2;
     feed(&b, sum, n, f, samples, &unw);
     truth = 1.0 / (samples[0] + samples[1]);
-    se = truth * sqrt(2.0 / (n - 1) / (3 * NP));
+    se = truth * sqrt(2.0 / (3 * NP));
     bars_parts(&b, sum, n, samples, NULL, &vpt, &vph);
     vpt /= 3 * NP;
-    printf("# %s: v_iid %.5g, truth %.5g (se %.2g), unweighted %.5g\n", name, vpt, truth, se, unw);
-    TEST_ASSERT(fabs(vpt - truth) < 4 * se, "%s: v_iid %g, sigma^2 / S %g, se %g", name, vpt,
+    printf("# %s: v_rep %.5g, truth %.5g (se %.2g), unweighted %.5g\n", name, vpt, truth, se, unw);
+    TEST_ASSERT(fabs(vpt - truth) < 4 * se, "%s: v_rep %g, sigma^2 / S %g, se %g", name, vpt,
                 truth, se);
     TEST_ASSERT(fabs(unw - truth) > 4 * se, "%s: the unweighted formula %g passes too", name, unw);
     bars_variance(&v, sum, &b, n, samples, NULL, pool);
@@ -143,6 +144,52 @@ static void estimator(const char *name, int (*f)(int), int n)
     bars_free(&b);
     img_free(&v);
     sched_destroy(pool);
+}
+
+/* Stratified samples, as the sequence makes them where a pixel holds a
+ * light's edge: within each replicate the iterations come in antithetic
+ * pairs (i and i + 2 take mu + a and mu - a, a new a per pixel and pair),
+ * so each replicate's mean is exact and the image has no variance at all,
+ * while the iterations' spread, v_iid, is large.  bars_parts, which the
+ * balance compares across the two parts, must read the variance the
+ * image has (v_iid read here would make the PT part look as large as the
+ * iterations' spread: several times what Cornell's PT part has). */
+static void stratified(void)
+{
+    static double sum[3 * NP], s2[3 * NP];
+    struct bars b;
+    struct err e;
+    double samples[2] = {0, 0}, vpt, vph, iid = 0;
+    size_t p, k;
+    int i, c, n = 16;
+    memset(sum, 0, sizeof sum);
+    memset(s2, 0, sizeof s2);
+    if (bars_init(&b, NP, 0, &e)) {
+        TEST_ASSERT(0, "stratified: set up: %s", e.msg);
+        return;
+    }
+    b.spp_ref = 2;
+    for (i = 0; i < n; i++) {
+        int pair = (i / 4) * 2 + i % 2, sign = i % 4 < 2 ? 1 : -1;
+        for (p = 0; p < NP; p++) {
+            struct rng r = rng_make(9, RNG_STREAM_EYE, (uint64_t)pair, (uint64_t)p);
+            double d[3];
+            for (c = 0; c < 3; c++) {
+                d[c] = 2 * (1 + sign * gauss(&r));
+                sum[3 * p + (size_t)c] += d[c];
+                s2[3 * p + (size_t)c] += d[c] * d[c];
+            }
+            bars_add_pt(&b, i, 2, p, d);
+        }
+        samples[i % 2] += 2;
+    }
+    for (k = 0; k < 3 * NP; k++)
+        iid += (s2[k] - sum[k] * sum[k] / n) / (4.0 * n * (n - 1));
+    bars_parts(&b, sum, n, samples, NULL, &vpt, &vph);
+    printf("# stratified: bars_parts %.3g, v_iid %.3g (the image's variance: 0)\n", vpt, iid);
+    TEST_ASSERT(iid > 1 && vpt < 1e-6 * iid,
+                "stratified: bars_parts %g reads the image's variance (0), not v_iid %g", vpt, iid);
+    bars_free(&b);
 }
 
 /* One decision at 8 iterations on equal rays, PT variance 1 and photon
@@ -175,7 +222,13 @@ static void rule(void)
 }
 
 /* A white box lit by a small lamp, with a mirror bead in a corner: its
- * caustic is all the photons have, and little. */
+ * caustic is all the photons have, and little -- for every seed little
+ * enough against the PT part at the first decision that the scale meets
+ * its floor and spp its cap.  The PT part is what the replicates see
+ * (bars_parts), and the lamp's edges in view are stratified, so it is
+ * smaller than its iterations' spread: a bead of radius 0.02 left some
+ * seeds' photon part within a factor 2^6 of it and their spp below the
+ * cap. */
 static const char *const box =
     "size 16 16\ncamera 0.5 0.5 -1.2 0.5 0.5 0 0 1 0 50\n"
     "material white diffuse 0.7 0.7 0.7\nmaterial lamp emissive 20 20 20\n"
@@ -183,7 +236,7 @@ static const char *const box =
     "v 0 0 0\nv 0 0 1\nv 1 0 1\nv 1 0 0\nv 0 1 0\nv 0 1 1\nv 1 1 1\nv 1 1 0\n"
     "use white\nf 1 2 3 4\nf 5 8 7 6\nf 2 6 7 3\nf 4 3 7 8\nf 1 5 6 2\n"
     "v 0.45 0.99 0.45\nv 0.55 0.99 0.45\nv 0.55 0.99 0.55\nv 0.45 0.99 0.55\n"
-    "use lamp\nf 9 10 11 12\nuse chrome\nsphere 0.9 0.05 0.9 0.02\n";
+    "use lamp\nf 9 10 11 12\nuse chrome\nsphere 0.9 0.05 0.9 0.006\n";
 
 static int start(struct render_opts *o, struct scene *s, struct render *r)
 {
@@ -329,6 +382,7 @@ int main(void)
     const char *q = getenv("MCPM_TEST_QUICK");
     estimator("spp 2 then 32", sched_auto, 16);
     estimator("uneven replicates", sched_uneven, 16);
+    stratified();
     rule();
     sequence();
     threads();
