@@ -25,9 +25,10 @@
 # A test binary stops at its first FAIL line: that line alone decides the
 # mutant (a binary that prints one exits 1, tests/test.h), so the rest of
 # its checks would change nothing.  Its output is line-buffered (stdbuf)
-# for that, and it runs in a session of its own (setsid), so its children
-# (mcpm, merge) stop with it.  Without stdbuf or setsid every binary runs
-# to its end, as a plain run would.
+# for that, and it leads a process group of its own (perl's setpgrp: not
+# a new session, which would also be a new scheduler autogroup, outside
+# the caller's nice), so its children (mcpm, merge) stop with it.  Without
+# stdbuf or perl every binary runs to its end, as a plain run would.
 #
 # MUTANT_WORKERS (default 2) patches are tested at the same time, each in
 # its own copy of the base tree (BUILD/mutants/wN), the next free worker
@@ -63,7 +64,7 @@ done | tar -cf - -T - | (cd "$base" && tar -xf -) || { echo "mutants: copy faile
 targets="b/mcpm b/merge"
 for t in $TESTS; do targets="$targets b/$t"; done
 stop_early=0
-command -v stdbuf >/dev/null 2>&1 && command -v setsid >/dev/null 2>&1 && stop_early=1
+command -v stdbuf >/dev/null 2>&1 && command -v perl >/dev/null 2>&1 && stop_early=1
 
 # build DIR JOBS TARGET...: build the targets in DIR (quietly, the log
 # appended to DIR/make.log); status of make.
@@ -82,15 +83,16 @@ run_one() {
         return
     fi
     rm -f "$1/b/$2.pid" "$1/b/$2.rc"
-    # sh -c records its own pid, then becomes the test (exec), which
-    # setsid makes the leader of a new session and process group.
-    (cd "$1" && MCPM_BIN=b/mcpm MCPM_TMP=b sh -c 'echo $$ >"b/$1.pid"; exec setsid stdbuf -oL ./b/"$1"' \
+    # sh -c records its own pid, then becomes the test (exec), which perl
+    # makes the leader of a new process group first.
+    (cd "$1" && MCPM_BIN=b/mcpm MCPM_TMP=b sh -c 'echo $$ >"b/$1.pid"
+        exec perl -e "setpgrp(0, 0); exec(@ARGV) or exit 127" stdbuf -oL ./b/"$1"' \
         sh "$2" >"b/$2.log" 2>&1 </dev/null
         echo $? >"b/$2.rc") &
     bg=$!
     while [ ! -s "$1/b/$2.rc" ]; do
         if grep -q '^FAIL' "$1/b/$2.log" 2>/dev/null; then
-            kill -KILL -- "-$(cat "$1/b/$2.pid")" 2>/dev/null
+            kill -KILL "-$(cat "$1/b/$2.pid")" 2>/dev/null
             wait "$bg"
             return 1
         fi
