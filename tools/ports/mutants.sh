@@ -28,7 +28,8 @@
 # for that, and it leads a process group of its own (perl's setpgrp: not
 # a new session, which would also be a new scheduler autogroup, outside
 # the caller's nice), so its children (mcpm, merge) stop with it.  Without
-# stdbuf or perl every binary runs to its end, as a plain run would.
+# stdbuf or perl, or with MUTANT_STOP_EARLY=0 (to see every check a
+# mutant fails), every binary runs to its end, as a plain run would.
 #
 # MUTANT_WORKERS (default 2) patches are tested at the same time, each in
 # its own copy of the base tree (BUILD/mutants/wN), the next free worker
@@ -64,7 +65,9 @@ done | tar -cf - -T - | (cd "$base" && tar -xf -) || { echo "mutants: copy faile
 targets="b/mcpm b/merge"
 for t in $TESTS; do targets="$targets b/$t"; done
 stop_early=0
-command -v stdbuf >/dev/null 2>&1 && command -v perl >/dev/null 2>&1 && stop_early=1
+if [ "${MUTANT_STOP_EARLY:-1}" = 1 ] && command -v stdbuf >/dev/null 2>&1 && command -v perl >/dev/null 2>&1; then
+    stop_early=1
+fi
 
 # build DIR JOBS TARGET...: build the targets in DIR (quietly, the log
 # appended to DIR/make.log); status of make.
