@@ -43,7 +43,7 @@
 set -u
 BUILD=${1:-build}
 [ $# -gt 0 ] && shift
-TESTS=${MUTANT_TESTS:-"test_stats test_warp test_bsdf test_photon test_sppm test_radius test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert test_variance test_passes test_balance test_target test_shading test_ckpt test_bad"}
+TESTS=${MUTANT_TESTS:-"test_stats test_warp test_bsdf test_split test_photon test_sppm test_radius test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert test_variance test_passes test_balance test_target test_shading test_ckpt test_bad"}
 JOBS=${JOBS:-2}
 WORKERS=${MUTANT_WORKERS:-2}
 root=$(pwd)
@@ -61,8 +61,9 @@ git ls-files | while IFS= read -r f; do
     [ -f "$f" ] && printf '%s\n' "$f"
 done | tar -cf - -T - | (cd "$base" && tar -xf -) || { echo "mutants: copy failed" >&2; exit 2; }
 
-# mcpm and merge too: test_ckpt runs them (MCPM_BIN below)
-targets="b/mcpm b/merge"
+# mcpm and merge too: test_ckpt runs them (MCPM_BIN below); the fuzz
+# harnesses: test_bad runs them from beside mcpm
+targets="b/mcpm b/merge b/fuzz_scene b/fuzz_reader"
 for t in $TESTS; do targets="$targets b/$t"; done
 stop_early=0
 if [ "${MUTANT_STOP_EARLY:-1}" = 1 ] && command -v stdbuf >/dev/null 2>&1 && command -v perl >/dev/null 2>&1; then
