@@ -190,8 +190,11 @@ static void test_bad(void)
     TEST_ASSERT(run("a.pfm b.pfm --class w=m.pfm,one.pfm,x,1", out, sizeof out) == 2,
                 "a --class with LO not a number exits 2: %s", out);
     TEST_ASSERT(run("a.pfm b.pfm --ref", out, sizeof out) == 2, "an option without its value exits 2");
-    TEST_ASSERT(run("a.pfm b.pfm --class w=t.pfm,max,0,1 --class z=one.pfm,max,0,1", out, sizeof out) == 0,
-                "DEN max of a non-black image is fine");
+    TEST_ASSERT(run("a.pfm b.pfm --class w=small.pfm,max,0,1", out, sizeof out) == 2,
+                "a class image of another size exits 2: %s", out);
+    TEST_ASSERT(run("a.pfm b.pfm --class dark=black.pfm,max,0,inf", out, sizeof out) == 0 &&
+                    value(out, "dark.pixels") == 0,
+                "DEN max of a black image: the class is empty (a scene whose light is not in view): %s", out);
     if (img_alloc(&im, W, H, &e))
         return;
     memset(im.rgb, 0, 3 * W * H * sizeof *im.rgb);
@@ -228,6 +231,12 @@ int main(void)
     snprintf(mk, sizeof mk, "%s/small.pfm", dir);
     img_write_file(&small, mk, &e);
     img_free(&small);
+    if (img_alloc(&small, W, H, &e) == 0) {
+        memset(small.rgb, 0, 3 * W * H * sizeof *small.rgb);
+        snprintf(mk, sizeof mk, "%s/black.pfm", dir);
+        img_write_file(&small, mk, &e);
+        img_free(&small);
+    }
     test_exact("--ref t.pfm");
     test_exact("");
     test_max_and_gauss();

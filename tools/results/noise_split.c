@@ -17,7 +17,8 @@
  * Every pixel goes to the first --class whose ratio NUM / DEN (channel
  * sums of the two images at the pixel, e.g. an AOV over the image it
  * came with; DEN `max` divides by NUM's largest channel sum instead, so
- * the ratio of a light seen directly is the share of the pixel it covers)
+ * the ratio of a light seen directly is the share of the pixel it covers,
+ * and a black NUM leaves the class empty)
  * lies in [LO, HI), or to "other".  Printed, as key=value:
  * the noise's relative RMSE (square root of the mean over pixels and
  * channels, over the mean of REF, or of (A + B) / 2 without --ref), and
@@ -38,7 +39,8 @@
 struct nclass {
     char name[32];
     struct img num, den;
-    double den_max;       /* DEN `max`: NUM's largest channel sum, else 0 */
+    int den_is_max;       /* DEN `max` */
+    double den_max;       /* then NUM's largest channel sum (0: NUM is black) */
     double lo, hi;
     double pixels, noise; /* counted, summed */
 };
@@ -84,10 +86,11 @@ static int parse_class(char *arg, struct nclass *c, const struct img *like)
         return 2;
     if (strcmp(f[1], "max") == 0) {
         size_t p, np = (size_t)c->num.w * (size_t)c->num.h;
+        c->den_is_max = 1;
         for (p = 0; p < np; p++)
             if (channel_sum(&c->num, p) > c->den_max)
                 c->den_max = channel_sum(&c->num, p);
-        return c->den_max > 0 ? 0 : tool_die(TOOL, "--class: NUM is black, DEN max undefined", f[0]);
+        return 0;
     }
     return read_same(f[1], &c->den, like);
 }
@@ -97,7 +100,10 @@ static int class_of(const struct nclass *c, int n, size_t i)
 {
     int k;
     for (k = 0; k < n; k++) {
-        double den = c[k].den_max > 0 ? c[k].den_max : channel_sum(&c[k].den, i), q = den > 0 ? channel_sum(&c[k].num, i) / den : 0;
+        double den = c[k].den_is_max ? c[k].den_max : channel_sum(&c[k].den, i), q;
+        if (c[k].den_is_max && !(den > 0))
+            continue; /* a black NUM: the class is empty */
+        q = den > 0 ? channel_sum(&c[k].num, i) / den : 0;
         if (q >= c[k].lo && q < c[k].hi)
             return k;
     }
@@ -161,7 +167,7 @@ int main(int argc, char **argv)
     report(c, n, total, (double)np, mean / (3 * (double)np));
     for (k = 0; k < n; k++) {
         img_free(&c[k].num);
-        if (!(c[k].den_max > 0))
+        if (!c[k].den_is_max)
             img_free(&c[k].den);
     }
     if (have_ref)

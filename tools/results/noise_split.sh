@@ -12,7 +12,12 @@
 # (the caustic subspace's share of the pixel at least 10 %), and the rest.
 # build/noise_split estimates each render's variance per pixel from the
 # two seeds' difference and prints, per class, its share of the pixels and
-# of the noise and the relative RMSE that would be left without it.  The
+# of the noise and the relative RMSE that would be left without it.  Then,
+# for each scene with a reference in scenes/ref/, the seed-1 render's error
+# against it split in quadrature: the render's noise, the reference's own
+# noise (ref.noise_rel_rmse), and the rest, which is bias: the photon
+# part's kernel bias at this many iterations and what the reference shares
+# with the hybrid.  The
 # runs are counted iterations, not seconds, so a busy machine changes the
 # time they take, not their numbers.  NOISE_ALGO=pt or sppm splits that
 # algorithm's noise instead.
@@ -25,6 +30,7 @@ ALGO=${NOISE_ALGO:-hybrid}
 W="$BUILD/noise"
 mkdir -p "$W"
 get() { sed -n "s/^$1=//p" "$2"; }
+: > "$W/errors.md"
 
 printf 'Noise of %s at %sx%s, %s iterations, from seeds 1 and 2 (build/noise_split):\n\n' \
     "$ALGO" "$SIZE" "$SIZE" "$IT"
@@ -50,4 +56,16 @@ for s in $SCENES; do
         printf '| %s | %s | %s | %s | %s | %s |\n' "$s" "$total" "$c" "$(get "$c.pixels" "$W/$s.txt")" \
             "$(get "$c.noise" "$W/$s.txt")" "$(get "$c.without" "$W/$s.txt")"
     done
+    if [ -n "$ref" ] && [ -f "scenes/ref/$s.txt" ]; then
+        "$BUILD/rmse" "$W/$s-1.pfm" "scenes/ref/$s.pfm" > "$W/$s-err.txt"
+        awk -v s="$s" -v e="$(get rel_rmse "$W/$s-err.txt")" -v n="$total" \
+            -v f="$(get ref.noise_rel_rmse "scenes/ref/$s.txt")" 'BEGIN {
+            r = e * e - n * n - f * f
+            printf "| %s | %.4f | %.4f (%.0f %%) | %.4f (%.0f %%) | %.4f (%.0f %%) |\n", s, e,
+                n, 100 * n * n / (e * e), f, 100 * f * f / (e * e), (r > 0 ? sqrt(r) : 0),
+                100 * (r > 0 ? r : 0) / (e * e) }' >> "$W/errors.md"
+    fi
 done
+printf '\nThe error of seed 1 against scenes/ref/, in quadrature (share of the squared error):\n\n'
+printf '| scene | error (rel. RMSE) | its noise | reference noise | the rest: bias |\n|---|---|---|---|---|\n'
+cat "$W/errors.md"

@@ -76,7 +76,10 @@ verdicts() {
     # fixed balance, from the same row's last four cells
     awk -F'|' 'NF >= 19 {
         for (i = 2; i <= NF; i++) gsub(/^ +| +$/, "", $i)
-        printf "- **%s under `--balance auto`**: auto / %s = %s (%s with the reference noise removed), auto / hybrid = %s.\n", $2, $9, $16, $17, $18
+        if ($17 == "nan")
+            printf "- **%s under `--balance auto`**: auto / %s = %s as measured, auto / hybrid = %s; auto'"'"'s error is within twice the reference noise (%s), so this reference cannot resolve more.\n", $2, $9, $16, $18, $7
+        else
+            printf "- **%s under `--balance auto`**: auto / %s = %s (%s with the reference noise removed), auto / hybrid = %s.\n", $2, $9, $16, $17, $18
     }' "$W/final.md"
 }
 
