@@ -5,8 +5,9 @@
 #   sh tools/results/noise_split.sh [BUILD]
 #
 # For each scene: the hybrid twice, NOISE_ITERATIONS iterations at
-# NOISE_SIZE^2 with seeds 1 and 2 (768 iterations are about the 60 s of
-# docs/results.md on 2 cores), and one short pt render whose AOVs classify
+# NOISE_SIZE^2 with seeds 1 and 2 and the paper's photons per pixel, as
+# docs/results.md runs it (50,000 / 400,000 per pass at 512^2; 736
+# iterations are Cornell's 60 s there on 2 cores), and one short pt render whose AOVs classify
 # the pixels: the light seen directly (path E L) over the whole pixel or on
 # its edge (E L below 98 % of the brightest pixel's, above 0.1 %), the light seen in a mirror or through glass (E S+ L), caustic
 # (the caustic subspace's share of the pixel at least 10 %), and the rest.
@@ -24,22 +25,25 @@
 set -e
 BUILD=${1:-build}
 SIZE=${NOISE_SIZE:-256}
-IT=${NOISE_ITERATIONS:-768}
+IT=${NOISE_ITERATIONS:-736}
 SCENES=${NOISE_SCENES:-cornell shapes ring}
 ALGO=${NOISE_ALGO:-hybrid}
 W="$BUILD/noise"
 mkdir -p "$W"
 get() { sed -n "s/^$1=//p" "$2"; }
+# the paper's photons per pixel at SIZE
+dep=$(awk -v s="$SIZE" 'BEGIN { printf "%d", 50000 * s * s / (512 * 512) + 0.5 }')
+emit=$(awk -v s="$SIZE" 'BEGIN { printf "%d", 400000 * s * s / (512 * 512) + 0.5 }')
 : > "$W/errors.md"
 
-printf 'Noise of %s at %sx%s, %s iterations, from seeds 1 and 2 (build/noise_split):\n\n' \
-    "$ALGO" "$SIZE" "$SIZE" "$IT"
+printf 'Noise of %s at %sx%s, %s iterations, %s stored / %s emitted photons per pass, from seeds 1 and 2 (build/noise_split):\n\n' \
+    "$ALGO" "$SIZE" "$SIZE" "$IT" "$dep" "$emit"
 printf '| scene | noise (rel. RMSE) | class | pixels | share of the noise | rel. RMSE without it |\n'
 printf '|---|---|---|---|---|---|\n'
 for s in $SCENES; do
     for seed in 1 2; do
         "$BUILD/mcpm" --quiet --algo "$ALGO" --size "${SIZE}x$SIZE" --iterations "$IT" --seed "$seed" \
-            -o "$W/$s-$seed.pfm" "scenes/$s.scene"
+            --photons-deposit "$dep" --photons-emit "$emit" -o "$W/$s-$seed.pfm" "scenes/$s.scene"
     done
     "$BUILD/mcpm" --quiet --algo pt --size "${SIZE}x$SIZE" --iterations 16 --aov "$W/$s-el.pfm=EL" \
         --aov "$W/$s-sl.pfm=ES+L" --aov "$W/$s-ca.pfm=caustic" -o "$W/$s-pt.pfm" "scenes/$s.scene"
