@@ -16,7 +16,8 @@
  *    (the replicates' difference weighted by their sample shares), must
  *    average sigma^2 / S within 4 standard errors of 8x8 blocks plus the
  *    ratio bias of kappa (a window of 25 pixels' one-degree v_rep, 3
- *    channels: 2 / 75 < 0.03).  The second schedule gives the replicates
+ *    channels: 2 / 75 < 0.03), over the image and in each channel (the
+ *    channels' means differ, their variance does not: v_iid's shape).  The second schedule gives the replicates
  *    unequal sample shares (40 : 16) at equal iteration counts, where
  *    weighting by iterations reads 22 % high.
  * 2. The rule (balance_decide): spp stays --spp while the scale is
@@ -113,6 +114,16 @@ static double image_mean(const struct img *v, double *se)
     return m;
 }
 
+/* bars_variance's mean over the image in channel c (magnitudes). */
+static double channel_mean(const struct img *v, int c)
+{
+    double m = 0;
+    int i;
+    for (i = 0; i < NP; i++)
+        m += fabs((double)v->rgb[3 * i + c]) / NP;
+    return m;
+}
+
 static void estimator(const char *name, int (*f)(int), int n)
 {
     static double sum[3 * NP];
@@ -121,6 +132,7 @@ static void estimator(const char *name, int (*f)(int), int n)
     struct sched *pool = NULL;
     struct err e;
     double samples[2], unw, vpt, vph, truth, se, mean, bse;
+    int c;
     memset(sum, 0, sizeof sum);
     if (bars_init(&b, NP, 0, &e) || img_alloc(&v, SIDE, SIDE, &e) || sched_create(&pool, 1, &e)) {
         TEST_ASSERT(0, "%s: set up: %s", name, e.msg);
@@ -141,6 +153,17 @@ static void estimator(const char *name, int (*f)(int), int n)
     printf("# %s: bars_variance %.5g (block se %.2g)\n", name, mean, bse);
     TEST_ASSERT(fabs(mean / truth - 1) < 4 * bse / truth + 0.03,
                 "%s: bars_variance %g, sigma^2 / S %g, se %g", name, mean, truth, bse);
+    /* per channel too: the channels' means differ (0.5, 1, 2) and their
+     * variance does not, so v_iid's shape across them must be the
+     * variance's, whatever level kappa gives it (a sum of squares that
+     * does not weight the iterations by their samples grows with the
+     * mean: its channels would split apart) */
+    for (c = 0; c < 3; c++) {
+        double mc = channel_mean(&v, c);
+        printf("# %s: bars_variance channel %d %.5g\n", name, c, mc);
+        TEST_ASSERT(fabs(mc / truth - 1) < 4 * sqrt(3.0) * bse / truth + 0.03,
+                    "%s: bars_variance channel %d %g, sigma^2 / S %g", name, c, mc, truth);
+    }
     bars_free(&b);
     img_free(&v);
     sched_destroy(pool);

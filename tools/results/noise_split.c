@@ -122,57 +122,74 @@ static void report(const struct nclass *c, int n, double total, double pixels, d
     }
 }
 
-int main(int argc, char **argv)
+/* The split of a against b over the classes, printed; 0, or 2 for a
+ * pixel that is not finite. */
+static int split(struct nclass *c, int n, const struct img *a, const struct img *b,
+                 const struct img *ref, const char *name)
 {
-    static struct nclass c[MAX_CLASSES + 1];
-    struct img a, b, ref;
     double total = 0, mean = 0;
-    size_t i, np;
-    int k, n = 0, have_ref = 0;
-    if (argc < 3)
-        return fprintf(stderr, "usage: noise_split A.pfm B.pfm [--ref REF.pfm] "
-                               "[--class NAME=NUM.pfm,DEN.pfm,LO,HI]...\n"), 2;
-    if (read_same(argv[1], &a, NULL) || read_same(argv[2], &b, &a))
-        return 2;
-    for (k = 3; k + 1 < argc; k += 2) {
-        if (strcmp(argv[k], "--ref") == 0) {
-            if (read_same(argv[k + 1], &ref, &a))
-                return 2;
-            have_ref = 1;
-        } else if (strcmp(argv[k], "--class") == 0 && n < MAX_CLASSES) {
-            if (parse_class(argv[k + 1], &c[n++], &a))
-                return 2;
-        } else
-            return tool_die(TOOL, "unknown option (or more than 8 classes)", argv[k]);
-    }
-    if (k != argc)
-        return tool_die(TOOL, "an option lacks its value", argv[k]);
-    snprintf(c[n].name, sizeof c[n].name, "other");
-    np = (size_t)a.w * (size_t)a.h;
+    size_t i, np = (size_t)a->w * (size_t)a->h;
     for (i = 0; i < np; i++) {
         int ch, kc = class_of(c, n, i);
         double s = 0;
         for (ch = 0; ch < 3; ch++) {
-            double d = (double)a.rgb[3 * i + ch] - (double)b.rgb[3 * i + ch];
+            double d = (double)a->rgb[3 * i + ch] - (double)b->rgb[3 * i + ch];
             s += d * d / 2;
-            mean += have_ref ? (double)ref.rgb[3 * i + ch]
-                             : 0.5 * ((double)a.rgb[3 * i + ch] + (double)b.rgb[3 * i + ch]);
+            mean += ref ? (double)ref->rgb[3 * i + ch]
+                        : 0.5 * ((double)a->rgb[3 * i + ch] + (double)b->rgb[3 * i + ch]);
         }
         if (!isfinite(s))
-            return tool_die(TOOL, "a pixel is not finite in", argv[1]);
+            return tool_die(TOOL, "a pixel is not finite in", name);
         c[kc].pixels += 1;
         c[kc].noise += s;
         total += s;
     }
     report(c, n, total, (double)np, mean / (3 * (double)np));
-    for (k = 0; k < n; k++) {
-        img_free(&c[k].num);
-        if (!c[k].den_is_max)
-            img_free(&c[k].den);
+    return 0;
+}
+
+/* Read the options into c / ref; 0, or 2 (said why). */
+static int options(int argc, char **argv, const struct img *a, struct nclass *c, int *n,
+                   struct img *ref, int *have_ref)
+{
+    int k;
+    for (k = 3; k + 1 < argc; k += 2) {
+        if (strcmp(argv[k], "--ref") == 0 && !*have_ref) {
+            if (read_same(argv[k + 1], ref, a))
+                return 2;
+            *have_ref = 1;
+        } else if (strcmp(argv[k], "--class") == 0 && *n < MAX_CLASSES) {
+            if (parse_class(argv[k + 1], &c[(*n)++], a))
+                return 2;
+        } else
+            return tool_die(TOOL, "unknown or repeated option (or more than 8 classes)", argv[k]);
     }
-    if (have_ref)
-        img_free(&ref);
+    return k != argc ? tool_die(TOOL, "an option lacks its value", argv[k]) : 0;
+}
+
+int main(int argc, char **argv)
+{
+    static struct nclass c[MAX_CLASSES + 1];
+    struct img a, b, ref;
+    int k, n = 0, have_ref = 0, rc;
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    memset(&ref, 0, sizeof ref);
+    if (argc < 3)
+        return fprintf(stderr, "usage: noise_split A.pfm B.pfm [--ref REF.pfm] "
+                               "[--class NAME=NUM.pfm,DEN.pfm,LO,HI]...\n"), 2;
+    rc = read_same(argv[1], &a, NULL) || read_same(argv[2], &b, &a) ? 2
+         : options(argc, argv, &a, c, &n, &ref, &have_ref);
+    if (rc == 0) {
+        snprintf(c[n].name, sizeof c[n].name, "other");
+        rc = split(c, n, &a, &b, have_ref ? &ref : NULL, argv[1]);
+    }
+    for (k = 0; k < MAX_CLASSES; k++) { /* every image, on every way out (zeroed ones too) */
+        img_free(&c[k].num);
+        img_free(&c[k].den);
+    }
+    img_free(&ref);
     img_free(&a);
     img_free(&b);
-    return 0;
+    return rc;
 }
