@@ -42,6 +42,11 @@
 #include "test.h"
 
 #define SEEDS 32
+/* Under MCPM_TEST_QUICK: 16 renders.  The PT case with rare caustic paths
+ * is heavy-tailed, and 8 renders gave its q between 0.75 and 0.85
+ * depending on the image, against 0.98-1.00 with 32: too few to hold
+ * [0.8, 1.2]. */
+#define QUICK_SEEDS 16
 
 /* Per-pixel coverage where rare bright paths dominate (coverage_figure):
  * at least COV_LO of the trusted pixel-renders inside their nominal 95 %
@@ -298,7 +303,7 @@ static int measure(const struct vcase *vc, int seeds, struct figures *f)
 
 static void check(const struct vcase *vc)
 {
-    int seeds = quick() ? 8 : vc->seeds ? vc->seeds : SEEDS;
+    int seeds = quick() ? QUICK_SEEDS : vc->seeds ? vc->seeds : SEEDS;
     const char *a = render_algo_name(vc->algo);
     struct figures f = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     int rc = measure(vc, seeds, &f);
