@@ -119,24 +119,20 @@ static int sample_glass(const struct scene_material *m, struct bsdf_normals n, v
     return F >= 0 && glass_lobe(m, n, wo, u0 < F, nn, cos_o, eta_o, eta_t, mode, s);
 }
 
-real bsdf_glass_reflectance(const struct scene_material *m, struct bsdf_normals n, vec3 wo)
+real bsdf_glass_split(const struct scene_material *m, struct bsdf_normals n, vec3 wo,
+                      enum bsdf_mode mode, struct bsdf_sample lobe[2], int live[2])
 {
-    real cos_o, eta_o, eta_t;
+    real cos_o, eta_o, eta_t, F, prob;
     vec3 nn;
-    return glass_frame(m, n, wo, &nn, &cos_o, &eta_o, &eta_t);
-}
-
-int bsdf_glass_branch(const struct scene_material *m, struct bsdf_normals n, vec3 wo, int refl,
-                      enum bsdf_mode mode, struct bsdf_sample *s, real *prob)
-{
-    real cos_o, eta_o, eta_t, F;
-    vec3 nn;
+    int refl;
     F = glass_frame(m, n, wo, &nn, &cos_o, &eta_o, &eta_t);
-    *prob = F < 0 ? 0 : refl ? F : 1 - F;
-    if (!(*prob > 0) || !glass_lobe(m, n, wo, refl, nn, cos_o, eta_o, eta_t, mode, s))
-        return 0;
-    s->weight = v3_scale(s->weight, *prob);
-    return 1;
+    for (refl = 0; refl < 2; refl++) { /* lobe[1] the reflection, lobe[0] the refraction */
+        prob = F < 0 ? 0 : refl ? F : 1 - F;
+        live[refl] = prob > 0 && glass_lobe(m, n, wo, refl, nn, cos_o, eta_o, eta_t, mode, &lobe[refl]);
+        if (live[refl])
+            lobe[refl].weight = v3_scale(lobe[refl].weight, prob);
+    }
+    return F;
 }
 
 int bsdf_sample(const struct scene_material *m, struct bsdf_normals n, vec3 wo, real u0, real u1,

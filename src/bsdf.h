@@ -117,20 +117,16 @@ vec3 bsdf_f(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3
  * 1 / |w.ng| of the wrong triangle. */
 real bsdf_shading_ratio(struct bsdf_normals n, vec3 w);
 
-/* Fresnel splitting: one lobe of the dielectric m at wo, refl = 1 the
- * reflection and 0 the refraction, with its weight times its Fresnel
- * factor (F or 1 - F, also in *prob): the two calls together are the
- * vertex's whole scattering, which bsdf_sample estimates by choosing one
- * of them with probability *prob.  Returns 0 when the lobe carries
- * nothing (F = 0 for the reflection, total internal reflection for the
- * refraction, or a direction the shading normal rejects). */
-int bsdf_glass_branch(const struct scene_material *m, struct bsdf_normals n, vec3 wo, int refl,
-                      enum bsdf_mode mode, struct bsdf_sample *s, real *prob);
-
-/* The Fresnel reflectance F of the dielectric m at wo, with which
- * bsdf_sample reflects; -1 when wo lies below the shading normal (where
- * bsdf_sample returns 0). */
-real bsdf_glass_reflectance(const struct scene_material *m, struct bsdf_normals n, vec3 wo);
+/* Fresnel splitting: both lobes of the dielectric m at wo, lobe[1] the
+ * reflection and lobe[0] the refraction, each with its weight times its
+ * Fresnel factor (F and 1 - F): together they are the vertex's whole
+ * scattering, which bsdf_sample estimates by choosing lobe[1] when u0 <
+ * F.  live[i] is 0 where a lobe carries nothing (F = 0 for the
+ * reflection, total internal reflection for the refraction, a direction
+ * the shading normal rejects).  Returns F, or -1 when wo lies below the
+ * shading normal (where bsdf_sample returns 0; both lobes dead). */
+real bsdf_glass_split(const struct scene_material *m, struct bsdf_normals n, vec3 wo,
+                      enum bsdf_mode mode, struct bsdf_sample lobe[2], int live[2]);
 
 /* Solid-angle pdf with which bsdf_sample would pick wi (0 for delta). */
 real bsdf_pdf(const struct scene_material *m, struct bsdf_normals n, vec3 wo, vec3 wi);

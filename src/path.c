@@ -71,19 +71,18 @@ int path_scatter(struct path *pa, const struct path_vertex *v, struct rng *r)
 int path_split(struct path *pa, struct path *other, const struct path_vertex *v, struct rng *r,
                struct rng *r_other, real *prob)
 {
-    struct bsdf_sample bs;
+    struct bsdf_sample lobe[2];
     real u0 = rng_uniform(r), u1 = rng_uniform(r), u2 = rng_uniform(r), u3 = rng_uniform(r);
-    real F = bsdf_glass_reflectance(v->m, v->sh, v->wo), p_other;
-    int refl = u0 < F, live = 0; /* the branch path_scatter would have chosen */
+    int ok[2], live = 0;
+    real F = bsdf_glass_split(v->m, v->sh, v->wo, pa->mode, lobe, ok);
+    int refl = u0 < F; /* the lobe path_scatter would have chosen */
     (void)u1;
     (void)u2;
-    *prob = 0;
-    if (F < 0)
-        return 0;
+    *prob = F < 0 ? 0 : refl ? F : 1 - F;
     *other = *pa;
-    if (bsdf_glass_branch(v->m, v->sh, v->wo, !refl, pa->mode, &bs, &p_other))
-        live |= path_take(other, v, &bs, rng_uniform(r_other)) ? 2 : 0;
-    if (bsdf_glass_branch(v->m, v->sh, v->wo, refl, pa->mode, &bs, prob))
-        live |= path_take(pa, v, &bs, u3) ? 1 : 0;
+    if (ok[!refl])
+        live |= path_take(other, v, &lobe[!refl], rng_uniform(r_other)) ? 2 : 0;
+    if (ok[refl])
+        live |= path_take(pa, v, &lobe[refl], u3) ? 1 : 0;
     return live;
 }

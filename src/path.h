@@ -88,7 +88,7 @@ int path_next(const struct scene *s, const struct bvh *b, const struct path *pa,
  * ends (an absorbing or black BSDF, or the roulette). */
 int path_scatter(struct path *pa, const struct path_vertex *v, struct rng *r);
 
-/* Fresnel splitting at a dielectric vertex v (bsdf_glass_branch): both
+/* Fresnel splitting at a dielectric vertex v (bsdf_glass_split): both
  * lobes instead of one.  pa takes the lobe path_scatter would have chosen
  * with the same numbers of r, *other (a copy of pa before v) the other,
  * each weighted by its Fresnel factor, so that the two together carry

@@ -312,7 +312,7 @@ static void follow(const struct pt_pass *pp, struct pt_eye *e, size_t pix, struc
  * the other lobe of its first glass vertex when it split (pt.h);
  * record_hit: this sample gives the pixel's hitpoint. */
 static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, int record_hit,
-                       struct rng *r, struct pt_counters *cnt)
+                       const struct rng *r, struct pt_counters *cnt)
 {
     struct pt_eye e, other;
     int has_other = 0;
@@ -330,7 +330,6 @@ static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, i
     follow(pp, &e, pix, cnt, &other, &has_other);
     if (has_other)
         follow(pp, &other, pix, cnt, NULL, NULL); /* may_split is 0: it splits no more */
-    *r = e.r;
 }
 
 /* R_0's own samples (radius.h): before the first iteration every pixel

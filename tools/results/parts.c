@@ -27,34 +27,30 @@
 
 #define TOOL "parts"
 
-/* The four sums of a render that has run (render.bars filled). */
+/* The four sums of a render that has run (render.bars filled): the two
+ * the balance reads from bars_parts (the PT part's v_rep, the photons'
+ * v_iid), and the other two, the PT part's sum of squares as v_iid
+ * (bars.h) and the photon part's own term of v_rep (pixel_bars). */
 static void sums(const struct render *r, double *pt_iid, double *pt_rep, double *ph_iid,
                  double *ph_rep)
 {
     const struct bars *b = &r->bars;
-    double sr = (double)b->spp_ref, n0 = r->counters.samples[0] / sr;
-    double n1 = r->counters.samples[1] / sr, dn = n0 + n1, wpt = sqrt(n0 * n1) / dn;
+    const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
+    double sr = (double)b->spp_ref, dn = (r->counters.samples[0] + r->counters.samples[1]) / sr;
     double n = (double)r->counters.iterations;
     size_t p;
     int c;
-    *pt_iid = *pt_rep = *ph_iid = *ph_rep = 0;
+    bars_parts(b, r->sum, r->counters.iterations, r->counters.samples, ppm, pt_rep, ph_iid);
+    *pt_iid = *ph_rep = 0;
     for (p = 0; p < b->np; p++) {
-        double c0[3], c1[3], vc[3], u0 = 0;
-        if (r->an.run_photons) {
-            u0 = bars_photon_replicates(b, &r->ppm, p, c0, c1);
-            bars_photon_variance(b, &r->ppm, p, vc);
-        }
+        double c0[3], c1[3], u0 = ppm ? bars_photon_replicates(b, ppm, p, c0, c1) : 0;
         for (c = 0; c < 3; c++) {
             size_t k = 3 * p + (size_t)c;
             double ss = b->sum2[k] - r->sum[k] * r->sum[k] / dn;
-            double d = wpt * (b->rep[k] / (sr * n0) - (r->sum[k] - b->rep[k]) / (sr * n1));
+            double dp = ppm ? sqrt(u0 * (1 - u0)) * (c0[c] - c1[c]) : 0;
             *pt_iid += (ss > 0 ? ss : 0) / (sr * sr * dn * (n - 1));
-            *pt_rep += d * d;
-            if (r->an.run_photons && isfinite(vc[c])) {
-                double dp = sqrt(u0 * (1 - u0)) * (c0[c] - c1[c]);
-                *ph_iid += vc[c];
+            if (isfinite(dp))
                 *ph_rep += dp * dp;
-            }
         }
     }
 }
