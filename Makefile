@@ -29,6 +29,7 @@
 #   make target-full     --target-error's test at 256x256 (minutes)
 #   make balance-sweep   --balance auto against the fixed balances (90 min; SWEEP_*)
 #   make noise-split     where the hybrid's noise lives (docs/results.md; NOISE_*)
+#   make ray-cost        what a counted ray costs in time, per pass (RAYCOST_*; 2 min)
 #   make embree-bench    mcpm's BVH against Embree in one process (needs
 #                        libembree-dev; not part of all or test; a few minutes)
 #
@@ -238,6 +239,12 @@ target-full: all
 .PHONY: noise-split
 noise-split: all
 	sh tools/results/noise_split.sh $(BUILD)
+
+# The seconds per counted ray of the PT and the photon pass, which
+# --balance auto prices alike (tools/results/ray_cost.sh).
+.PHONY: ray-cost
+ray-cost: all
+	sh tools/results/ray_cost.sh $(BUILD)
 
 # --balance auto against the fixed balances (tools/results/balance_sweep.sh; the
 # full measurement is 90 minutes of both cores: SWEEP_* make it smaller).

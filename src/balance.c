@@ -87,7 +87,10 @@ static void choose(struct balance *b, double q)
 void balance_decide(struct balance *b, const struct balance_evidence *ev)
 {
     double d_pt = ev->rays_pt - b->last_pt, d_ph = ev->rays_ph - b->last_ph;
-    double a = ev->v_pt * ev->rays_pt, c = ev->v_ph * ev->rays_ph;
+    double shot = ev->v_shot < ev->v_ph ? ev->v_shot : ev->v_ph;
+    /* the photon part's hitpoint noise falls with the passes, which at
+     * one spp the PT rays count: it sides with the PT part (balance.h) */
+    double a = (ev->v_pt + (ev->v_ph - shot)) * ev->rays_pt, c = shot * ev->rays_ph;
     struct balance_decision *d;
     /* Without both parts' evidence (a part with no variance or no rays)
      * there is nothing to trade: keep the scale. */
@@ -105,6 +108,7 @@ void balance_decide(struct balance *b, const struct balance_evidence *ev)
         d->spp = b->spp;
         d->v_pt = ev->v_pt;
         d->v_ph = ev->v_ph;
+        d->v_shot = shot;
         d->rays_pt = ev->rays_pt;
         d->rays_ph = ev->rays_ph;
     }
@@ -116,7 +120,8 @@ void balance_write_decisions(const struct balance *b, FILE *f)
     for (i = 0; i < b->ndec; i++) {
         const struct balance_decision *d = &b->dec[i];
         double v = d->v_pt + d->v_ph;
-        fprintf(f, "%s%d:%.4g:%.3f:%d", i ? " " : "", d->iteration,
-                pow(2.0, 0.5 * (double)d->step), v > 0 ? d->v_pt / v : 0, d->spp);
+        fprintf(f, "%s%d:%.4g:%.3f:%d:%.3f", i ? " " : "", d->iteration,
+                pow(2.0, 0.5 * (double)d->step), v > 0 ? d->v_pt / v : 0, d->spp,
+                d->v_ph > 0 ? d->v_shot / d->v_ph : 0);
     }
 }

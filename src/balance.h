@@ -5,12 +5,18 @@
  * Not the paper: it fixes 2 eye samples per pixel and 50,000 stored /
  * 400,000 emitted photons per iteration and names automatic balancing as
  * future work [paper §5].  The model: the image's variance is the PT
- * part's plus the photon part's (bars.h keeps them apart), and each falls
- * as 1 / (the rays spent on it): V = a / R_pt + b / R_ph.  For a fixed
- * total of rays that is least when R_ph / R_pt = sqrt(b / a), with a and
- * b read off the render so far (a = V_pt R_pt, b = V_ph R_ph; bars_parts
- * gives each part's level right on its own, the PT part's from the
- * replicates, which see what the sequence's stratification leaves).  At
+ * part's plus the photon part's (bars.h keeps them apart).  The photon
+ * part's is itself two: the photons' own noise V_shot, which more photons
+ * per pass reduce, and the noise of the hitpoints it gathers at (where
+ * in the pixel, which lobe of a glass surface, the eye path's weight),
+ * which only more passes reduce, and at a fixed spp the passes go as the
+ * PT rays (bars_photon_shot).  So V = a / R_pt + b / R_ph with
+ * a = (V_pt + V_ph - V_shot) R_pt and b = V_shot R_ph read off the
+ * render so far (bars_parts gives each level right on its own, the PT
+ * part's from the replicates, which see what the sequence's
+ * stratification leaves).  For a fixed total of rays V is least when
+ * R_ph / R_pt = sqrt(b / a): a caustic seen through glass, whose noise
+ * is mostly the lobe its hitpoint took, gets no more photons for it.  At
  * iterations 8, 16, 32, ... (a power of two each, so a decision rests on
  * twice the evidence of the one before), the pair (spp, photon scale) is
  * chosen so that the next iterations spend photon rays and PT rays in
@@ -65,6 +71,7 @@ struct balance_decision {
     int step;                /* the scale chosen, 2^(step/2) */
     int spp;                 /* the eye samples per pixel chosen */
     double v_pt, v_ph;       /* the parts' variance summed over pixels and channels */
+    double v_shot;           /* the photon noise in v_ph (at most v_ph) */
     double rays_pt, rays_ph; /* the rays spent on each part so far */
 };
 
@@ -84,6 +91,7 @@ struct balance_evidence {
     int iterations;          /* done */
     double v_pt, v_ph;       /* bars_parts */
     double rays_pt, rays_ph; /* totals so far: PT rays, photon-pass rays */
+    double v_shot;           /* bars_parts: the photon noise in v_ph */
 };
 
 void balance_init(struct balance *b, int on, long deposit, long emit, int spp);
@@ -103,9 +111,10 @@ double balance_scale(const struct balance *b);
 int balance_spp(const struct balance *b);
 int balance_spp_max(const struct balance *b);
 
-/* The decisions as `ITERATION:SCALE:PT_SHARE:SPP`, space separated
+/* The decisions as `ITERATION:SCALE:PT_SHARE:SPP:SHOT`, space separated
  * (stats): PT_SHARE is the PT part's share of the variance the decision
- * read, SPP the eye samples per pixel it chose. */
+ * read, SPP the eye samples per pixel it chose, SHOT the photon noise's
+ * share of the photon part's variance. */
 void balance_write_decisions(const struct balance *b, FILE *f);
 
 #endif

@@ -29,8 +29,9 @@ int bars_init(struct bars *b, size_t np, int photons, struct err *e)
         b->z2 = calloc(3 * np + 1, sizeof(double));
         b->nz = calloc(3 * np + 1, sizeof(double));
         b->zrep = calloc(3 * np + 1, sizeof(double));
-        if (!b->z2 || !b->nz || !b->zrep)
-            return err_oom(e, NULL, 0, "the photon error bars", 9 * np * sizeof(double));
+        b->zs = calloc(3 * np + 1, sizeof(double));
+        if (!b->z2 || !b->nz || !b->zrep || !b->zs)
+            return err_oom(e, NULL, 0, "the photon error bars", 12 * np * sizeof(double));
     }
     return 0;
 }
@@ -44,13 +45,14 @@ void bars_free(struct bars *b)
     free(b->z2);
     free(b->nz);
     free(b->zrep);
+    free(b->zs);
     memset(b, 0, sizeof *b);
 }
 
 size_t bars_memory_bytes(const struct bars *b)
 {
     size_t pt = b->sum2 ? ((6 + BARS_EXT + BARS_WORK) * b->np + 4) * sizeof(double) : 0;
-    return pt + (b->z2 ? 3 * (3 * b->np + 1) * sizeof(double) : 0);
+    return pt + (b->z2 ? 4 * (3 * b->np + 1) * sizeof(double) : 0);
 }
 
 /* The largest (ext[0]) and smallest (ext[3]) iteration mean x so far,
@@ -91,13 +93,20 @@ void bars_photon_pass(struct bars *b, int iteration, double emitted)
 }
 
 /* This pass's z = Phi / (pi R^2) into the sums (bars_photon_variance,
- * bars_photon_replicates; bars_photon_pass has counted the pass). */
-void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted, double R2)
+ * bars_photon_replicates; bars_photon_pass has counted the pass), and
+ * its photon noise into zs (bars_photon_shot): the n photons emitted
+ * are independent, each adding a term t to Phi (0 for most), so
+ * Var(Phi | the hitpoint) = n Var(t), estimated without bias by
+ * (sum t^2 - Phi^2 / n) n / (n - 1). */
+void bars_add_photons(void *ctx, size_t pix, const double phi[3], const double phi2[3],
+                      double emitted, double R2)
 {
     struct bars *b = ctx;
     int c;
     for (c = 0; c < 3; c++) {
         double z = phi[c] / (MCPM_PI * R2);
+        double s = emitted > 1 ? (phi2[c] - phi[c] * phi[c] / emitted) * emitted / (emitted - 1) : 0;
+        b->zs[3 * pix + c] += (s > 0 ? s : 0) / (MCPM_PI * R2 * MCPM_PI * R2);
         b->z2[3 * pix + c] += z * z;
         b->nz[3 * pix + c] += emitted * z;
         if (b->pass_rep0)
@@ -130,6 +139,14 @@ void bars_photon_variance(const struct bars *b, const struct sppm_state *sppm, s
         out[c] = N < 2 || !(sppm->emitted > 0) ? (double)INFINITY
                                               : N / (N - 1) * (s > 0 ? s : 0) / (sppm->emitted * sppm->emitted);
     }
+}
+
+void bars_photon_shot(const struct bars *b, const struct sppm_state *sppm, size_t i, double out[3])
+{
+    double ne2 = sppm->emitted * sppm->emitted;
+    int c;
+    for (c = 0; c < 3; c++)
+        out[c] = ne2 > 0 ? b->zs[3 * i + c] / ne2 : 0;
 }
 
 /* One bars_variance job: a band of BARS_ROWS rows of pass `phase`. */
@@ -318,13 +335,13 @@ long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
 
 void bars_parts(const struct bars *b, const double *pt_sum, int n,
                 const double samples[PT_REPLICATES], const struct sppm_state *ppm, double *v_pt,
-                double *v_ph)
+                double *v_ph, double *v_shot)
 {
     double sr = (double)b->spp_ref, n0 = samples[0] / sr, n1 = samples[1] / sr;
     double wpt = sqrt(n0 * n1) / (n0 + n1);
     size_t i;
     int c;
-    *v_pt = *v_ph = 0;
+    *v_pt = *v_ph = *v_shot = 0;
     if (n < 2 || !(n0 > 0) || !(n1 > 0))
         return;
     for (i = 0; i < b->np; i++) {
@@ -337,7 +354,10 @@ void bars_parts(const struct bars *b, const double *pt_sum, int n,
         if (!ppm || !b->z2)
             continue;
         bars_photon_variance(b, ppm, i, vc);
-        if (isfinite(vc[0] + vc[1] + vc[2]))
-            *v_ph += vc[0] + vc[1] + vc[2];
+        if (!isfinite(vc[0] + vc[1] + vc[2]))
+            continue;
+        *v_ph += vc[0] + vc[1] + vc[2];
+        bars_photon_shot(b, ppm, i, vc);
+        *v_shot += vc[0] + vc[1] + vc[2];
     }
 }

@@ -47,13 +47,14 @@
  * (when bars_init was asked for them): per pixel z = Phi_i / (pi R_i^2)
  * of each pass i, the sums of z^2 and n_i z (3 each), and over the
  * passes the sum of n_i^2 and their count; zrep (3), the sum of z over
- * replicate 0's passes, and the photons those passes emitted.  work:
+ * replicate 0's passes, and the photons those passes emitted; zs (3),
+ * over the passes, each one's photon noise of z (bars_add_photons).  work:
  * BARS_WORK per pixel for bars_variance, which also sets `untrusted`. */
 #define BARS_WORK 5
 #define BARS_EXT 12
 struct bars {
     double *sum2, *rep, *ext;
-    double *z2, *nz, *zrep;
+    double *z2, *nz, *zrep, *zs;
     double n2, emitted_rep;
     int passes;
     int pass_rep0;       /* the pass counted last is replicate 0's */
@@ -80,8 +81,10 @@ void bars_photon_pass(struct bars *b, int iteration, double emitted);
 
 /* The gather's hook (sppm.h, struct sppm_bars_hook; ctx is a struct bars):
  * pixel pix's flux phi[3] (Eq. 4) of the pass counted last, which
- * emitted `emitted` photons, gathered within R^2 = R2 (before Eq. 2). */
-void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted, double R2);
+ * emitted `emitted` photons, gathered within R^2 = R2 (before Eq. 2), and
+ * phi2[3], the sum of the squares of the photons' terms of phi. */
+void bars_add_photons(void *ctx, size_t pix, const double phi[3], const double phi2[3],
+                      double emitted, double R2);
 
 /* Estimated variance of pixel i's L_c (sppm: the photon statistics).
  * Eq. 5 makes tau_N / R_N^2 = sum_i Phi_i / R_i^2, so L_c is the mean of
@@ -95,6 +98,16 @@ void bars_add_photons(void *ctx, size_t pix, const double phi[3], double emitted
  * fewer than 2 passes. */
 void bars_photon_variance(const struct bars *b, const struct sppm_state *sppm, size_t i,
                           double out[3]);
+
+/* The part of bars_photon_variance that is photon noise: the variance
+ * pixel i's L_c would have if every pass gathered at the same hitpoint,
+ * sum_i Var(Phi_i | hitpoint i) / (pi R_i^2)^2 / N_e^2, each pass's from
+ * its own photons (bars_add_photons).  The rest of the photon part's
+ * variance comes from the hitpoints themselves (where in the pixel, which
+ * lobe of a glass surface, the eye path's weight), which more photons per
+ * pass do not reduce and more passes do; --balance auto weighs the two
+ * apart (balance.h).  0 before any photon. */
+void bars_photon_shot(const struct bars *b, const struct sppm_state *sppm, size_t i, double out[3]);
 
 /* Pixel i's L_c as two independent estimates, c0 from the passes of
  * replicate 0 (the even passes, whose hitpoints come from PT replicate 0:
@@ -155,9 +168,11 @@ long bars_variance(struct img *out, const double *pt_sum, struct bars *b, int n,
  * *v_ph is the photon part's v_iid (bars_photon_variance): its passes are
  * independent, so v_iid's level is right there, and it stays smooth
  * where a caustic covers few pixels and their v_rep would be noise.
- * Sequential, in pixel order: the same sums for any thread count. */
+ * *v_shot is the photon noise of *v_ph (bars_photon_shot), over the same
+ * pixels.  Sequential, in pixel order: the same sums for any thread
+ * count. */
 void bars_parts(const struct bars *b, const double *pt_sum, int n,
                 const double samples[PT_REPLICATES], const struct sppm_state *ppm, double *v_pt,
-                double *v_ph);
+                double *v_ph, double *v_shot);
 
 #endif

@@ -28,7 +28,7 @@
 #include "port.h"
 #include "scene.h"
 
-#define CKPT_VERSION 4
+#define CKPT_VERSION 5
 #define CKPT_MAGIC "MCPMCKPT"
 #define CKPT_OPTS_MAX 4096 /* bytes of the options text */
 

@@ -55,8 +55,9 @@ static const char usage_text[] =
     "  --photons-deposit N   photon pass stops at N stored photons (default 50000)\n"
     "  --photons-emit M      ... or at M emitted photons, whichever first (default 400000)\n"
     "  --photon-aim on|off   (hybrid) aim photons at the specular objects (default on)\n"
-    "  --fresnel-split on|off  an eye path's first glass vertex takes both its reflection\n"
-    "                        and its refraction, each weighted by Fresnel (default on)\n"
+    "  --fresnel-split on|off|K  an eye path's first glass vertex (its first K, 0 to 4)\n"
+    "                        takes both its reflection and its refraction, each weighted\n"
+    "                        by Fresnel (default on = 1; off = 0)\n"
     "  --shading-normals on|off  smooth shading from the meshes' OBJ vn (default on);\n"
     "                        off: every triangle flat, as if the files had no vn\n";
 /* Split in two: ISO C99 promises string literals of 4095 characters only. */
@@ -103,7 +104,7 @@ static const char *opt_wants(const char *opt)
                                        {"--algo", "hybrid, pt or sppm"},
                                        {"--pt-paths", "a path expression"},
                                        {"--photon-aim", "on or off"},
-                                       {"--fresnel-split", "on or off"},
+                                       {"--fresnel-split", "on, off or 0 to 4"},
                                        {"--aov", OPT_AOV_WANTS},
                                        {"--checkpoint", "a file name"},
                                        {"--resume", "a checkpoint file"},
@@ -452,9 +453,12 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
             return bad_value(a, v, "neither on nor off", opt_wants(a));
         c->ro.photon_aim = strcmp(v, "on") == 0;
     } else if (strcmp(a, "--fresnel-split") == 0) {
-        if (strcmp(v, "on") && strcmp(v, "off"))
-            return bad_value(a, v, "neither on nor off", opt_wants(a));
-        c->ro.fresnel_split = strcmp(v, "on") == 0;
+        if (strcmp(v, "on") == 0 || strcmp(v, "off") == 0)
+            c->ro.fresnel_split = strcmp(v, "on") == 0;
+        else if (v[0] >= '0' && v[0] <= '0' + PT_SPLIT_MAX && v[1] == '\0')
+            c->ro.fresnel_split = v[0] - '0';
+        else
+            return bad_value(a, v, "neither on, off nor a count of 0 to 4", opt_wants(a));
     } else if (strcmp(a, "--balance") == 0) {
         if (strcmp(v, "fixed") && strcmp(v, "auto"))
             return bad_value(a, v, "neither fixed nor auto", opt_wants(a));

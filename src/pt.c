@@ -243,36 +243,48 @@ struct pt_eye {
     struct pt_states states;
     struct diff df;
     struct rng r;
-    real hit_scale; /* 1 / the probability of the Fresnel lobe kept (splitting) */
-    int seen_diffuse, need_hit, track, may_split;
+    real hit_scale; /* 1 / the probability of the Fresnel lobes kept (splitting) */
+    int seen_diffuse, need_hit, track;
+    int splits;     /* glass vertices of E S* still to split (fresnel_split) */
 };
 
-/* Step 4 at a glass vertex of E S*, the first of the path: Fresnel
- * splitting (path_split), the other lobe into *other with its own
- * numbers; it records no hitpoint and no distance.  0 when e ends. */
-static int split_here(struct pt_eye *e, const struct path_vertex *v, struct pt_eye *other,
-                      int *has_other, struct pt_counters *cnt)
+/* The other lobes of a sample's splits, waiting to be followed: one per
+ * split of the chain being followed, so at most PT_SPLIT_MAX. */
+struct pt_pending {
+    struct pt_eye eye[PT_SPLIT_MAX];
+    int n;
+};
+
+/* Step 4 at a glass vertex of E S* with a split left: Fresnel splitting
+ * (path_split), the other lobe onto *q with its own numbers and the
+ * splits left after this one; it records no hitpoint and no distance.
+ * 0 when e ends. */
+static int split_here(struct pt_eye *e, const struct path_vertex *v, struct pt_pending *q,
+                      struct pt_counters *cnt)
 {
+    struct pt_eye *other = &q->eye[q->n];
     real prob;
     int live;
-    e->may_split = 0;
+    e->splits--;
     *other = *e;
     other->need_hit = other->track = 0;
     other->r = rng_make(e->r.key, RNG_STREAM_SPLIT, e->r.dim, 0);
     live = path_split(&e->pa, &other->pa, v, &e->r, &other->r, &prob);
-    *has_other = (live & 2) != 0;
-    cnt->rays_bounce += (uint64_t)*has_other;
+    if (live & 2) {
+        q->n++;
+        cnt->rays_bounce++;
+    }
     if (live & 1)
         e->hit_scale /= prob;
     return live & 1;
 }
 
-/* Follow e to its end [paper §3.2]; the first glass vertex of its E S*
- * chain may split it (pp->fresnel_split), leaving the other lobe in
- * *other.  Along E S* the ray's differentials (diff.h) follow it, for the
+/* Follow e to its end [paper §3.2]; the first e->splits glass vertices
+ * of its E S* chain split it (pp->fresnel_split), leaving the other lobes
+ * on *q.  Along E S* the ray's differentials (diff.h) follow it, for the
  * initial radius. */
 static void follow(const struct pt_pass *pp, struct pt_eye *e, size_t pix, struct pt_counters *cnt,
-                   struct pt_eye *other, int *has_other)
+                   struct pt_pending *q)
 {
     struct path_vertex v;
     while (e->pa.depth < pp->max_depth && path_next(pp->scene, pp->bvh, &e->pa, &v)) {
@@ -297,8 +309,10 @@ static void follow(const struct pt_pass *pp, struct pt_eye *e, size_t pix, struc
         if (v.letter == PATH_D && pp->lights->n > 0)
             contribute(pp, &e->states, v3_mul(e->pa.beta, nee(pp, &v, &e->r, cnt)), pix, cnt);
         /* 4. BSDF sampling (or splitting), Russian roulette, the next ray */
-        if (e->may_split && !e->seen_diffuse && v.m->kind == MAT_GLASS) {
-            if (!split_here(e, &v, other, has_other, cnt))
+        /* (q has room whenever e->splits > 0: the paths waiting hold
+         * fewer splits than PT_SPLIT_MAX; the test is a bound, not a rule) */
+        if (e->splits > 0 && q->n < PT_SPLIT_MAX && !e->seen_diffuse && v.m->kind == MAT_GLASS) {
+            if (!split_here(e, &v, q, cnt))
                 break;
         } else if (!path_scatter(&e->pa, &v, &e->r))
             break;
@@ -309,27 +323,30 @@ static void follow(const struct pt_pass *pp, struct pt_eye *e, size_t pix, struc
 }
 
 /* Trace one eye sample through image position (px, py): one path, and
- * the other lobe of its first glass vertex when it split (pt.h);
- * record_hit: this sample gives the pixel's hitpoint. */
+ * the other lobes of the glass vertices it split at, last split first
+ * (pt.h); record_hit: this sample gives the pixel's hitpoint. */
 static void trace_path(const struct pt_pass *pp, real px, real py, size_t pix, int record_hit,
                        const struct rng *r, struct pt_counters *cnt)
 {
-    struct pt_eye e, other;
-    int has_other = 0;
+    struct pt_eye e;
+    struct pt_pending q;
     path_start(&e.pa, camera_ray(pp->cam, px, py), BSDF_RADIANCE, pp->rr_depth);
     e.r = *r;
     e.hit_scale = 1;
     e.seen_diffuse = 0;
     e.need_hit = pp->hit && record_hit;
     e.track = pp->r0_dist != NULL;
-    e.may_split = pp->fresnel_split;
+    e.splits = pp->fresnel_split;
+    q.n = 0;
     if (e.track)
         diff_camera(&e.df, pp->cam, px, py);
     states_start(pp, &e.states);
     cnt->rays_primary++;
-    follow(pp, &e, pix, cnt, &other, &has_other);
-    if (has_other)
-        follow(pp, &other, pix, cnt, NULL, NULL); /* may_split is 0: it splits no more */
+    follow(pp, &e, pix, cnt, &q);
+    while (q.n > 0) { /* each pushes at most the splits it has left */
+        struct pt_eye o = q.eye[--q.n];
+        follow(pp, &o, pix, cnt, &q);
+    }
 }
 
 /* R_0's own samples (radius.h): before the first iteration every pixel

@@ -14,13 +14,17 @@
  * never changes a sampling decision: two runs with complementary filters
  * and the same seed sum to the unfiltered run.
  *
- * Fresnel splitting (fresnel_split; not the paper): at the first glass
- * vertex of its E S* chain a path takes both the reflection and the
- * refraction, each weighted by its Fresnel factor (path_split), instead
- * of choosing one; the other lobe is traced after the path, with its own
- * numbers, and records neither the hitpoint nor a distance.  A glass
- * object's reflection of a light is then no longer a pixel that is bright
- * a few per cent of the time [docs/algorithm.md, "Who evaluates what"].
+ * Fresnel splitting (fresnel_split; not the paper): at the first
+ * fresnel_split glass vertices of its E S* chain a path takes both the
+ * reflection and the refraction, each weighted by its Fresnel factor
+ * (path_split), instead of choosing one; the other lobe is traced after
+ * the path, with its own numbers and the splits its chain has left, and
+ * records neither the hitpoint nor a distance.  A glass object's
+ * reflection of a light is then no longer a pixel that is bright a few
+ * per cent of the time; with 2, neither is a light seen through a glass
+ * object, whose second surface chooses no more [docs/algorithm.md, "Who
+ * evaluates what"].  A sample is at most 2^fresnel_split paths
+ * (PT_SPLIT_MAX).
  *
  * It also records, per pixel, the first diffuse vertex of one of the pixel's
  * samples, drawn uniformly per iteration (the SPPM hitpoint, with the
@@ -48,6 +52,7 @@
 #include "sched.h"
 
 #define PT_MAX_AOV 16
+#define PT_SPLIT_MAX 4 /* fresnel_split at most: 16 paths a sample */
 
 /* The sub-pixel positions of the iterations come from PT_REPLICATES
  * independently scrambled copies of the (0,2)-sequence, used in turn:
@@ -116,7 +121,7 @@ struct pt_pass {
     uint64_t seed;
     int spp;                     /* this iteration's eye samples per pixel */
     uint64_t seq[PT_REPLICATES]; /* samples each replicate took before it (above) */
-    int fresnel_split; /* split each eye path at the first glass vertex of E S* (path_split) */
+    int fresnel_split; /* split each eye path at its first this many glass vertices of E S* (path_split) */
     int max_depth; /* safety cap on vertices (Russian roulette ends paths first) */
     int rr_depth;  /* Russian roulette from this depth on */
     int tile;      /* tile edge in pixels */

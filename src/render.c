@@ -254,6 +254,8 @@ int render_init(struct render *r, const struct scene *s, const struct render_opt
         return -1;
     if (o->naov > PT_MAX_AOV)
         return err_set(e, NULL, 0, "at most %d --aov", PT_MAX_AOV);
+    if (o->fresnel_split < 0 || o->fresnel_split > PT_SPLIT_MAX)
+        return err_set(e, NULL, 0, "--fresnel-split: 0 to %d glass vertices", PT_SPLIT_MAX);
     render_analyse(s, o->algo, &r->an);
     camera_init(&r->cam, &s->camera, r->w, r->h);
     radius_init(&r->radius, s, &r->cam, o->radius_scale);
@@ -342,11 +344,15 @@ static void track_memory(struct render *r)
 static void phase_balance(struct render *r)
 {
     const struct pt_counters *c = &r->counters.pt;
-    struct balance_evidence ev = {r->counters.iterations, 0, 0, (double)(c->rays_primary +
-                                  c->rays_bounce + c->rays_shadow), (double)r->counters.rays_photon_kept};
+    struct balance_evidence ev;
+    memset(&ev, 0, sizeof ev);
+    ev.iterations = r->counters.iterations;
+    ev.rays_pt = (double)(c->rays_primary + c->rays_bounce + c->rays_shadow);
+    ev.rays_ph = (double)r->counters.rays_photon_kept;
     if (!r->an.run_photons || !balance_due(&r->bal, ev.iterations))
         return;
-    bars_parts(&r->bars, r->sum, ev.iterations, r->counters.samples, &r->ppm, &ev.v_pt, &ev.v_ph);
+    bars_parts(&r->bars, r->sum, ev.iterations, r->counters.samples, &r->ppm, &ev.v_pt, &ev.v_ph,
+               &ev.v_shot);
     balance_decide(&r->bal, &ev);
     r->photons.deposit_max = balance_deposit(&r->bal);
     r->photons.emit_max = balance_emit(&r->bal);

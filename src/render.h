@@ -56,8 +56,8 @@ struct render_opts {
     int max_depth, rr_depth;
     int variance;             /* keep the error-bar sums: r->variance (--variance) */
     int photon_aim;           /* hybrid: aim photons at specular targets (aim.h; default 1) */
-    int fresnel_split;        /* eye paths take both lobes of their first glass vertex
-                                 (path_split; default 1) */
+    int fresnel_split;        /* eye paths take both lobes of their first this many glass
+                                 vertices (path_split; 0 .. PT_SPLIT_MAX, default 1) */
     long pilot_photons;       /* photons the pilot pass may trace (default 500,000) */
     int radius_global;        /* --radius-schedule global: passes independent (sppm.h) */
     int first_iteration;      /* the first iteration rendered: a slice's A (default 0) */

@@ -113,6 +113,7 @@ static void bars_rows(struct render *r, struct state_row *t, int *n, size_t np)
     add_row(t, n, "bars.z2", CKPT_F64, b->z2, 3 * np, OP_ADD);
     add_row(t, n, "bars.nz", CKPT_F64, b->nz, 3 * np, OP_ADD);
     add_row(t, n, "bars.zrep", CKPT_F64, b->zrep, 3 * np, OP_ADD);
+    add_row(t, n, "bars.zs", CKPT_F64, b->zs, 3 * np, OP_ADD);
     add_row(t, n, "bars.n2", CKPT_F64, &b->n2, 1, OP_ADD);
     add_row(t, n, "bars.emitted_rep", CKPT_F64, &b->emitted_rep, 1, OP_ADD);
 }
@@ -138,6 +139,7 @@ static void balance_rows(struct render *r, struct state_row *t, int *n)
     add_member(t, n, "bal.dec.spp", CKPT_INT, &b->dec[0].spp, nd, sd);
     add_member(t, n, "bal.dec.v_pt", CKPT_F64, &b->dec[0].v_pt, nd, sd);
     add_member(t, n, "bal.dec.v_ph", CKPT_F64, &b->dec[0].v_ph, nd, sd);
+    add_member(t, n, "bal.dec.v_shot", CKPT_F64, &b->dec[0].v_shot, nd, sd);
     add_member(t, n, "bal.dec.rays_pt", CKPT_F64, &b->dec[0].rays_pt, nd, sd);
     add_member(t, n, "bal.dec.rays_ph", CKPT_F64, &b->dec[0].rays_ph, nd, sd);
 }

@@ -77,6 +77,7 @@ struct gather_acc {
     const struct pt_hitpoint *hp;
     struct bsdf_normals nrm; /* the hitpoint's, both on its side */
     double phi[3];
+    double phi2[3]; /* the terms' squares, for the error bars (sppm_bars_hook) */
     double M;
 };
 
@@ -86,14 +87,20 @@ static void visit(void *ctx, int i, real d2)
     struct gather_acc *a = ctx;
     const struct photon *p = &a->ph[i];
     vec3 f;
+    double t[3];
+    int c;
     (void)d2;
     if (v3_dot(p->n, a->hp->n) <= 0)
         return; /* arrived on the other side of the surface */
     f = bsdf_f(a->m, a->nrm, a->hp->wo, p->wi);
     a->M += 1;
-    a->phi[0] += (double)f.x * (double)p->flux.x;
-    a->phi[1] += (double)f.y * (double)p->flux.y;
-    a->phi[2] += (double)f.z * (double)p->flux.z;
+    t[0] = (double)f.x * (double)p->flux.x;
+    t[1] = (double)f.y * (double)p->flux.y;
+    t[2] = (double)f.z * (double)p->flux.z;
+    for (c = 0; c < 3; c++) {
+        a->phi[c] += t[c];
+        a->phi2[c] += t[c] * t[c];
+    }
 }
 
 /* The gather works on blocks of SPPM_BLOCK x SPPM_BLOCK pixels of a tile:
@@ -149,7 +156,8 @@ static void gather_pixel(const struct sppm_pass *g, const struct gather_block *b
     a.nrm = bsdf_flat(hp->n);
     a.nrm.ns = hp->ns;
     a.nrm.smooth = !(hp->ns.x == hp->n.x && hp->ns.y == hp->n.y && hp->ns.z == hp->n.z);
-    a.phi[0] = a.phi[1] = a.phi[2] = 0;
+    for (k = 0; k < 3; k++)
+        a.phi[k] = a.phi2[k] = 0;
     a.M = 0;
     if (b->n < 0)
         kd_query_slots(&g->sppm->kd, hp->p, r2, visit, &a);
@@ -158,11 +166,13 @@ static void gather_pixel(const struct sppm_pass *g, const struct gather_block *b
         if (d2 <= r2)
             visit(&a, b->slot[k], d2);
     }
-    a.phi[0] *= (double)hp->weight.x;
-    a.phi[1] *= (double)hp->weight.y;
-    a.phi[2] *= (double)hp->weight.z;
+    for (k = 0; k < 3; k++) {
+        double w = (double)v3_get(hp->weight, k);
+        a.phi[k] *= w;
+        a.phi2[k] *= w * w;
+    }
     if (g->bars.add)
-        g->bars.add(g->bars.ctx, pix, a.phi, (double)g->pm->emitted, R2);
+        g->bars.add(g->bars.ctx, pix, a.phi, a.phi2, (double)g->pm->emitted, R2);
     if (g->global)
         sppm_update_global(px, a.M, a.phi, R2);
     else

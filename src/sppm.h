@@ -92,10 +92,12 @@ struct sppm_counters {
 
 /* The error bars' hook (--variance; render sets it to bars_add_photons):
  * called once per pixel per pass, by the worker that gathers the pixel,
- * with its flux phi[3] (Eq. 4), the pass's photons emitted and R^2 before
- * Eq. 2 updates it. */
+ * with its flux phi[3] (Eq. 4), phi2[3] the sum of the squares of the
+ * photons' own terms of that sum (the photon noise of phi, bars.h), the
+ * pass's photons emitted and R^2 before Eq. 2 updates it. */
 struct sppm_bars_hook {
-    void (*add)(void *ctx, size_t pix, const double phi[3], double emitted, double R2);
+    void (*add)(void *ctx, size_t pix, const double phi[3], const double phi2[3], double emitted,
+                double R2);
     void *ctx;
 };
 

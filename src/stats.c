@@ -102,6 +102,7 @@ static const struct row stats_rows[] = {
     CNT("rays.bounce", K_U64, pt.rays_bounce),
     CNT("rays.shadow", K_U64, pt.rays_shadow),
     CNT("rays.photon", K_U64, rays_photon),
+    CNT("rays.photon_kept", K_U64, rays_photon_kept), /* what --balance auto counts */
     CNT("samples.nonfinite", K_U64, pt.nonfinite),
     CNT("photons.nonfinite", K_U64, photons_nonfinite),
     CNT("contributions", K_U64, pt.contributions),

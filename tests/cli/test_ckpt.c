@@ -188,7 +188,7 @@ static void stat_line(const char *name, const char *key, char *out, size_t n)
     fclose(f);
 }
 
-/* Did a decision `ITERATION:SCALE:PT_SHARE:SPP` of the list choose an
+/* Did a decision `ITERATION:SCALE:PT_SHARE:SPP:SHOT` of the list choose an
  * spp other than 2? */
 static int spp_moved(const char *list)
 {

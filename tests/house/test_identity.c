@@ -49,18 +49,18 @@ struct id_row {
  * column again at main 850b221, whose --stats has the materials.* keys
  * (the image, variance and AOV columns are 5f4585d's). */
 static const struct id_row id_table[] = {
-    {"cornell", "pt", {0x4da621d9262f6919u, 0xeec268f2e245414eu, 0x92354adb6280d559u, 0x30e7ac8e5246d5b5u, 0x9cf6265794e6f624u}},
-    {"cornell", "sppm", {0x6972edfe55e54359u, 0x95e8f73e9c7d0a0du, 0x2cb612b1daca2ab0u, 0x0ecb739522c8f042u, 0x9310fefddacb60bdu}},
-    {"cornell", "hybrid", {0xe9c6cc476ace512eu, 0xf18fdc522c93631du, 0x63f8f7fc4d8227f8u, 0x30e7ac8e5246d5b5u, 0x250278936f469786u}},
-    {"glass_point", "pt", {0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x7f528df18ff0442bu}},
-    {"glass_point", "sppm", {0xaae0584d4b1de353u, 0x07ed60a1d26590dfu, 0xaae0584d4b1de353u, 0x65175fd30bdbc889u, 0xfac3eebb1e9a5481u}},
-    {"glass_point", "hybrid", {0xc8389346604d23fdu, 0x437219e4a7acf8b4u, 0xc8389346604d23fdu, 0x65175fd30bdbc889u, 0x1d5263887917d3fau}},
-    {"ring", "pt", {0x87781700c080a922u, 0xccfa955a99ef5338u, 0xed4d7ca7a244909cu, 0x084543edadd391b3u, 0x6085999a930f9a0au}},
-    {"ring", "sppm", {0x0e89b051b0a8845au, 0x32a39941ec3690e5u, 0x0e89b051b0a8845au, 0x65175fd30bdbc889u, 0xb63593a1881b4405u}},
-    {"ring", "hybrid", {0x75e01b06dc070b05u, 0xa2aae077f7c12babu, 0x5b02b7a5abca9d31u, 0x084543edadd391b3u, 0xc6aaaaf8e76914c5u}},
-    {"shapes", "pt", {0x0a51ecc77bd3eb4bu, 0x660350d7af786cf5u, 0x883a3cd7396c1c3bu, 0x7a8407f6b755c1d3u, 0x7093a71de4c72835u}},
-    {"shapes", "sppm", {0x5eed361bb77f9f5cu, 0x8d3d8773f862db54u, 0x069230fcf5931f38u, 0x74acf77343c25bb6u, 0xb9591ad723878a7au}},
-    {"shapes", "hybrid", {0x5f9dce081eb4ca13u, 0xab0c4168576fedb6u, 0x5d41b9e0ccf8d05eu, 0x7a8407f6b755c1d3u, 0x63ccfd81c67d5efbu}},
+    {"cornell", "pt", {0x4da621d9262f6919u, 0xeec268f2e245414eu, 0x92354adb6280d559u, 0x30e7ac8e5246d5b5u, 0x00ba088e8e945ac9u}},
+    {"cornell", "sppm", {0x6972edfe55e54359u, 0x95e8f73e9c7d0a0du, 0x2cb612b1daca2ab0u, 0x0ecb739522c8f042u, 0xa5232b75c6be36f2u}},
+    {"cornell", "hybrid", {0xe9c6cc476ace512eu, 0xf18fdc522c93631du, 0x63f8f7fc4d8227f8u, 0x30e7ac8e5246d5b5u, 0x269805e396a075f1u}},
+    {"glass_point", "pt", {0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0x65175fd30bdbc889u, 0xe45d225893c93fe2u}},
+    {"glass_point", "sppm", {0xaae0584d4b1de353u, 0x07ed60a1d26590dfu, 0xaae0584d4b1de353u, 0x65175fd30bdbc889u, 0x6cf647c6344c5b7bu}},
+    {"glass_point", "hybrid", {0xc8389346604d23fdu, 0x437219e4a7acf8b4u, 0xc8389346604d23fdu, 0x65175fd30bdbc889u, 0x11dd57e97f1b8f64u}},
+    {"ring", "pt", {0x87781700c080a922u, 0xccfa955a99ef5338u, 0xed4d7ca7a244909cu, 0x084543edadd391b3u, 0x363ef67e3daf86f9u}},
+    {"ring", "sppm", {0x0e89b051b0a8845au, 0x32a39941ec3690e5u, 0x0e89b051b0a8845au, 0x65175fd30bdbc889u, 0x400fd12efe0044ddu}},
+    {"ring", "hybrid", {0x75e01b06dc070b05u, 0xa2aae077f7c12babu, 0x5b02b7a5abca9d31u, 0x084543edadd391b3u, 0xff80018d446e462cu}},
+    {"shapes", "pt", {0x0a51ecc77bd3eb4bu, 0x660350d7af786cf5u, 0x883a3cd7396c1c3bu, 0x7a8407f6b755c1d3u, 0x1035cf5ed4eae5cau}},
+    {"shapes", "sppm", {0x5eed361bb77f9f5cu, 0x8d3d8773f862db54u, 0x069230fcf5931f38u, 0x74acf77343c25bb6u, 0xca37d118d9e1cd7bu}},
+    {"shapes", "hybrid", {0x5f9dce081eb4ca13u, 0xab0c4168576fedb6u, 0x5d41b9e0ccf8d05eu, 0x7a8407f6b755c1d3u, 0x2fe483a8c4ed05b9u}},
 };
 
 /* 64-bit FNV-1a of n bytes, continuing from h. */

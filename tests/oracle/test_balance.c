@@ -131,7 +131,7 @@ static void estimator(const char *name, int (*f)(int), int n)
     struct img v;
     struct sched *pool = NULL;
     struct err e;
-    double samples[2], unw, vpt, vph, truth, se, mean, bse;
+    double samples[2], unw, vpt, vph, vsh, truth, se, mean, bse;
     int c;
     memset(sum, 0, sizeof sum);
     if (bars_init(&b, NP, 0, &e) || img_alloc(&v, SIDE, SIDE, &e) || sched_create(&pool, 1, &e)) {
@@ -142,7 +142,7 @@ static void estimator(const char *name, int (*f)(int), int n)
     feed(&b, sum, n, f, samples, &unw);
     truth = 1.0 / (samples[0] + samples[1]);
     se = truth * sqrt(2.0 / (3 * NP));
-    bars_parts(&b, sum, n, samples, NULL, &vpt, &vph);
+    bars_parts(&b, sum, n, samples, NULL, &vpt, &vph, &vsh);
     vpt /= 3 * NP;
     printf("# %s: v_rep %.5g, truth %.5g (se %.2g), unweighted %.5g\n", name, vpt, truth, se, unw);
     TEST_ASSERT(fabs(vpt - truth) < 4 * se, "%s: v_rep %g, sigma^2 / S %g, se %g", name, vpt,
@@ -182,7 +182,7 @@ static void stratified(void)
     static double sum[3 * NP], s2[3 * NP];
     struct bars b;
     struct err e;
-    double samples[2] = {0, 0}, vpt, vph, iid = 0;
+    double samples[2] = {0, 0}, vpt, vph, vsh, iid = 0;
     size_t p, k;
     int i, c, n = 16;
     memset(sum, 0, sizeof sum);
@@ -208,7 +208,7 @@ static void stratified(void)
     }
     for (k = 0; k < 3 * NP; k++)
         iid += (s2[k] - sum[k] * sum[k] / n) / (4.0 * n * (n - 1));
-    bars_parts(&b, sum, n, samples, NULL, &vpt, &vph);
+    bars_parts(&b, sum, n, samples, NULL, &vpt, &vph, &vsh);
     printf("# stratified: bars_parts %.3g, v_iid %.3g (the image's variance: 0)\n", vpt, iid);
     TEST_ASSERT(iid > 1 && vpt < 1e-6 * iid,
                 "stratified: bars_parts %g reads the image's variance (0), not v_iid %g", vpt, iid);
@@ -220,8 +220,8 @@ static void stratified(void)
 static void decide(double vph, int *spp, int *step)
 {
     struct balance b;
-    struct balance_evidence ev = {8, 1, 0, 100, 100};
-    ev.v_ph = vph;
+    struct balance_evidence ev = {8, 1, 0, 100, 100, 0};
+    ev.v_ph = ev.v_shot = vph; /* all of it photon noise (test_shot.c: the rest) */
     balance_init(&b, 1, 1000, 8000, 2);
     balance_decide(&b, &ev);
     *spp = balance_spp(&b);

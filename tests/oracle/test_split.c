@@ -11,6 +11,16 @@
  *   - the noise the split removes: two seeds' difference, split against
  *     unsplit (the unsplit pixel is F or 1 - F at random, the split one
  *     is not random at all);
+ *   - splitting at two glass vertices (--fresnel-split 2): a glass slab
+ *     (two parallel faces) in front of a light of radiance 1, nothing in
+ *     front of it.  The slab passes (1 - F)^2 sum_k F^2k = (1 - F) / (1 + F)
+ *     of the light (F the same at both faces, the internal angle being
+ *     the refracted one), integrated over each pixel as above; each
+ *     split count renders that mean, and the noise falls with the splits:
+ *     with 1 the back face still chooses, which leaves about half of the
+ *     unsplit noise (bound 0.7; 0.44 here), with 2 only the light that
+ *     reflects inside the slab is left to chance (bound 0.1 of one
+ *     split's noise; 0.04 here, Russian roulette's share included);
  *   - hitpoints behind glass: a diffuse floor under the plane, seen
  *     through it, SPPM's image with and without the split agree (the
  *     hitpoint follows one lobe with the unsplit weight);
@@ -48,6 +58,25 @@ static int plane_scene(struct scene *s, double back, int floor_)
                                : "");
     scene_init(s);
     if (parse_scene_string(text, "split.scene", s, &e)) {
+        printf("parse: %s:%d: %s\n", e.file, e.line, e.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/* The plane_scene camera in front of a slab: faces z = -2 (normal +z)
+ * and z = -2.5 (normal -z), a light of radiance 1 at z = -3 facing it. */
+static int slab_scene(struct scene *s)
+{
+    struct err e;
+    static const char *const text =
+        "size 32 32\ncamera 0 0 0  0 0 -1  0 1 0  60\n"
+        "material back emissive 1 1 1\nmaterial glass glass 1.5\n"
+        "use glass\nv -10 -10 -2\nv 10 -10 -2\nv 10 10 -2\nv -10 10 -2\nf 1 2 3 4\n"
+        "v -10 -10 -2.5\nv -10 10 -2.5\nv 10 10 -2.5\nv 10 -10 -2.5\nf 5 6 7 8\n"
+        "use back\nv -50 -50 -3\nv 50 -50 -3\nv 50 50 -3\nv -50 50 -3\nf 9 10 11 12\n";
+    scene_init(s);
+    if (parse_scene_string(text, "slab.scene", s, &e)) {
         printf("parse: %s:%d: %s\n", e.file, e.line, e.msg);
         return -1;
     }
@@ -131,8 +160,9 @@ static void test_flat(void)
 }
 
 /* The exact mean of F over the image, each pixel integrated with an 8x8
- * grid of camera rays (cos theta = -d.z: the plane's normal is +z). */
-static double fresnel_oracle(const struct scene *s)
+ * grid of camera rays (cos theta = -d.z: the plane's normal is +z), or
+ * with slab, of (1 - F) / (1 + F). */
+static double fresnel_oracle(const struct scene *s, int slab)
 {
     struct camera cam;
     double acc = 0;
@@ -143,7 +173,8 @@ static double fresnel_oracle(const struct scene *s)
             for (j = 0; j < 8; j++)
                 for (i = 0; i < 8; i++) {
                     struct ray ray = camera_ray(&cam, (real)(x + (i + 0.5) / 8), (real)(y + (j + 0.5) / 8));
-                    acc += (double)bsdf_fresnel(-ray.d.z, 1, R(1.5));
+                    double F = (double)bsdf_fresnel(-ray.d.z, 1, R(1.5));
+                    acc += slab ? (1 - F) / (1 + F) : F;
                 }
     return acc / (64.0 * s->width * s->height);
 }
@@ -157,7 +188,7 @@ static void test_fresnel_and_noise(void)
     int iters = quick ? 4 : 16;
     if (plane_scene(&s, 0, 0))
         return;
-    want = fresnel_oracle(&s);
+    want = fresnel_oracle(&s, 0);
     if (render_image(&s, RENDER_PT, 1, 1, iters, &a) || render_image(&s, RENDER_PT, 1, 2, iters, &b) ||
         render_image(&s, RENDER_PT, 0, 1, iters, &c) || render_image(&s, RENDER_PT, 0, 2, iters, &d)) {
         TEST_ASSERT(0, "renders");
@@ -184,6 +215,50 @@ static void test_fresnel_and_noise(void)
     img_free(&b);
     img_free(&c);
     img_free(&d);
+    scene_free(&s);
+}
+
+/* Two seeds' mean squared difference per pixel and channel. */
+static double seeds_msd(const struct img *a, const struct img *b)
+{
+    double m = 0;
+    size_t i, n = 3 * (size_t)a->w * (size_t)a->h;
+    for (i = 0; i < n; i++) {
+        double d = (double)a->rgb[i] - (double)b->rgb[i];
+        m += d * d / (double)n;
+    }
+    return m;
+}
+
+static void test_slab(void)
+{
+    struct scene s;
+    struct img a[3], b[3];
+    double want, msd[3];
+    int k, iters = quick ? 4 : 16;
+    if (slab_scene(&s))
+        return;
+    want = fresnel_oracle(&s, 1);
+    for (k = 0; k < 3; k++) {
+        if (render_image(&s, RENDER_PT, k, 1, iters, &a[k]) || render_image(&s, RENDER_PT, k, 2, iters, &b[k])) {
+            TEST_ASSERT(0, "slab renders");
+            return;
+        }
+        msd[k] = seeds_msd(&a[k], &b[k]);
+        printf("# slab, --fresnel-split %d: mean %.6f (closed form %.6f), seeds' msd %.3g\n", k,
+               img_avg(&a[k]), want, msd[k]);
+        /* the image's mean over 3072 values of variance msd / 2 each */
+        TEST_NEAR(img_avg(&a[k]) / want, 1, (4 * sqrt(msd[k] / 2 / (3.0 * 32 * 32)) + 2e-3) / want,
+                  "slab: (1 - F) / (1 + F) integrated over the pixels");
+    }
+    TEST_ASSERT(msd[1] < 0.7 * msd[0], "slab: one split leaves the back face to chance: %.3g vs %.3g",
+                msd[1], msd[0]);
+    TEST_ASSERT(msd[2] < 0.1 * msd[1], "slab: the second split leaves only the internal "
+                "reflections to chance: %.3g vs %.3g", msd[2], msd[1]);
+    for (k = 0; k < 3; k++) {
+        img_free(&a[k]);
+        img_free(&b[k]);
+    }
     scene_free(&s);
 }
 
@@ -229,6 +304,7 @@ int main(void)
     quick = getenv("MCPM_TEST_QUICK") != NULL;
     test_flat();
     test_fresnel_and_noise();
+    test_slab();
     test_hitpoints();
     return TEST_REPORT("test_split");
 }

@@ -418,12 +418,13 @@ static void cli_dark(void)
 }
 
 /* balance_decide's rule on numbers worked by hand: photon rays per PT ray
- * sqrt(V_ph R_ph / (V_pt R_pt)), reached from what the last iterations
- * spent, in steps of sqrt(2) within the floors. */
+ * sqrt(V_ph R_ph / (V_pt R_pt)) where all of V_ph is photon noise (what
+ * is not: test_shot.c), reached from what the last iterations spent, in
+ * steps of sqrt(2) within the floors. */
 static void balance_rule(void)
 {
     struct balance b;
-    struct balance_evidence ev = {8, 1, 4, 100, 100};
+    struct balance_evidence ev = {8, 1, 4, 100, 100, 4};
     balance_init(&b, 1, 1000, 8000, 2);
     balance_decide(&b, &ev); /* want 2 photon rays per PT ray, spent 1: scale 2 */
     TEST_ASSERT(b.step == 2 && balance_emit(&b) == 16000 && balance_deposit(&b) == 2000,
@@ -436,13 +437,13 @@ static void balance_rule(void)
     ev.iterations = 32;
     ev.rays_pt = 300;
     ev.rays_ph = 400;
-    ev.v_ph = 1e12;
+    ev.v_ph = ev.v_shot = 1e12;
     balance_decide(&b, &ev);
     TEST_ASSERT(b.step == BALANCE_STEP_MAX, "the cap: step %d", b.step);
     ev.iterations = 64;
     ev.rays_pt = 400;
     ev.rays_ph = 500;
-    ev.v_ph = 0; /* no photon evidence: keep the scale */
+    ev.v_ph = ev.v_shot = 0; /* no photon evidence: keep the scale */
     balance_decide(&b, &ev);
     TEST_ASSERT(b.step == BALANCE_STEP_MAX && b.ndec == 4, "kept: step %d, %d decisions", b.step,
                 b.ndec);

@@ -24,7 +24,7 @@ static const char expect_head[] =
     "seconds.gather=0.000000\nseconds.kd_build=0.500000\nseconds.reconstruct=0.000000\n"
     "seconds.pilot=0.250000\n"
     "rays.traced=5000000160\nrays.pilot=5000000000\nrays.primary=10\nrays.bounce=20\n"
-    "rays.shadow=30\nrays.photon=100\nsamples.nonfinite=5\nphotons.nonfinite=8\n"
+    "rays.shadow=30\nrays.photon=100\nrays.photon_kept=90\nsamples.nonfinite=5\nphotons.nonfinite=8\n"
     "contributions=40\nexcluded.direct_caustic=6\nexcluded.indirect_caustic=7\n"
     "photons.emitted=4000000000\nphotons.deposited=12346\n"
     "photons.budget_deposit=50000\nphotons.budget_emit=400000\n"
@@ -62,6 +62,7 @@ static void fill(struct analyse_result *an, struct stats_counters *st, struct st
     st->pt.excluded_direct_caustic = 6;
     st->pt.excluded_indirect_caustic = 7;
     st->rays_photon = 100;
+    st->rays_photon_kept = 90;
     st->photons_nonfinite = 8;
     st->photons_emitted = 4e9;
     st->photons_deposited = 12345.6;
@@ -163,6 +164,7 @@ static void target_and_balance(struct stats_input *in, char *buf, size_t n)
     b.dec[1].step = 2;
     b.dec[1].v_pt = 3;
     b.dec[1].v_ph = 1;
+    b.dec[1].v_shot = 0.25;
     b.dec[0].spp = 2;
     b.dec[1].spp = 4;
     in->target = &t;
@@ -172,7 +174,7 @@ static void target_and_balance(struct stats_input *in, char *buf, size_t n)
              "error.checkpoints=1:inf 37:0.0098765\nerror.stopped_by=target\nerror.withheld=3\n"
              "error.withheld_why=no photon found yet\nbalance=auto\nbalance.scale_min=0.25\n"
              "balance.scale_max=8\nbalance.spp_min=1\nbalance.spp_max=32\n"
-             "balance.decisions=8:0.7071:0.000:2 16:2:0.750:4\n",
+             "balance.decisions=8:0.7071:0.000:2:0.000 16:2:0.750:4:0.250\n",
              expect_tail);
     TEST_ASSERT(write_to(in, buf, n) == 0, "write");
     TEST_ASSERT(strcmp(buf, want) == 0, "the file with a target and the balance:\n%s", buf);

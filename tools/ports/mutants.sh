@@ -43,7 +43,7 @@
 set -u
 BUILD=${1:-build}
 [ $# -gt 0 ] && shift
-TESTS=${MUTANT_TESTS:-"test_stats test_warp test_bsdf test_split test_photon test_sppm test_radius test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert test_variance test_passes test_balance test_target test_shading test_ckpt test_bad"}
+TESTS=${MUTANT_TESTS:-"test_stats test_warp test_bsdf test_split test_shot test_photon test_sppm test_radius test_estimators test_bias test_render test_stability test_roulette test_edge test_aim test_lambert test_variance test_passes test_balance test_target test_shading test_ckpt test_bad"}
 JOBS=${JOBS:-2}
 WORKERS=${MUTANT_WORKERS:-2}
 root=$(pwd)

@@ -21,13 +21,17 @@
 # with the hybrid.  The
 # runs are counted iterations, not seconds, so a busy machine changes the
 # time they take, not their numbers.  NOISE_ALGO=pt or sppm splits that
-# algorithm's noise instead.
+# algorithm's noise instead; NOISE_ARGS adds options to the two renders
+# (e.g. NOISE_ARGS="--fresnel-split 2"), whose seed-1 --stats stay in
+# BUILD/noise/SCENE-1.stats (the rays they cost: rays.primary, .bounce,
+# .shadow, .photon).
 set -e
 BUILD=${1:-build}
 SIZE=${NOISE_SIZE:-256}
 IT=${NOISE_ITERATIONS:-736}
 SCENES=${NOISE_SCENES:-cornell shapes ring}
 ALGO=${NOISE_ALGO:-hybrid}
+ARGS=${NOISE_ARGS:-}
 W="$BUILD/noise"
 mkdir -p "$W"
 get() { sed -n "s/^$1=//p" "$2"; }
@@ -36,20 +40,23 @@ dep=$(awk -v s="$SIZE" 'BEGIN { printf "%d", 50000 * s * s / (512 * 512) + 0.5 }
 emit=$(awk -v s="$SIZE" 'BEGIN { printf "%d", 400000 * s * s / (512 * 512) + 0.5 }')
 : > "$W/errors.md"
 
-printf 'Noise of %s at %sx%s, %s iterations, %s stored / %s emitted photons per pass, from seeds 1 and 2 (build/noise_split):\n\n' \
-    "$ALGO" "$SIZE" "$SIZE" "$IT" "$dep" "$emit"
+printf 'Noise of %s%s at %sx%s, %s iterations, %s stored / %s emitted photons per pass, from seeds 1 and 2 (build/noise_split):\n\n' \
+    "$ALGO" "${ARGS:+ $ARGS}" "$SIZE" "$SIZE" "$IT" "$dep" "$emit"
 printf '| scene | noise (rel. RMSE) | class | pixels | share of the noise | rel. RMSE without it |\n'
 printf '|---|---|---|---|---|---|\n'
 for s in $SCENES; do
     for seed in 1 2; do
+        # shellcheck disable=SC2086
         "$BUILD/mcpm" --quiet --algo "$ALGO" --size "${SIZE}x$SIZE" --iterations "$IT" --seed "$seed" \
-            --photons-deposit "$dep" --photons-emit "$emit" -o "$W/$s-$seed.pfm" "scenes/$s.scene"
+            --photons-deposit "$dep" --photons-emit "$emit" --stats "$W/$s-$seed.stats" $ARGS \
+            -o "$W/$s-$seed.pfm" "scenes/$s.scene"
     done
     "$BUILD/mcpm" --quiet --algo pt --size "${SIZE}x$SIZE" --iterations 16 --aov "$W/$s-el.pfm=EL" \
         --aov "$W/$s-sl.pfm=ES+L" --aov "$W/$s-ca.pfm=caustic" -o "$W/$s-pt.pfm" "scenes/$s.scene"
     pt="$W/$s-pt.pfm"
     ref=
-    [ -f "scenes/ref/$s.pfm" ] && ref="--ref scenes/ref/$s.pfm"
+    # NOISE_REF=off: no reference (one of another size than the renders')
+    [ "${NOISE_REF:-on}" = on ] && [ -f "scenes/ref/$s.pfm" ] && ref="--ref scenes/ref/$s.pfm"
     # shellcheck disable=SC2086
     "$BUILD/noise_split" "$W/$s-1.pfm" "$W/$s-2.pfm" $ref \
         --class "light_edge=$W/$s-el.pfm,max,0.001,0.98" --class "light=$W/$s-el.pfm,max,0.98,inf" \

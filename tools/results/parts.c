@@ -2,9 +2,10 @@
  * (docs/verification.md, "Rendering to an error, and the automatic
  * balance"):
  *
- *   parts SCENE [--size N] [--iterations K] [--seed S]
+ *   parts SCENE [--size N] [--iterations K] [--seed S] [--photons D,E]
  *
- * Renders the hybrid (NxN, K iterations, --variance on) and prints, for
+ * Renders the hybrid (NxN, K iterations, --variance on; D stored / E
+ * emitted photons per pass, mcpm's defaults without) and prints, for
  * the PT part and for the photon part, the image's variance summed over
  * pixels and channels as the iterations' spread gives it (v_iid: the PT
  * part's sum of squares, bars_photon_variance) and as the two replicates'
@@ -14,6 +15,9 @@
  * PT part's ratio is well below 1 the stratification removes that much of
  * its variance, and a balance that read v_iid would see the PT part that
  * much too large.  --balance auto reads v_rep for the PT part (bars_parts).
+ * It also prints the photon noise in the photon part's v_iid
+ * (bars_photon_shot) and its share: the rest is the noise of the
+ * hitpoints, which more photons per pass do not reduce.
  */
 #include <math.h>
 #include <stdio.h>
@@ -32,7 +36,7 @@
  * v_iid), and the other two, the PT part's sum of squares as v_iid
  * (bars.h) and the photon part's own term of v_rep (pixel_bars). */
 static void sums(const struct render *r, double *pt_iid, double *pt_rep, double *ph_iid,
-                 double *ph_rep)
+                 double *ph_rep, double *shot)
 {
     const struct bars *b = &r->bars;
     const struct sppm_state *ppm = r->an.run_photons ? &r->ppm : NULL;
@@ -40,7 +44,7 @@ static void sums(const struct render *r, double *pt_iid, double *pt_rep, double 
     double n = (double)r->counters.iterations;
     size_t p;
     int c;
-    bars_parts(b, r->sum, r->counters.iterations, r->counters.samples, ppm, pt_rep, ph_iid);
+    bars_parts(b, r->sum, r->counters.iterations, r->counters.samples, ppm, pt_rep, ph_iid, shot);
     *pt_iid = *ph_rep = 0;
     for (p = 0; p < b->np; p++) {
         double c0[3], c1[3], u0 = ppm ? bars_photon_replicates(b, ppm, p, c0, c1) : 0;
@@ -63,7 +67,7 @@ int main(int argc, char **argv)
     struct err e;
     const char *path = NULL;
     int i, size = 256, iters = 32;
-    double a, b, c, d;
+    double a, b, c, d, sh;
     render_opts_default(&o);
     o.variance = 1;
     for (i = 1; i < argc; i++) {
@@ -73,13 +77,17 @@ int main(int argc, char **argv)
             iters = atoi(argv[++i]);
         else if (i + 1 < argc && strcmp(argv[i], "--seed") == 0)
             o.seed = (uint64_t)strtoull(argv[++i], NULL, 10);
+        else if (i + 1 < argc && strcmp(argv[i], "--photons") == 0 &&
+                 sscanf(argv[i + 1], "%ld,%ld", &o.photons_deposit, &o.photons_emit) == 2 &&
+                 o.photons_deposit > 0 && o.photons_emit > 0)
+            i++;
         else if (argv[i][0] != '-' && !path)
             path = argv[i];
         else
-            return tool_die(TOOL, "usage: parts SCENE [--size N] [--iterations K] [--seed S]", argv[i]);
+            return tool_die(TOOL, "usage: parts SCENE [--size N] [--iterations K] [--seed S] [--photons D,E]", argv[i]);
     }
     if (!path || size < 1 || iters < 2)
-        return tool_die(TOOL, "usage: parts SCENE [--size N] [--iterations K >= 2] [--seed S]", NULL);
+        return tool_die(TOOL, "usage: parts SCENE [--size N] [--iterations K >= 2] [--seed S] [--photons D,E]", NULL);
     scene_init(&s);
     if (parse_scene_file(path, &s, &e))
         return fprintf(stderr, "%s:%d: %s\n", e.file, e.line, e.msg), 2;
@@ -89,10 +97,11 @@ int main(int argc, char **argv)
     for (i = 0; i < iters; i++)
         if (render_iterate(&r, &e))
             return tool_die(TOOL, e.msg, path);
-    sums(&r, &a, &b, &c, &d);
+    sums(&r, &a, &b, &c, &d, &sh);
     printf("pt.v_iid=%.6g\npt.v_rep=%.6g\npt.rep_over_iid=%.4g\n", a, b, a > 0 ? b / a : 0.0);
     printf("photons.v_iid=%.6g\nphotons.v_rep=%.6g\nphotons.rep_over_iid=%.4g\n", c, d,
            c > 0 ? d / c : 0.0);
+    printf("photons.v_shot=%.6g\nphotons.shot_over_iid=%.4g\n", sh, c > 0 ? sh / c : 0.0);
     render_free(&r);
     scene_free(&s);
     return 0;

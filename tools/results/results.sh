@@ -17,9 +17,17 @@
 #      once under --balance auto, for RESULTS_SWEEP_SECONDS.
 # RESULTS_QUICK=1 shortens every run (6 s runs, 3 s sweep): a few minutes,
 # to check the pipeline; its numbers are labelled as such.
+# RESULTS_ALGOS=auto runs only what --balance auto renders (its seeds in
+# step 1, its sweep cell in step 4: 10 minutes) after a change to the
+# balance, which leaves the fixed balance's renders as they were: the
+# other algorithms' rows of docs/results/SCENE.csv, their images and
+# sweep cells are kept from the run that docs/results.md names, and the
+# page says which runs are from when.
 set -e
 BUILD=${1:-build}
 QUICK=${RESULTS_QUICK:-}
+ONLY=${RESULTS_ALGOS:-all}
+case $ONLY in all | auto) ;; *) echo "results: RESULTS_ALGOS is all or auto" >&2; exit 2 ;; esac
 if [ -n "$QUICK" ]; then
     T=${RESULTS_SECONDS:-6}
     SWEEP_T=${RESULTS_SWEEP_SECONDS:-3}
@@ -83,11 +91,22 @@ curves() {
             "(a reference without PT halves, glass_point's, cannot bound its bias)"
         exit 1
     fi
-    rm -f "$OUT/$1.csv"
-    say "$1: pt, sppm, hybrid, auto x $RUNS seeds x $T s"
-    "$BUILD/convergence" --size $SIZE --seconds "$T" --runs "$RUNS" --checkpoints $NCK \
-        --photon-scale $PSCALE --ref "scenes/ref/$1.pfm" --csv "$OUT/$1.csv" \
-        --save "$W/$1" --algos pt,sppm,hybrid,auto "scenes/$1.scene" > "$W/$1-convergence.txt"
+    if [ "$ONLY" = auto ]; then
+        say "$1: auto x $RUNS seeds x $T s (the other rows of $OUT/$1.csv kept)"
+        rm -f "$W/$1-auto.csv"
+        "$BUILD/convergence" --size $SIZE --seconds "$T" --runs "$RUNS" --checkpoints $NCK \
+            --photon-scale $PSCALE --ref "scenes/ref/$1.pfm" --csv "$W/$1-auto.csv" \
+            --save "$W/$1" --algos auto "scenes/$1.scene" > "$W/$1-convergence-auto.txt"
+        grep -v "^$1.scene,auto," "$OUT/$1.csv" > "$W/$1-keep.csv"
+        grep "^$1.scene,auto," "$W/$1-auto.csv" >> "$W/$1-keep.csv"
+        mv "$W/$1-keep.csv" "$OUT/$1.csv"
+    else
+        rm -f "$OUT/$1.csv"
+        say "$1: pt, sppm, hybrid, auto x $RUNS seeds x $T s"
+        "$BUILD/convergence" --size $SIZE --seconds "$T" --runs "$RUNS" --checkpoints $NCK \
+            --photon-scale $PSCALE --ref "scenes/ref/$1.pfm" --csv "$OUT/$1.csv" \
+            --save "$W/$1" --algos pt,sppm,hybrid,auto "scenes/$1.scene" > "$W/$1-convergence.txt"
+    fi
     "$BUILD/plot" curves "$OUT/$1.csv" --scene "$1" --floor "$floor" --bias "$bias" --svg "$OUT/$1.svg" \
         --slopes "$W/slopes.md" --ttt "$W/ttt.md" --final "$W/final.md"
 }
@@ -117,12 +136,17 @@ sweep_cell() {
 # sweep SCENE: the hybrid's error after SWEEP_T seconds for each balance,
 # then --balance auto starting from the paper's (2 spp, PSCALE).
 sweep() {
-    : > "$W/$1-sweep.txt"
-    for k in $SWEEP_SPP; do
-        for p in $SWEEP_PSCALE; do
-            sweep_cell "$1" "$k" "$p" hybrid
+    if [ "$ONLY" = auto ]; then
+        grep -v ' auto$' "$W/$1-sweep.txt" > "$W/$1-sweep-keep.txt"
+        mv "$W/$1-sweep-keep.txt" "$W/$1-sweep.txt"
+    else
+        : > "$W/$1-sweep.txt"
+        for k in $SWEEP_SPP; do
+            for p in $SWEEP_PSCALE; do
+                sweep_cell "$1" "$k" "$p" hybrid
+            done
         done
-    done
+    fi
     sweep_cell "$1" 2 "$PSCALE" auto
 }
 
@@ -144,9 +168,16 @@ main() {
     start=$(date -u '+%Y-%m-%d %H:%M UTC')
     t0=$(date +%s)
     load0=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo unknown)
+    if [ "$ONLY" = auto ]; then
+        # the run the page names: its date and commit (results_doc.sh)
+        RESULTS_BASE=$(sed -n 's/^Written by `make results` (tools\/results\/results.sh) on \(.*\), commit `\([^`]*\)`.*/\1, commit `\2`/p' \
+            "$DOC" | head -n 1)
+        [ -n "$RESULTS_BASE" ] || { say "RESULTS_ALGOS=auto: $DOC names no earlier run"; exit 1; }
+        export RESULTS_BASE
+    fi
     for s in $SCENES; do
         curves "$s"
-        pictures "$s"
+        [ "$ONLY" = auto ] || pictures "$s"
         say "$s: balance sweep, 10 x $SWEEP_T s"
         sweep "$s"
     done

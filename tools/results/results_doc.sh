@@ -20,7 +20,16 @@ header() {
         printf '> check the pipeline. Its numbers are far from the paper'"'"'s scale; `make\n'
         printf '> results` without it runs %s s per run.\n\n' 60
     fi
-    printf 'Written by `make results` (tools/results/results.sh) on %s, commit `%s`.\n' "$START" "$commit"
+    if [ -n "${RESULTS_BASE:-}" ]; then
+        # RESULTS_ALGOS=auto (results.sh): the first line names the run of
+        # the other algorithms, which results.sh reads back from it
+        printf 'Written by `make results` (tools/results/results.sh) on %s.\n' "$RESULTS_BASE"
+        printf 'Its `auto` runs (column, line and sweep rows) again, alone, after a change to\n'
+        printf '`--balance auto`: `RESULTS_ALGOS=auto make results` on %s, commit `%s`\n' "$START" "$commit"
+        printf '(the load and CPU share below are that run'"'"'s).\n'
+    else
+        printf 'Written by `make results` (tools/results/results.sh) on %s, commit `%s`.\n' "$START" "$commit"
+    fi
     printf 'Machine: %s, %s cores (`getconf`), %s; %s.\n' "${cpu:-unknown CPU}" \
         "$(getconf _NPROCESSORS_ONLN 2>/dev/null || echo '?')" "$(uname -sm)" \
         "$("${CC:-cc}" --version 2>/dev/null | head -n 1)"
