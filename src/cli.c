@@ -419,6 +419,20 @@ static int parse_farm_opt(struct cli *c, const char *a, char *v)
 
 /* An option that takes a word (-o, --stats, --algo, --pt-paths, --aov,
  * --size); v is its value, NULL when argv ended.  0 or an exit status. */
+/* --fresnel-split on|off|K: the glass vertices an eye path splits at
+ * (on = 1, off = 0, K one digit up to PT_SPLIT_MAX). */
+static int parse_split(struct cli *c, const char *v)
+{
+    if (strcmp(v, "on") == 0 || strcmp(v, "off") == 0)
+        c->ro.fresnel_split = strcmp(v, "on") == 0;
+    else if (v[0] >= '0' && v[0] <= '0' + PT_SPLIT_MAX && v[1] == '\0')
+        c->ro.fresnel_split = v[0] - '0';
+    else
+        return bad_value("--fresnel-split", v, "neither on, off nor a count of 0 to 4",
+                         opt_wants("--fresnel-split"));
+    return 0;
+}
+
 static int parse_word_opt(struct cli *c, const char *a, char *v)
 {
     if (!v && strcmp(a, "--size") == 0)
@@ -453,12 +467,7 @@ static int parse_word_opt(struct cli *c, const char *a, char *v)
             return bad_value(a, v, "neither on nor off", opt_wants(a));
         c->ro.photon_aim = strcmp(v, "on") == 0;
     } else if (strcmp(a, "--fresnel-split") == 0) {
-        if (strcmp(v, "on") == 0 || strcmp(v, "off") == 0)
-            c->ro.fresnel_split = strcmp(v, "on") == 0;
-        else if (v[0] >= '0' && v[0] <= '0' + PT_SPLIT_MAX && v[1] == '\0')
-            c->ro.fresnel_split = v[0] - '0';
-        else
-            return bad_value(a, v, "neither on, off nor a count of 0 to 4", opt_wants(a));
+        return parse_split(c, v);
     } else if (strcmp(a, "--balance") == 0) {
         if (strcmp(v, "fixed") && strcmp(v, "auto"))
             return bad_value(a, v, "neither fixed nor auto", opt_wants(a));

@@ -7,6 +7,7 @@
  * from the table below fails too, so a new module is placed on purpose.
  *
  * Run from the repository root (like every test that reads scenes/). */
+#include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -70,13 +71,14 @@ static int module_of(const char *file)
 }
 
 /* Read the file at path: count lines, check function lengths (a body opens
- * with "{" and closes with "}" in column 0, the house layout), collect
- * includes into f (if non-NULL). */
+ * with "{" and closes with "}" in column 0, the house layout; a function
+ * is its signature, from the line in column 0 that begins it, to its
+ * closing "}"), collect includes into f (if non-NULL). */
 static void scan_path(const char *path, struct file *f)
 {
     char line[4096];
     FILE *in;
-    int lineno = 0, open_at = 0;
+    int lineno = 0, open_at = 0, sig_at = 0;
     in = fopen(path, "r");
     TEST_ASSERT(in != NULL, "open %s", path);
     if (!in)
@@ -84,12 +86,14 @@ static void scan_path(const char *path, struct file *f)
     while (fgets(line, sizeof line, in)) {
         char inc[64];
         lineno++;
+        if (!open_at && (isalpha((unsigned char)line[0]) || line[0] == '_'))
+            sig_at = lineno;
         if (line[0] == '{')
-            open_at = lineno;
+            open_at = sig_at ? sig_at : lineno;
         else if (line[0] == '}' && open_at) {
-            TEST_ASSERT(lineno - open_at - 1 <= 60, "%s:%d: a function of %d lines (at most 60)",
-                        path, open_at, lineno - open_at - 1);
-            open_at = 0;
+            TEST_ASSERT(lineno - open_at + 1 <= 60, "%s:%d: a function of %d lines (at most 60)",
+                        path, open_at, lineno - open_at + 1);
+            open_at = sig_at = 0;
         }
         if (f && sscanf(line, " # include \"%63[^\"]\"", inc) == 1 && f->ninc < MAX_INC)
             strcpy(f->inc[f->ninc++], inc);
